@@ -1,0 +1,19 @@
+# The herding phase the team is in, published by the planner whenever it changes
+# (and re-published at a low rate so late joiners learn it).
+#
+# The paper's motion process alternates HERDING phases (herders move, sheep may go
+# anywhere at bounded speed) and REPULSION phases (herders hold still, sheep move
+# away from the nearest herder). The other values frame a mission.
+
+uint8 IDLE = 0       # no mission; herders hold position
+uint8 ACQUIRING = 1  # herders drive to the initial cage (paper section 6)
+uint8 HERDING = 2    # herders move to the step's waypoints
+uint8 REPULSION = 3  # herders hold still; sheep are repelled
+uint8 HOLDING = 4    # the planner is holding the cage (re-planning, fault); herders hold still
+uint8 DONE = 5       # every sheep is in the goal region; herders hold position
+
+std_msgs/Header header   # stamp: when the phase started
+uint8 phase
+uint32 step              # index of the path step this phase belongs to (0 during acquisition)
+float64 duration         # planned duration of this phase [s]; 0 when open-ended
+string reason            # why the planner is in this phase (most useful for HOLDING)
