@@ -31,6 +31,7 @@ from .points import as_points
 from .potential import DEFAULT_POTENTIAL, DistancePotential
 
 _OUTSIDE = -1  # the unbounded face in the dual graph
+_ON_EDGE = 1e-12  # relative distance below which a sheep counts as on a chain segment
 
 
 class SheepCage(NamedTuple):
@@ -82,39 +83,41 @@ class HoleComplex:
     def __init__(self, herders: np.ndarray):
         # Plain Python containers: for a handful of herders numpy's per-call overhead
         # would dominate. gudhi lists every simplex's vertices in increasing order.
-        self.points = herders.tolist()
+        self.points = points = herders.tolist()
         edge_weight: dict[tuple[int, int], float] = {}
-        sorted_triangles: list[list[int]] = []
+        triangles: list[tuple[int, int, int]] = []
+        sides: dict[tuple[int, int], list[int]] = {}
         # Keep the tree referenced: gudhi's skeleton iterator does not, and reads freed memory.
         simplex_tree = gudhi.AlphaComplex(points=herders).create_simplex_tree()
         for simplex, value in simplex_tree.get_skeleton(2):
             if len(simplex) == 2:
                 edge_weight[(simplex[0], simplex[1])] = value
             elif len(simplex) == 3:
-                sorted_triangles.append(simplex)
+                a, b, c = simplex
+                t = len(triangles)
+                # Dual graph: each Delaunay edge joins its two triangles, or its one
+                # triangle and the unbounded face.
+                for edge in ((a, b), (b, c), (a, c)):
+                    if edge in sides:
+                        sides[edge].append(t)
+                    else:
+                        sides[edge] = [t]
+                (ax, ay), (bx, by), (cx, cy) = points[a], points[b], points[c]
+                ccw = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) > 0
+                triangles.append((a, b, c) if ccw else (a, c, b))
         self.edge_weight = edge_weight
-        self.triangles: list[tuple[int, int, int]] = []
-        # Dual graph: each Delaunay edge joins its two triangles, or its one triangle
-        # and the unbounded face.
-        sides: dict[tuple[int, int], list[int]] = {}
-        for t, (a, b, c) in enumerate(sorted_triangles):
-            sides.setdefault((a, b), []).append(t)
-            sides.setdefault((b, c), []).append(t)
-            sides.setdefault((a, c), []).append(t)
+        self.triangles = triangles
         self.across = {edge: (ts[0], ts[1] if len(ts) == 2 else _OUTSIDE) for edge, ts in sides.items()}
-        points = self.points
-        for a, b, c in sorted_triangles:
-            (ax, ay), (bx, by), (cx, cy) = points[a], points[b], points[c]
-            ccw = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) > 0
-            self.triangles.append((a, b, c) if ccw else (a, c, b))
         self.birth = self._hole_birth()
 
     def _hole_birth(self) -> list[float]:
         """Per triangle: the squared radius at which its hole is sealed off from outside."""
-        parent = list(range(len(self.triangles) + 1))   # last slot is the unbounded face
-        outside = len(self.triangles)
-        members = [[t] for t in range(len(self.triangles))] + [[]]
-        birth = [math.inf] * len(self.triangles)
+        count = len(self.triangles)
+        outside = count                                   # the unbounded face's slot
+        parent = list(range(count + 1))
+        members = [[t] for t in range(count)] + [[]]
+        birth = [math.inf] * count
+        weight = self.edge_weight
 
         def find(i: int) -> int:
             while parent[i] != i:
@@ -122,20 +125,20 @@ class HoleComplex:
                 i = parent[i]
             return i
 
-        for edge in sorted(self.across, key=self.edge_weight.__getitem__, reverse=True):
+        for edge in sorted(self.across, key=weight.__getitem__, reverse=True):
             t1, t2 = self.across[edge]
-            if t1 == _OUTSIDE:
-                continue
             r1, r2 = find(t1), find(outside if t2 == _OUTSIDE else t2)
             if r1 == r2:
                 continue
             root_out = find(outside)
-            if root_out in (r1, r2):
+            if root_out == r1 or root_out == r2:
+                # This edge is the widest way out for every triangle of the other side.
                 sealed = r2 if r1 == root_out else r1
+                value = weight[edge]
                 for t in members[sealed]:
-                    birth[t] = self.edge_weight[edge]
+                    birth[t] = value
             parent[r1] = r2
-            members[r2].extend(members[r1])
+            members[r2] += members[r1]
             members[r1] = []
         return birth
 
@@ -143,16 +146,27 @@ class HoleComplex:
         """Index of a Delaunay triangle holding point y (its boundary included), or -1."""
         x0, y0 = y
         points = self.points
+        best, best_t = -math.inf, -1
         for t, (a, b, c) in enumerate(self.triangles):
             (ax, ay), (bx, by), (cx, cy) = points[a], points[b], points[c]
-            if ((bx - ax) * (y0 - ay) - (by - ay) * (x0 - ax) >= 0
-                    and (cx - bx) * (y0 - by) - (cy - by) * (x0 - bx) >= 0
-                    and (ax - cx) * (y0 - cy) - (ay - cy) * (x0 - cx) >= 0):
+            s1 = (bx - ax) * (y0 - ay) - (by - ay) * (x0 - ax)
+            s2 = (cx - bx) * (y0 - by) - (cy - by) * (x0 - bx)
+            s3 = (ax - cx) * (y0 - cy) - (ay - cy) * (x0 - cx)
+            if s1 >= 0 and s2 >= 0 and s3 >= 0:
                 return t
-        return -1
+            # Rounding can put a point on a shared edge outside both triangles: keep
+            # the nearest miss, scaled by the triangle's size.
+            worst = min(s1, s2, s3) / ((bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2 + (cy - ay) ** 2)
+            if worst > best:
+                best, best_t = worst, t
+        return best_t if best > -1e-12 else -1
 
-    def hole_boundary(self, triangle: int) -> list[list[int]]:
-        """Boundary cycles (counter-clockwise around the hole) of ``triangle``'s hole at its birth."""
+    def hole_boundary(self, triangle: int) -> tuple[set[int], list[list[int]]]:
+        """``triangle``'s hole at its birth: its triangles and its boundary cycles.
+
+        The cycles run counter-clockwise around the hole. Every triangle of the hole
+        has the same birth (its way out crosses the same rim), so they share the result.
+        """
         level = self.birth[triangle]
         hole = {triangle}
         stack = [triangle]
@@ -172,7 +186,7 @@ class HoleComplex:
             for u, v in ((a, b), (b, c), (c, a)):
                 if self.edge_weight[(u, v) if u < v else (v, u)] <= level:
                     outgoing.setdefault(u, []).append(v)
-        return self._trace(outgoing)
+        return hole, self._trace(outgoing)
 
     def _trace(self, outgoing: dict[int, list[int]]) -> list[list[int]]:
         # Walk the directed boundary edges (hole on the left). Where the hole pinches
@@ -246,7 +260,7 @@ def verify_cage(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL
     if len(herders) == 0:
         return _report([_uncaged(math.inf, "there are no herders") for _ in sheep], potential)
     herder_list = herders.tolist()
-    distances = [min(math.dist(y, x) for x in herder_list) for y in sheep.tolist()]
+    distances = [min([math.dist(y, x) for x in herder_list]) for y in sheep.tolist()]
 
     unique_index = _distinct(herder_list)
     if len(unique_index) < 3:
@@ -259,7 +273,7 @@ def verify_cage(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL
         return _report([_uncaged(d, why) for d in distances], potential)
 
     results = []
-    chains_by_triangle: dict[int, list[list[int]]] = {}
+    holes: dict[int, list[list[int]]] = {}   # boundary cycles, shared by every triangle of a hole
     for y, d in zip(sheep.tolist(), distances):
         t = complex_.locate(y) if d > 0.0 else -1
         if d == 0.0:
@@ -268,51 +282,68 @@ def verify_cage(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL
             results.append(_uncaged(d, "the sheep is outside the herders' convex hull, "
                                        "so no chain of herders surrounds it"))
         else:
-            if t not in chains_by_triangle:
-                chains_by_triangle[t] = complex_.hole_boundary(t)
-            results.append(_judge(y, d, chains_by_triangle[t], complex_.points, unique_index))
+            if t not in holes:
+                hole, cycles = complex_.hole_boundary(t)
+                holes.update(dict.fromkeys(hole, [_Chain(c, complex_.points, unique_index) for c in cycles]))
+            results.append(_judge(y, d, holes[t]))
     return _report(results, potential)
 
 
-def _judge(y, d, cycles, points, unique_index) -> dict:
-    for cycle in cycles:
-        polygon = [points[i] for i in cycle]
-        edge_distance = _distance_to_polygon_edges(y, polygon)
-        if edge_distance == 0.0 or _inside_polygon(y, polygon):
+class _Chain:
+    """One boundary cycle of a hole, measured once for every sheep in that hole."""
+
+    __slots__ = ("polygon", "width", "chain", "weakest")
+
+    def __init__(self, cycle: list[int], points: list, unique_index: list[int]):
+        self.polygon = [points[i] for i in cycle]
+        lengths = [math.dist(self.polygon[i - 1], self.polygon[i]) for i in range(len(cycle))]
+        longest = max(range(len(lengths)), key=lengths.__getitem__)   # segment (longest-1, longest)
+        self.width = lengths[longest] / 2.0
+        chain = [unique_index[i] for i in cycle]
+        self.chain = _canonical(chain)
+        self.weakest = (chain[longest - 1], chain[longest])
+
+
+def _judge(y, d, chains: list[_Chain]) -> tuple:
+    for g in chains:
+        if _inside_polygon(y, g.polygon):
             break
-    else:  # numerically on the hole's rim
-        return _uncaged(d, "the sheep is on the boundary of a hole of the herders' complex")
-    lengths = [math.dist(polygon[i - 1], polygon[i]) for i in range(len(polygon))]
-    longest = max(range(len(lengths)), key=lengths.__getitem__)   # segment (longest-1, longest)
-    width = lengths[longest] / 2.0
-    chain = [unique_index[i] for i in cycle]
-    result = dict(caged=False, chain=_canonical(chain), chain_width=width, distance=d,
-                  margin=d - width, weakest_segment=(chain[longest - 1], chain[longest]), reason="")
-    if edge_distance <= 1e-12 * max(1.0, width):
-        result["reason"] = "the sheep is on a segment of its caging chain"
-    elif d <= width:
-        result["reason"] = (
-            f"the sheep is as close to a herder (d = {d:.3g} m) as the chain's weakest point "
-            f"(width {width:.3g} m) or closer, so its potential is not below the fence's")
     else:
-        result["caged"] = True
-    return result
+        # Ray casting may put a point on an edge on either side; such a point is on a
+        # chain, where no cage can hold it.
+        for g in chains:
+            if _distance_to_polygon_edges(y, g.polygon) <= _ON_EDGE * (1.0 + d):
+                break
+        else:
+            return _uncaged(d, "the sheep is on the boundary of a hole of the herders' complex")
+    width = g.width
+    reason = ""
+    # A sheep on a chain segment is within half that segment of a herder, so margin <= 0:
+    # only then is the (costlier) on-segment test needed, for the reason.
+    if d <= width:
+        if _distance_to_polygon_edges(y, g.polygon) <= _ON_EDGE * (1.0 + width):
+            reason = "the sheep is on a segment of its caging chain"
+        else:
+            reason = (f"the sheep is as close to a herder (d = {d:.3g} m) as the chain's weakest point "
+                      f"(width {width:.3g} m) or closer, so its potential is not below the fence's")
+    return (d > width, g.chain, width, d, d - width, reason, g.weakest)
 
 
-def _report(results: list[dict], potential: DistancePotential) -> CageReport:
-    """SheepCage records with their potentials, evaluated in one vectorised call."""
-    values = np.asarray(potential(np.array([r["distance"] for r in results]
-                                           + [r["chain_width"] for r in results], dtype=float)),
-                        dtype=float).tolist()
+def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
+    """SheepCage records with their potentials, evaluated in one vectorised call.
+
+    ``results`` rows: (caged, chain, chain_width, distance, margin, reason, weakest_segment).
+    """
     m = len(results)
-    sheep = tuple(SheepCage(potential=values[i], fence_potential=values[m + i], **r)
+    values = np.asarray(potential(np.array([r[3] for r in results] + [r[2] for r in results],
+                                           dtype=float)), dtype=float).tolist()
+    sheep = tuple(SheepCage(r[0], r[1], r[2], r[3], r[4], values[m + i], values[i], r[5], r[6])
                   for i, r in enumerate(results))
     return CageReport(sheep, max(values[:m]) if m else math.nan)
 
 
-def _uncaged(d: float, reason: str) -> dict:
-    return dict(caged=False, chain=(), chain_width=math.nan, distance=float(d), margin=math.nan,
-                weakest_segment=None, reason=reason)
+def _uncaged(d: float, reason: str) -> tuple:
+    return (False, (), math.nan, float(d), math.nan, reason, None)
 
 
 def _distinct(points: list) -> list[int]:

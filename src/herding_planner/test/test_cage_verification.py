@@ -250,3 +250,25 @@ def test_p_max_is_the_largest_potential_any_sheep_feels():
     herders = regular_polygon(4, 2.0, phase=0.0)
     report = verify_cage(herders, [[0, 0], [1.5, 0]])
     assert report.p_max == pytest.approx(0.1 ** 0.5)
+
+
+@pytest.mark.parametrize("n", range(4, 11))
+def test_sheep_on_interior_delaunay_edges_are_located(n):
+    # Rays from the centre to the vertices of a regular polygon run along Delaunay
+    # diagonals, where rounding can put a point outside both neighbouring triangles.
+    herders = regular_polygon(n, 1.5707, centre=(4.0, 2.5), phase=0.77)
+    sheep = (4.0, 2.5)
+    points = np.array(sheep) + 0.2 * (herders - np.array(sheep))   # d = 0.8 R > omega
+    report = verify_cage(herders, points)
+    assert report.all_caged, [s.reason for s in report.sheep]
+
+
+def test_a_point_rounding_puts_outside_both_triangles_of_a_diagonal_is_located():
+    # Found by cage acquisition: a regular octagon and a point on the ray to vertex 7,
+    # which is the Delaunay diagonal (3, 7).
+    octagon = [[5.685561240837415, 2.492631096489447], [5.198477755146374, 3.591473833080087],
+               [4.077058568909434, 4.024052947844797], [2.978215832318795, 3.5369694621537566],
+               [2.5456367175540846, 2.4155502759168166], [3.0327202032451246, 1.3167075393261765],
+               [4.154139389482064, 0.8841284245614665], [5.2529821260727045, 1.3712119102525062]]
+    s = verify_cage(octagon, [[4.745105960304251, 1.8547502167870737]]).sheep[0]
+    assert s.caged, s.reason
