@@ -273,7 +273,7 @@ def verify_cage(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL
         return _report([_uncaged(d, why) for d in distances], potential)
 
     results = []
-    holes: dict[int, list[list[int]]] = {}   # boundary cycles, shared by every triangle of a hole
+    holes: dict[int, list[_Chain]] = {}   # boundary cycles, shared by every triangle of a hole
     for y, d in zip(sheep.tolist(), distances):
         t = complex_.locate(y) if d > 0.0 else -1
         if d == 0.0:

@@ -3,7 +3,8 @@ import subprocess
 import sys
 
 MODULES = ["points", "potential", "cage_verification", "safe_moves", "enclosing_circle",
-           "assignment", "workspace", "cage_acquisition"]
+           "assignment", "workspace", "cage_acquisition", "maps", "team_motion", "guidance",
+           "sheep_prediction", "rrt_caging_planner", "path_verification", "statistics_mode"]
 
 
 def test_caging_core_does_not_import_rclpy():

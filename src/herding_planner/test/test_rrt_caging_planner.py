@@ -1,0 +1,96 @@
+"""The RRT caging planner: paths on the lab maps, every step re-verified independently."""
+import numpy as np
+import pytest
+from shapely.geometry import box
+
+from herding_planner.maps import build_map, shipped_map
+from herding_planner.path_verification import path_problems
+from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.sheep_prediction import predict_sheep
+
+LAB = dict(herder_speed=0.2, sheep_speed=0.08, time_limit=60.0)
+
+
+def plan_on(name, **config):
+    herding_map = shipped_map(name)
+    planner = CagingPlanner(herding_map, PlannerConfig(**{**LAB, **config}))
+    return herding_map, planner.plan(herding_map.start_herders, herding_map.start_sheep)
+
+
+@pytest.mark.parametrize("name", ["lab_narrow_passage", "lab_clutter", "lab_corridor"])
+def test_guided_plans_on_the_lab_maps_are_valid_step_by_step(name):
+    herding_map, result = plan_on(name)
+    assert result.success, result.reason
+    assert result.steps > 5
+    assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08) == []
+    # Per step: the displacement, and a herding-phase window that keeps it safe.
+    assert np.allclose(result.step_displacement,
+                       np.linalg.norm(np.diff(result.configurations, axis=0), axis=2).max(axis=1))
+    assert np.all(result.step_shortest_phase < result.step_longest_phase)
+    assert np.all(result.margins > 0)
+
+
+def test_the_team_deforms_to_pass_the_narrow_passage():
+    herding_map, result = plan_on("lab_narrow_passage")
+    assert result.success, result.reason
+    wall = herding_map.workspace.obstacles[0]
+    opening = herding_map.workspace.obstacles[1].bounds[1] - wall.bounds[3]
+    start_height = np.ptp(result.configurations[0][:, 1])
+    in_gap = [c for c in result.configurations if (np.abs(c[:, 0] - 4.0) < 0.3).any()]
+    assert in_gap, "the path never reaches the passage"
+    squeezed = min(np.ptp(c[:, 1]) for c in in_gap)
+    assert squeezed < start_height and squeezed < opening
+
+
+def test_the_paper_baseline_plans_a_short_herd():
+    # Plain Algorithm 4 explores without guidance; a short herd keeps the test quick.
+    lab = shipped_map("lab_empty")
+    near_goal = build_map({"bounds": [0, 0, 8, 5], "goal": [1.15, 2.0, 2.2, 3.0]}, "near_goal")
+    config = PlannerConfig(**{**LAB, "variant": "paper", "time_limit": 120.0})
+    result = CagingPlanner(near_goal, config).plan(lab.start_herders, lab.start_sheep)
+    assert result.success, result.reason
+    assert result.variant == "paper"
+    assert path_problems(near_goal, result.configurations, result.sheep, 0.2, 0.08) == []
+
+
+def test_same_seed_same_path():
+    _, a = plan_on("lab_clutter", seed=3)
+    _, b = plan_on("lab_clutter", seed=3)
+    assert a.success and np.array_equal(a.configurations, b.configurations)
+
+
+def test_failures_say_why():
+    herding_map = shipped_map("lab_empty")
+    planner = CagingPlanner(herding_map, PlannerConfig(**LAB))
+    result = planner.plan(herding_map.start_herders, [[5.0, 4.0]])
+    assert not result.success and result.reason.startswith("no initial cage")
+    result = planner.plan(herding_map.start_herders, herding_map.start_sheep, time_limit=0.01)
+    assert not result.success and result.reason.startswith("time out")
+    # A goal walled in on every side.
+    ring = box(5.6, 1.4, 7.8, 3.6).difference(box(5.9, 1.7, 7.5, 3.3))
+    walled = build_map({"bounds": [0, 0, 8, 5], "goal": [6.2, 2.0, 7.2, 3.0],
+                        "obstacles": [{"exterior": list(ring.exterior.coords),
+                                       "holes": [list(h.coords) for h in ring.interiors]}]}, "walled")
+    result = CagingPlanner(walled, PlannerConfig(**LAB)).plan(herding_map.start_herders, herding_map.start_sheep)
+    assert not result.success and result.reason.startswith("goal unreachable")
+
+
+@pytest.mark.parametrize("kwargs, problem", [
+    (dict(variant="fast"), "variant"), (dict(rho=0.0), "rho"), (dict(herder_speed=0), "herder_speed"),
+    (dict(goal_test="herders"), "goal_test"), (dict(step_fraction=1.5), "step_fraction"),
+])
+def test_bad_configuration_is_refused(kwargs, problem):
+    with pytest.raises(ValueError, match=problem):
+        PlannerConfig(**kwargs)
+
+
+def test_sheep_prediction_follows_the_cage_and_settles_away_from_herders():
+    c0 = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)
+    c1 = c0 + [1.0, 0.0]
+    moved = predict_sheep(np.array([[1.0, 1.0]]), c0, c1, relaxation=0.0)
+    assert np.allclose(moved, [[2.0, 1.0]])
+    # Off-centre, the repulsion phase moves it away from the nearest herder, never closer.
+    start = np.array([[0.6, 0.7]])
+    settled = predict_sheep(start, c0, c0, relaxation=0.3)
+    distance = lambda p: np.min(np.linalg.norm(c0 - p, axis=1))  # noqa: E731
+    assert distance(settled[0]) > distance(start[0])

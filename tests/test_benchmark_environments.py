@@ -1,0 +1,52 @@
+"""The paper's own simulation environments (shared/envs): they load, and the planner
+crosses the narrowest passage of Table 2 with every step re-verified."""
+import pathlib
+
+import numpy as np
+import pytest
+
+from herding_planner.maps import MapError, load_benchmark_environment
+from herding_planner.path_verification import path_problems
+from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.statistics_mode import DIAMETER, random_start
+
+ENVS = pathlib.Path(__file__).resolve().parents[1].parent / "shared" / "envs"
+FILES = sorted(p.name for p in ENVS.glob("*.json") if p.name != "robot_meshes.json")
+
+
+def test_the_environments_are_there():
+    assert "narrow_passage_90deg_0.3.json" in FILES and "random_polygons_really_planar.json" in FILES, \
+        f"benchmark environments missing from {ENVS}"
+
+
+@pytest.mark.parametrize("name", FILES)
+def test_environment_loads(name):
+    try:
+        env = load_benchmark_environment(ENVS / name)
+    except MapError as exc:
+        assert "names no goal" in str(exc)          # the bug trap has no default goal
+        env = load_benchmark_environment(ENVS / name, goal=(-45, -45, -30, -30))
+    assert env.workspace.extent[0] == pytest.approx(-50.0)
+    assert env.workspace.robot_radius == pytest.approx(0.28)
+    assert env.workspace.free.area > 0.5 * 100 * 100
+
+
+@pytest.mark.parametrize("n", [4, 7])
+def test_guided_planner_crosses_the_narrowest_passage(n):
+    env = load_benchmark_environment(ENVS / "narrow_passage_90deg_0.3.json")      # gap 6, ratio 0.6
+    herders, sheep = random_start(env, n, 1, np.random.default_rng(n))
+    assert np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)) == pytest.approx(DIAMETER)
+    config = PlannerConfig(herder_speed=1.0, sheep_speed=1.0, goal_test="sheep_and_herders", time_limit=60)
+    result = CagingPlanner(env, config).plan(herders, sheep, seed=0)
+    assert result.success, result.reason
+    assert path_problems(env, result.configurations, result.sheep, 1.0, 1.0, "sheep_and_herders") == []
+    crossing = [c for c in result.configurations if abs(c.mean(axis=0)[0]) < 1.0]
+    assert crossing and min(np.ptp(c[:, 1]) for c in crossing) < 6.0   # squeezed through the gap
+
+
+def test_two_and_three_sheep_starts_are_caged():
+    env = load_benchmark_environment(ENVS / "narrow_passage_90deg_0.5.json")
+    from herding_planner.cage_verification import verify_cage
+    for count in (2, 3):
+        herders, sheep = random_start(env, 6, count, np.random.default_rng(count))
+        assert sheep.shape == (count, 2) and verify_cage(herders, sheep).all_caged
