@@ -14,8 +14,9 @@ v_s = v_r (their 3 eps_r safety rule). Environments come from shared/envs.
   ring around it and 26 % of its inside), and G4 = [28, 28, 48, 48], an open corner.
 
 Each cell runs ``--starts`` start formations x ``--runs`` seeds of the guided planner
-and ``--baseline-runs`` seeds of the plain Algorithm 4 on the same starts. ``--full``
-is the paper's size (20 starts x 50 runs for both). Runs go to ``--jobs`` processes.
+and, on the first ``--baseline-starts`` of the same starts, ``--baseline-runs`` seeds of
+the plain Algorithm 4. ``--full`` is the paper's size (20 starts x 50 runs for both).
+Runs go to ``--jobs`` processes.
 Run: scripts/run_benchmark.sh rrt_tables [--tables 2 3] [--full]
 """
 import argparse
@@ -90,6 +91,8 @@ def main():
     parser.add_argument("--starts", type=int, default=3, help="start formations per cell")
     parser.add_argument("--runs", type=int, default=2, help="guided runs per start")
     parser.add_argument("--baseline-runs", type=int, default=1, help="Algorithm 4 runs per start")
+    parser.add_argument("--baseline-starts", type=int, default=1,
+                        help="starts per cell the baseline runs on (it mostly times out, 30 s a run)")
     parser.add_argument("--sheep", type=int, default=1, choices=[1, 2, 3])
     parser.add_argument("--timeout", type=float, default=30.0)
     parser.add_argument("--jobs", type=int, default=2)
@@ -97,7 +100,7 @@ def main():
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     if args.full:
-        args.starts, args.runs, args.baseline_runs = 20, 50, 50
+        args.starts, args.runs, args.baseline_runs, args.baseline_starts = 20, 50, 50, 20
     if not args.envs.is_dir():
         sys.exit(f"no benchmark environments in {args.envs} (pass --envs)")
 
@@ -107,12 +110,13 @@ def main():
         for n in TEAM_SIZES:
             for s in range(args.starts):
                 start_seed = args.seed * 1_000_003 + c * 10_007 + n * 101 + s
-                for variant, runs in (("guided", args.runs), ("paper", args.baseline_runs)):
+                baseline_runs = args.baseline_runs if s < args.baseline_starts else 0
+                for variant, runs in (("guided", args.runs), ("paper", baseline_runs)):
                     for r in range(runs):
                         tasks.append((env_file, goal, variant, n, args.sheep, start_seed, r, args.timeout))
-    print(f"{len(tasks)} planner runs on {args.jobs} processes "
-          f"({args.starts} starts/cell, {args.runs} guided + {args.baseline_runs} baseline runs/start, "
-          f"{args.sheep} sheep, {args.timeout:.0f} s limit)", flush=True)
+    print(f"{len(tasks)} planner runs on {args.jobs} processes: per cell {args.starts} starts x "
+          f"{args.runs} guided runs, {min(args.starts, args.baseline_starts)} starts x {args.baseline_runs} "
+          f"baseline runs; {args.sheep} sheep, {args.timeout:.0f} s limit", flush=True)
     started = time.perf_counter()
     outcomes: dict = {}
     with multiprocessing.Pool(args.jobs) as pool:
@@ -125,7 +129,7 @@ def main():
     def cell_text(key):
         runs = outcomes.get(key, [])
         if not runs:
-            return "      -      "
+            return "     (none)   "
         times = [t for ok, t in runs if ok]
         rate = 100.0 * len(times) / len(runs)
         return f"{np.mean(times):5.1f} s {rate:4.0f}%" if times else f"  -   {rate:4.0f}%"
@@ -134,16 +138,13 @@ def main():
         rows = [c for c in cells if c[0] == table]
         if not rows:
             continue
-        print(f"\n{table}: mean time of successful runs, success rate "
-              f"({'ours (guided)'} | {'Algorithm 4 baseline'} | paper)")
-        print(f"{'':>12} | " + " | ".join(f"{n} robots: {'ours':>13} {'baseline':>13} {'paper':>11}"
-                                         for n in TEAM_SIZES))
+        print(f"\n{table}: mean time of successful runs and success rate; per team size: "
+              "ours (guided) / Algorithm 4 baseline / paper")
+        print(f"{'':>11} | " + " | ".join(f"{f'{n} robots':^42}" for n in TEAM_SIZES))
         for _, label, env_file, goal, paper in rows:
-            parts = []
-            for n, (pt, ps) in zip(TEAM_SIZES, paper):
-                parts.append(f"{'':>9} {cell_text((env_file, goal, 'guided', n)):>13} "
-                             f"{cell_text((env_file, goal, 'paper', n)):>13} {pt:4.1f} s {ps:3d}%")
-            print(f"{label:>12} | " + " | ".join(parts))
+            parts = [f"{cell_text((env_file, goal, 'guided', n))} / {cell_text((env_file, goal, 'paper', n))}"
+                     f" / {pt:4.1f} s {ps:3d}%" for n, (pt, ps) in zip(TEAM_SIZES, paper)]
+            print(f"{label:>11} | " + " | ".join(parts))
     print(f"\nwall time {time.perf_counter() - started:.0f} s")
 
 

@@ -42,6 +42,10 @@ class ClearanceGrid:
         self.clearance = np.maximum(
             ndimage.distance_transform_edt(self.free) * self.resolution - np.sqrt(2.0) * self.resolution, 0.0)
         self.clearance[~self.free] = 0.0
+        gx, gy = np.gradient(self.clearance)
+        norm = np.hypot(gx, gy)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self._away = np.where(norm[..., None] > 0, np.stack([gx, gy], axis=-1) / norm[..., None], 0.0)
 
     def cell(self, points) -> tuple[np.ndarray, np.ndarray]:
         ij = np.rint((np.asarray(points, dtype=float).reshape(-1, 2) - self.origin) / self.resolution).astype(int)
@@ -50,6 +54,22 @@ class ClearanceGrid:
     def clearance_at(self, points) -> np.ndarray:
         """Clearance [m] at each point: the disc of that radius about it is free (0 if unknown)."""
         return self.clearance[self.cell(points)]
+
+    def away_from_obstacles(self, points) -> np.ndarray:
+        """Unit vectors (k, 2) pointing up the clearance, away from the nearest obstacle."""
+        return self._away[self.cell(points)]
+
+    def slide(self, starts, ends) -> np.ndarray:
+        """The moves starts -> ends with their components into nearby obstacles removed.
+
+        A herder blocked by a wall then slides along it instead of stopping.
+        """
+        starts = np.asarray(starts, dtype=float)
+        move = np.asarray(ends, dtype=float) - starts
+        away = self.away_from_obstacles(starts)
+        into = np.minimum(np.einsum("ij,ij->i", move, away), 0.0)
+        near = self.clearance_at(starts) < np.linalg.norm(move, axis=1) + self.resolution
+        return starts + move - np.where(near, into, 0.0)[:, None] * away
 
     def centre_of(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
         return self.origin + np.stack([i, j], axis=-1) * self.resolution

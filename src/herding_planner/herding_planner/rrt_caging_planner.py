@@ -18,11 +18,13 @@ same checks. They differ only in where they sample and how far they extend:
   (every herder moved in a random direction by less than margin/2, so the result
   still cages); extend from the nearest node by one discretised action (Algorithm 5):
   the best action with probability 1 - rho, a random one with probability rho.
-* ``variant="guided"`` (ours): additionally, with probability ``guidance``, sample the
-  formation ahead of the most advanced node along a clearance-weighted shortest path
-  for the flock (guidance.py), its shape the start formation squeezed herder by
-  herder to the local clearance; extend up to ``connect_steps`` actions towards the
-  sample (RRT-Connect style); shortcut the found path with the same checks.
+* ``variant="guided"`` (ours): additionally, with probability ``guidance``, sample a
+  cage ahead of the most advanced node along a clearance-weighted shortest path for
+  the flock (guidance.py) -- the widest regular polygon about the flock that fits the
+  local clearance, or the node's own shape carried along -- or reshape the cage where
+  the flock is; extend up to ``connect_steps`` actions towards the sample (RRT-Connect
+  style), herders blocked by a wall sliding along it; explore more widely while the
+  flock makes no headway; shortcut the found path with the same checks.
 
 Sheep prediction: sheep_prediction.py (the sheep move with the cage, then settle away
 from the nearest herder). It is only used to *plan*: safety never rests on it, as
@@ -232,6 +234,11 @@ class CagingPlanner:
         r = rng.uniform(0, tree.margin[k] / 2.0, len(c))
         return c + r[:, None] * np.c_[np.cos(phi), np.sin(phi)]
 
+    def _smallest_cage_radius(self, sheep: np.ndarray, n: int) -> float:
+        """Radius of the regular n-gon about the flock that still leaves it a little margin."""
+        spread = float(np.max(np.linalg.norm(sheep - sheep.mean(axis=0), axis=1)))
+        return (spread + 0.05 * self._diameter) / (1.0 - math.sin(math.pi / n))
+
     def _guided_sample(self, tree: _Tree, path: GuidancePath, rng) -> np.ndarray:
         size = tree.size
         best = float(tree.progress[:size].max())
@@ -256,8 +263,7 @@ class CagingPlanner:
             slots = np.empty(n)
             slots[np.argsort(angles)] = 2 * np.pi * np.arange(n) / n
             phase = np.angle(np.mean(np.exp(1j * (angles - slots)))) + rng.normal(0.0, 0.15)
-            spread = float(np.max(np.linalg.norm(tree.sheep[k] - flock, axis=1)))
-            smallest = (spread + 0.05 * self._diameter) / (1.0 - math.sin(math.pi / n))
+            smallest = self._smallest_cage_radius(tree.sheep[k], n)
             radius = float(np.clip(0.9 * float(self.grid.clearance_at(centre)[0]), smallest, 0.5 * self._diameter))
             rel = radius * np.c_[np.cos(slots + phase), np.sin(slots + phase)]
         else:  # or the node's own shape, carried along
@@ -335,6 +341,9 @@ class CagingPlanner:
                 else:
                     target = self._best_action(tree.configs[near], c_rand, margin)
                 vertex = self._new_vertex(tree, near, target)
+                if vertex is None and path is not None:
+                    # Guided: herders blocked by a wall slide along it instead.
+                    vertex = self._new_vertex(tree, near, self.grid.slide(tree.configs[near], target))
                 if vertex is None:
                     break
                 c_new, f_new, m_new = vertex

@@ -3,12 +3,16 @@ with the sheep we add to them (their code had none).
 
 n herders drawn uniformly in the box x in [20, 50], y in [-50, -20], kept only if
 they cage a sheep, scaled about their centroid to diameter 10 (largest distance
-between two herders) and kept only if every herder is then in free space and no two
-robots overlap. The sheep
-go where the cage holds them best: the first at the point of largest margin among
-candidates inside the formation, more sheep around it on a small circle, all caged.
+between two herders) and kept only if every herder is then in free space, no two
+robots overlap and no obstacle reaches into the formation (our addition: a cage with a
+wall through it would split the flock's room, and the authors' formations had no
+sheep to say where the room is). The sheep go where the cage holds them best: the
+first at the point of largest margin among candidates inside the formation, more
+sheep around it on a small circle, all caged and in free space.
 """
 import numpy as np
+import shapely
+from shapely.geometry import MultiPoint
 
 from .cage_verification import verify_cage
 
@@ -17,12 +21,15 @@ BOX_X, BOX_Y, DIAMETER = (20.0, 50.0), (-50.0, -20.0), 10.0
 
 def random_start(herding_map, n: int, sheep_count: int, rng: np.random.Generator,
                  tries: int = 50000):
+    obstacles = shapely.union_all(herding_map.workspace.obstacles) if herding_map.workspace.obstacles else None
     for _ in range(tries):
         herders = np.c_[rng.uniform(*BOX_X, n), rng.uniform(*BOX_Y, n)]
         centre = herders.mean(axis=0)
         span = np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1))
         herders = centre + (herders - centre) * (DIAMETER / span)
         if not herding_map.workspace.points_free(herders).all():
+            continue
+        if obstacles is not None and shapely.intersects(MultiPoint(herders).convex_hull, obstacles):
             continue
         gaps = np.linalg.norm(herders[:, None] - herders[None], axis=-1) + np.eye(n) * 1e9
         if gaps.min() < 2.0 * herding_map.workspace.robot_radius:
