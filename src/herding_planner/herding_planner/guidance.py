@@ -35,13 +35,14 @@ class ClearanceGrid:
         ys = ymin + np.arange(self.shape[1]) * self.resolution
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
         self.free = shapely.intersects_xy(workspace.free, gx, gy)
-        # Distance to the nearest blocked cell centre, less the raster's doubt: the free
-        # space's edge may lie up to half a cell diagonal nearer, and a query point up
-        # to half a cell diagonal from its cell's centre. So a disc of radius
-        # clearance_at(p) about any point p is free: a safe bound, not an estimate.
-        self.clearance = np.maximum(
-            ndimage.distance_transform_edt(self.free) * self.resolution - np.sqrt(2.0) * self.resolution, 0.0)
-        self.clearance[~self.free] = 0.0
+        # Distance to the nearest blocked cell centre, less half a cell: an estimate,
+        # for shaping cages and the flock's path...
+        distance = ndimage.distance_transform_edt(self.free) * self.resolution
+        self.clearance = np.where(self.free, np.maximum(distance - 0.5 * self.resolution, 0.0), 0.0)
+        # ...and a safe bound for collision checks: the free space's edge may lie up to
+        # half a cell diagonal nearer, and a query point up to half a cell diagonal from
+        # its cell's centre, so a disc of radius safe_clearance_at(p) about p is free.
+        self.safe_clearance = np.where(self.free, np.maximum(distance - np.sqrt(2.0) * self.resolution, 0.0), 0.0)
         gx, gy = np.gradient(self.clearance)
         norm = np.hypot(gx, gy)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -52,8 +53,12 @@ class ClearanceGrid:
         return (np.clip(ij[:, 0], 0, self.shape[0] - 1), np.clip(ij[:, 1], 0, self.shape[1] - 1))
 
     def clearance_at(self, points) -> np.ndarray:
-        """Clearance [m] at each point: the disc of that radius about it is free (0 if unknown)."""
+        """Estimated clearance [m] at each point (nearest cell)."""
         return self.clearance[self.cell(points)]
+
+    def safe_clearance_at(self, points) -> np.ndarray:
+        """A clearance [m] at each point such that the disc of that radius about it is free."""
+        return self.safe_clearance[self.cell(points)]
 
     def away_from_obstacles(self, points) -> np.ndarray:
         """Unit vectors (k, 2) pointing up the clearance, away from the nearest obstacle."""
@@ -68,7 +73,7 @@ class ClearanceGrid:
         move = np.asarray(ends, dtype=float) - starts
         away = self.away_from_obstacles(starts)
         into = np.minimum(np.einsum("ij,ij->i", move, away), 0.0)
-        near = self.clearance_at(starts) < np.linalg.norm(move, axis=1) + self.resolution
+        near = self.safe_clearance_at(starts) < np.linalg.norm(move, axis=1) + self.resolution
         return starts + move - np.where(near, into, 0.0)[:, None] * away
 
     def centre_of(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:

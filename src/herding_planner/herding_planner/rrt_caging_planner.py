@@ -235,9 +235,11 @@ class CagingPlanner:
         return c + r[:, None] * np.c_[np.cos(phi), np.sin(phi)]
 
     def _smallest_cage_radius(self, sheep: np.ndarray, n: int) -> float:
-        """Radius of the regular n-gon about the flock that still leaves it a little margin."""
+        """The smallest regular n-gon about the flock worth sampling: a little margin left,
+        and neighbouring herders at least two robot radii apart."""
         spread = float(np.max(np.linalg.norm(sheep - sheep.mean(axis=0), axis=1)))
-        return (spread + 0.05 * self._diameter) / (1.0 - math.sin(math.pi / n))
+        return max((spread + 0.02 * self._diameter) / (1.0 - math.sin(math.pi / n)),
+                   1.05 * self.workspace.robot_radius / math.sin(math.pi / n))
 
     def _guided_sample(self, tree: _Tree, path: GuidancePath, rng) -> np.ndarray:
         size = tree.size

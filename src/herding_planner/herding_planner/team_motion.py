@@ -42,14 +42,14 @@ def motion_is_free(workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid=No
 
     c0 must itself be free (the planner's tree nodes are). Herders that stay put need
     no check. With a :class:`~herding_planner.guidance.ClearanceGrid`, a herder whose
-    whole move lies within the (safely under-estimated) clearance at its start is
+    whole move lies within the safe clearance at its start is
     free without asking shapely; every other moving herder's segment must lie in the
     free space.
     """
     step = np.linalg.norm(c1 - c0, axis=1)
     moving = step > 0
     if grid is not None and moving.any():
-        moving &= grid.clearance_at(c0) < step
+        moving &= grid.safe_clearance_at(c0) < step
     if moving.any():
         lines = shapely.linestrings(np.stack([c0[moving], c1[moving]], axis=1))
         if not shapely.covers(workspace.free, lines).all():
