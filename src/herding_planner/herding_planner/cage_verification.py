@@ -267,7 +267,7 @@ def verify_cage(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL
         why = (f"fewer than 3 herders ({len(herders)})" if len(herders) < 3
                else f"fewer than 3 distinct herder positions ({len(unique_index)}; the rest coincide)")
         return _report([_uncaged(d, why) for d in distances], potential)
-    complex_ = HoleComplex(herders[unique_index])
+    complex_ = HoleComplex(herders if len(unique_index) == len(herders) else herders[unique_index])
     if not complex_.triangles:
         why = "the herders are collinear, so they enclose no region"
         return _report([_uncaged(d, why) for d in distances], potential)
@@ -335,8 +335,10 @@ def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
     ``results`` rows: (caged, chain, chain_width, distance, margin, reason, weakest_segment).
     """
     m = len(results)
-    values = np.asarray(potential(np.array([r[3] for r in results] + [r[2] for r in results],
-                                           dtype=float)), dtype=float).tolist()
+    distances = [r[3] for r in results] + [r[2] for r in results]
+    of_floats = getattr(potential, "of_floats", None)
+    values = (of_floats(distances) if of_floats is not None
+              else np.asarray(potential(np.array(distances, dtype=float)), dtype=float).tolist())
     sheep = tuple(SheepCage(r[0], r[1], r[2], r[3], r[4], values[m + i], values[i], r[5], r[6])
                   for i, r in enumerate(results))
     return CageReport(sheep, max(values[:m]) if m else math.nan)

@@ -11,6 +11,9 @@ import numpy as np
 
 def as_points(values, name: str) -> np.ndarray:
     """``values`` as a float (k, 2) array; ValueError if it is not finite and k x 2."""
+    if isinstance(values, np.ndarray) and values.dtype == np.float64 and values.ndim == 2 \
+            and values.shape[1] == 2 and np.isfinite(values).all():
+        return values   # the common case, on the planner's hot path
     try:
         points = np.asarray(values, dtype=float)
     except (TypeError, ValueError) as exc:

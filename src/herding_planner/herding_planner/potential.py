@@ -34,6 +34,11 @@ class ExponentialPotential:
     def __call__(self, distance):
         return np.power(self.base, distance)
 
+    def of_floats(self, distances: list[float]) -> list[float]:
+        """The same for a short list of floats, without numpy's per-call overhead."""
+        base = self.base
+        return [base ** d for d in distances]
+
 
 @dataclass(frozen=True)
 class InverseDistancePotential:
