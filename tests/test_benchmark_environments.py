@@ -40,8 +40,15 @@ def test_guided_planner_crosses_the_narrowest_passage(n):
     result = CagingPlanner(env, config).plan(herders, sheep, seed=0)
     assert result.success, result.reason
     assert path_problems(env, result.configurations, result.sheep, 1.0, 1.0, "sheep_and_herders") == []
-    crossing = [c for c in result.configurations if abs(c.mean(axis=0)[0]) < 1.0]
-    assert crossing and min(np.ptp(c[:, 1]) for c in crossing) < 6.0   # squeezed through the gap
+    # The flock went through the gap between the wedge tips (gap 6, less than the
+    # formation's diameter 10), so the herders there must have closed in.
+    bottom_tip = max(o.bounds[3] for o in env.workspace.obstacles if o.bounds[1] < 0)
+    top_tip = min(o.bounds[1] for o in env.workspace.obstacles if o.bounds[3] > 0)
+    assert top_tip - bottom_tip == pytest.approx(6.0, abs=0.01)
+    assert (result.sheep[0][:, 0] > 0).all() and (result.sheep[-1][:, 0] < 0).all()
+    at_gap = np.concatenate([c[np.abs(c[:, 0]) < 0.5] for c in result.configurations])
+    slope = np.abs(at_gap[:, 0])              # the 90-degree wedges open at 45 degrees
+    assert len(at_gap) and ((at_gap[:, 1] > bottom_tip - slope) & (at_gap[:, 1] < top_tip + slope)).all()
 
 
 def test_two_and_three_sheep_starts_are_caged():
