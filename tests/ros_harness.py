@@ -54,6 +54,11 @@ def allocate_domain_id() -> int:
 
 
 def pytest_configure(config):
+    # A shell that starts us in the background (as CI may) leaves SIGINT ignored, and an
+    # ignored signal stays ignored in every child: node processes could not be stopped
+    # with Ctrl-C. A handler is reset to the default on exec, so install one.
+    if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     # Before anything imports rclpy or starts a process: both read these at start-up.
     os.environ["ROS_DOMAIN_ID"] = str(allocate_domain_id())
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
