@@ -11,7 +11,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-import shapely
 
 from .workspace import Workspace
 
@@ -50,10 +49,8 @@ def motion_is_free(workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid=No
     moving = step > 0
     if grid is not None and moving.any():
         moving &= grid.safe_clearance_at(c0) < step
-    if moving.any():
-        lines = shapely.linestrings(np.stack([c0[moving], c1[moving]], axis=1))
-        if not shapely.covers(workspace.free, lines).all():
-            return False
+    if moving.any() and not workspace.lines_free(c0[moving], c1[moving]).all():
+        return False
     return closest_approach(c0, c1) >= 2.0 * workspace.robot_radius
 
 

@@ -74,6 +74,9 @@ class Workspace:
         moving = np.any(a != b, axis=1)
         result = self.points_free(a) & self.points_free(b)
         if moving.any():
-            lines = shapely.linestrings(np.stack([a[moving], b[moving]], axis=1))
-            result[moving] &= shapely.covers(self.free, lines)
+            result[moving] &= self.lines_free(a[moving], b[moving])
         return result
+
+    def lines_free(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """Per segment (float (k, 2) arrays, start != end, no checks): inside the free space?"""
+        return shapely.covers(self.free, shapely.linestrings(np.stack([starts, ends], axis=1)))
