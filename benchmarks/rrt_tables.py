@@ -120,7 +120,7 @@ def main():
     started = time.perf_counter()
     outcomes: dict = {}
     with multiprocessing.Pool(args.jobs) as pool:
-        for k, (task, success, seconds, reason) in enumerate(pool.imap_unordered(_run, tasks, chunksize=1)):
+        for k, (task, success, seconds, _reason) in enumerate(pool.imap_unordered(_run, tasks, chunksize=1)):
             env_file, goal, variant, n = task[:4]
             outcomes.setdefault((env_file, goal, variant, n), []).append((success, seconds))
             if (k + 1) % 50 == 0:

@@ -66,7 +66,7 @@ def test_a_node_in_another_domain_is_not_heard(ros, launch):
 def test_failure_report_shows_the_node_log_and_sigint_is_enforced(pytester, monkeypatch):
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(TESTS_DIR), os.environ.get("PYTHONPATH", "")]))
     pytester.makeconftest('pytest_plugins = ["ros_harness"]')
-    pytester.makepyfile(test_inner=textwrap.dedent(f"""
+    pytester.makepyfile(test_inner=textwrap.dedent("""
         import sys
 
         NODE = [sys.executable, "-c",
