@@ -22,6 +22,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'mocap_bridge = herding_bridge.bridge_node:main',
         ],
     },
 )

@@ -1,0 +1,21 @@
+# Parameters of one herder's mocap bridge. Run it with
+#   ros2 run herding_bridge mocap_bridge --ros-args -r __ns:=/herder_0 \
+#     --params-file share/herding_bridge/config/mocap_bridge.yaml -p robot_names:=[herder_0]
+/**:
+  ros__parameters:
+    robot_names: [herder_0]
+    pose_topic: /vicon/{name}/{name}
+    max_speed: 0.2            # v_r [m/s]; must match the planner's
+    gain: 5.0                 # [1/s]
+    position_tolerance: 0.005 # [m]
+    heading: 0.0              # [rad]
+    heading_gain: 2.0         # [1/s]
+    max_yaw_rate: 1.0         # [rad/s]
+    wheel_angles_deg: [90.0, 210.0, 330.0]
+    wheel_radius: 0.03        # [m]
+    base_radius: 0.10         # [m]
+    max_wheel_speed: 20.0     # [rad/s]
+    pose_timeout: 0.1         # [s]
+    plan_timeout: 0.5         # [s]
+    max_plausible_speed: 1.0  # [m/s]
+    control_rate: 50.0        # [Hz]

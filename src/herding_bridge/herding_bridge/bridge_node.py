@@ -1,0 +1,242 @@
+"""Mocap bridge node: VICON-style poses + the planner's waypoints -> herder velocity commands.
+
+One instance per herder (``robot_names: [herder_0]``, run in a namespace of its own) or
+one for the whole team. Per robot ``r``:
+
+subscribes
+  /vicon/<r>/<r>            geometry_msgs/PoseStamped, world frame, sensor-data QoS
+  /herding/phase            herding_msgs/Phase (reliable, transient local)
+  /herding/waypoints        herding_msgs/TeamWaypoints (reliable, transient local)
+publishes
+  /<r>/cmd_vel              geometry_msgs/TwistStamped, body frame <r>/base_link
+  /<r>/wheel_speeds         herding_msgs/WheelSpeeds [rad/s], sign convention in omni_kinematics.py
+  /<r>/led                  std_msgs/ColorRGBA, the phase colour (magenta: stopped by the watchdog)
+
+In ACQUIRING and HERDING the robot drives to its waypoint of the current step; in every
+other phase, and whenever the pose is invalid or stale or the plan is stale, it commands
+zero. A command is computed on every accepted pose (lowest latency); a timer at
+``control_rate`` enforces the watchdog when poses stop arriving. Only rclpy, the message
+packages and numpy are imported: the node runs on a herder's Raspberry Pi.
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+import rclpy
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from herding_msgs.msg import Phase, TeamWaypoints, WheelSpeeds
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data)
+from std_msgs.msg import ColorRGBA
+
+from .omni_kinematics import OmniBase
+from .phase_lights import MOVING_PHASES, phase_colour
+from .pose_watchdog import PoseWatchdog
+from .waypoint_control import WaypointController
+
+PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def stamp_seconds(stamp) -> float:
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+class _Robot:
+    def __init__(self, name: str, watchdog: PoseWatchdog):
+        self.name = name
+        self.watchdog = watchdog
+        self.stopped_because = "starting"
+        self.cmd_pub = self.wheel_pub = self.led_pub = None
+
+
+class MocapBridge(Node):
+    def __init__(self, **kwargs):
+        super().__init__("mocap_bridge", **kwargs)
+        p = self._declare_parameters()
+        self.base = OmniBase(tuple(math.radians(a) for a in p["wheel_angles_deg"]),
+                             p["wheel_radius"], p["base_radius"], p["max_wheel_speed"])
+        self.controller = WaypointController(p["gain"], p["max_speed"], p["position_tolerance"],
+                                             p["heading"], p["heading_gain"], p["max_yaw_rate"])
+        self.plan_timeout = p["plan_timeout"]
+        self.phase: Phase | None = None
+        self.waypoints: TeamWaypoints | None = None
+        self.robots: dict[str, _Robot] = {}
+        for name in p["robot_names"]:
+            robot = _Robot(name, PoseWatchdog(p["pose_timeout"], p["max_plausible_speed"]))
+            robot.cmd_pub = self.create_publisher(TwistStamped, f"/{name}/cmd_vel", 10)
+            robot.wheel_pub = self.create_publisher(WheelSpeeds, f"/{name}/wheel_speeds", 10)
+            robot.led_pub = self.create_publisher(ColorRGBA, f"/{name}/led", PLAN_QOS)
+            self.create_subscription(PoseStamped, p["pose_topic"].format(name=name),
+                                     lambda msg, r=robot: self._on_pose(r, msg), qos_profile_sensor_data)
+            self.robots[name] = robot
+        self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
+        self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
+        self.create_timer(1.0 / p["control_rate"], self._watchdog_tick)
+        self.get_logger().info(f"bridging {', '.join(self.robots)}: wheels at {p['wheel_angles_deg']} deg, "
+                               f"v_r {p['max_speed']} m/s, pose timeout {p['pose_timeout']} s")
+
+    def _declare_parameters(self) -> dict:
+        spec = {
+            "robot_names": ([""], "herders this bridge drives (motion-capture subject names)"),
+            "pose_topic": ("/vicon/{name}/{name}", "pose topic per robot; {name} is replaced"),
+            "max_speed": (0.2, "v_r: the largest translational speed [m/s]; the plan's safety assumes it"),
+            "gain": (5.0, "proportional gain of the waypoint controller [1/s]"),
+            "position_tolerance": (0.005, "closer to the waypoint than this counts as arrived [m]"),
+            "heading": (0.0, "yaw the herder holds [rad]"),
+            "heading_gain": (2.0, "proportional gain of the heading controller [1/s]"),
+            "max_yaw_rate": (1.0, "largest yaw rate [rad/s]"),
+            "wheel_angles_deg": ([90.0, 210.0, 330.0], "wheel mount angles from body x, counter-clockwise [deg]"),
+            "wheel_radius": (0.03, "wheel radius [m]"),
+            "base_radius": (0.10, "centre of the base to the wheels' contact points [m]"),
+            "max_wheel_speed": (20.0, "wheel speed limit [rad/s]; all wheels are scaled together above it"),
+            "pose_timeout": (0.1, "a pose older than this stops the robot [s]"),
+            "plan_timeout": (0.5, "a phase flag older than this stops the robot [s]"),
+            "max_plausible_speed": (1.0, "a pose jumping faster than this is rejected [m/s]"),
+            "control_rate": (50.0, "watchdog rate [Hz]"),
+        }
+        values = {}
+        for name, (default, text) in spec.items():
+            values[name] = self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
+        problems = []
+        names = [n for n in values["robot_names"] if n]
+        if not names:
+            problems.append("robot_names is empty: name at least one herder")
+        if len(set(names)) != len(names):
+            problems.append(f"robot_names has duplicates: {names}")
+        values["robot_names"] = names
+        for name in ("max_speed", "gain", "heading_gain", "max_yaw_rate", "wheel_radius", "base_radius",
+                     "max_wheel_speed", "pose_timeout", "plan_timeout", "max_plausible_speed", "control_rate"):
+            if not (isinstance(values[name], (int, float)) and math.isfinite(values[name]) and values[name] > 0):
+                problems.append(f"{name} must be a positive number, got {values[name]!r}")
+        if len(values["wheel_angles_deg"]) != 3:
+            problems.append(f"wheel_angles_deg needs three angles, got {list(values['wheel_angles_deg'])}")
+        if problems:
+            raise ValueError("; ".join(problems))
+        return values
+
+    # ------------------------------------------------------------------ inputs
+
+    def _on_phase(self, msg: Phase):
+        self.phase = msg
+        for robot in self.robots.values():
+            robot.led_pub.publish(self._led(robot))
+
+    def _on_waypoints(self, msg: TeamWaypoints):
+        if len(msg.herder_names) != len(msg.targets):
+            self.get_logger().error(f"waypoints of step {msg.step} name {len(msg.herder_names)} herders "
+                                    f"but give {len(msg.targets)} targets: ignored")
+            return
+        self.waypoints = msg
+
+    def _on_pose(self, robot: _Robot, msg: PoseStamped):
+        p, q = msg.pose.position, msg.pose.orientation
+        problem = robot.watchdog.offer(p.x, p.y, p.z, q.x, q.y, q.z, q.w, stamp_seconds(msg.header.stamp))
+        if problem:
+            self._stop(robot, problem)
+            return
+        self._command(robot)
+
+    def _watchdog_tick(self):
+        now = self.get_clock().now().nanoseconds * 1e-9
+        for robot in self.robots.values():
+            if robot.watchdog.fresh_pose(now) is None:
+                self._stop(robot, robot.watchdog.last_problem)
+            else:
+                self._command(robot)
+
+    # ------------------------------------------------------------------ outputs
+
+    def _command(self, robot: _Robot):
+        now = self.get_clock().now().nanoseconds * 1e-9
+        pose = robot.watchdog.fresh_pose(now)
+        if pose is None:
+            self._stop(robot, robot.watchdog.last_problem)
+            return
+        why = self._plan_problem(robot, now)
+        if why is None:
+            target = self._target(robot)
+            if target is None:
+                why = f"no waypoint for {robot.name} in step {self.phase.step}"
+        if why is not None:
+            self._publish(robot, (0.0, 0.0, 0.0), why)
+            return
+        limit = self.waypoints.max_speed if self.waypoints.max_speed > 0 else None
+        self._publish(robot, self.controller.body_twist((pose.x, pose.y), pose.yaw, target, limit), "")
+
+    def _plan_problem(self, robot: _Robot, now: float) -> str | None:
+        """None when the robot should track its waypoint; '' to hold still; else a fault."""
+        if self.phase is None:
+            return "no phase flag received yet"
+        age = now - stamp_seconds(self.phase.header.stamp)
+        if age > self.plan_timeout:
+            return f"plan is stale (phase flag {age:.2f} s old, timeout {self.plan_timeout} s)"
+        if self.phase.phase not in MOVING_PHASES:
+            return ""
+        if self.waypoints is None or self.waypoints.step != self.phase.step:
+            return f"no waypoints for step {self.phase.step} yet"
+        return None
+
+    def _target(self, robot: _Robot):
+        for name, point in zip(self.waypoints.herder_names, self.waypoints.targets):
+            if name == robot.name:
+                if not (math.isfinite(point.x) and math.isfinite(point.y)):
+                    return None
+                return (point.x, point.y)
+        return None
+
+    def _stop(self, robot: _Robot, why: str):
+        self._publish(robot, (0.0, 0.0, 0.0), why)
+
+    def _publish(self, robot: _Robot, twist, fault: str):
+        if fault != robot.stopped_because:
+            if fault:
+                self.get_logger().error(f"{robot.name}: stopping: {fault}")
+            elif robot.stopped_because != "starting":
+                self.get_logger().info(f"{robot.name}: moving again")
+            robot.stopped_because = fault
+            robot.led_pub.publish(self._led(robot))
+        vx, vy, wz = twist
+        wheels, scale = self.base.wheel_speeds(vx, vy, wz)
+        vx, vy, wz = vx * scale, vy * scale, wz * scale
+        stamp = self.get_clock().now().to_msg()
+        cmd = TwistStamped()
+        cmd.header.stamp = stamp
+        cmd.header.frame_id = f"{robot.name}/base_link"
+        cmd.twist.linear.x, cmd.twist.linear.y, cmd.twist.angular.z = float(vx), float(vy), float(wz)
+        robot.cmd_pub.publish(cmd)
+        out = WheelSpeeds()
+        out.header = cmd.header
+        out.speeds = [float(w) for w in wheels]
+        out.wheel_angles = list(self.base.wheel_angles)
+        robot.wheel_pub.publish(out)
+
+    def _led(self, robot: _Robot) -> ColorRGBA:
+        fault = bool(robot.stopped_because) and robot.stopped_because != "starting"
+        r, g, b = phase_colour(self.phase.phase if self.phase else 0, fault)
+        return ColorRGBA(r=r, g=g, b=b, a=1.0)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = MocapBridge()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:   # bad parameters: say so and exit non-zero
+        print(f"mocap_bridge: invalid parameters: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

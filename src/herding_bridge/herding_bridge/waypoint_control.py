@@ -1,0 +1,66 @@
+"""Waypoint tracking for one omnidirectional herder: pose + waypoint -> body twist.
+
+World frame: the motion-capture frame, z up; the herder's yaw is its body x axis
+measured counter-clockwise from world x. The translational command is proportional
+to the position error, capped at ``max_speed`` (the planner's v_r: the caging
+guarantee assumes no herder moves faster), and rotated into the body frame; the
+heading is held at ``heading`` by a proportional yaw-rate command. Only numpy.
+Units: metres, seconds, radians.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def wrap_angle(angle: float) -> float:
+    """The angle in (-pi, pi]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """Yaw [rad] of a quaternion in ROS (x, y, z, w) order, z up."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def world_to_body(vx: float, vy: float, yaw: float) -> tuple[float, float]:
+    """A world-frame planar vector expressed in the body frame of a robot at ``yaw``."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * vx + s * vy, -s * vx + c * vy
+
+
+@dataclass(frozen=True)
+class WaypointController:
+    gain: float = 5.0                # proportional gain [1/s]
+    max_speed: float = 0.2           # v_r [m/s]
+    tolerance: float = 0.005         # closer than this counts as arrived [m]
+    heading: float = 0.0             # yaw to hold [rad]
+    heading_gain: float = 2.0        # [1/s]
+    max_yaw_rate: float = 1.0        # [rad/s]
+
+    def __post_init__(self):
+        for name in ("gain", "max_speed", "heading_gain", "max_yaw_rate"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive number, got {value!r}")
+        if not (math.isfinite(self.tolerance) and self.tolerance >= 0):
+            raise ValueError(f"tolerance must be a number >= 0, got {self.tolerance!r}")
+
+    def world_velocity(self, position, waypoint, speed_limit: float | None = None) -> np.ndarray:
+        """Proportional velocity toward the waypoint [m/s], capped at the speed limit."""
+        error = np.asarray(waypoint, dtype=float) - np.asarray(position, dtype=float)
+        distance = float(np.hypot(*error))
+        if distance <= self.tolerance:
+            return np.zeros(2)
+        cap = self.max_speed if speed_limit is None or speed_limit <= 0 else min(self.max_speed, speed_limit)
+        speed = min(self.gain * distance, cap)
+        return error * (speed / distance)
+
+    def body_twist(self, position, yaw: float, waypoint, speed_limit: float | None = None) -> tuple[float, float, float]:
+        """(vx, vy, wz) in the body frame [m/s, m/s, rad/s]."""
+        vx, vy = self.world_velocity(position, waypoint, speed_limit)
+        bx, by = world_to_body(float(vx), float(vy), yaw)
+        wz = self.heading_gain * wrap_angle(self.heading - yaw)
+        return bx, by, max(-self.max_yaw_rate, min(self.max_yaw_rate, wz))
