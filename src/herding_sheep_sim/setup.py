@@ -22,6 +22,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'simulated_world = herding_sheep_sim.world_node:main',
+            'sheep = herding_sheep_sim.sheep_node:main',
         ],
     },
 )

@@ -195,3 +195,14 @@ def load_benchmark_environment(path, goal=None, robot_radius: float = BENCHMARK_
         goal = goals[0]
     return build_map({"bounds": [xmin, ymin, xmax, ymax], "obstacles": obstacles,
                       "robot_radius": robot_radius, "goal": list(goal)}, path.stem, str(path))
+
+
+def map_from_spec(spec: str) -> HerdingMap:
+    """A map given by a node parameter or a command-line option: a YAML file path, or
+    the name of a shipped map."""
+    spec = str(spec).strip()
+    if not spec:
+        raise MapError("no map given: pass a shipped map's name or a YAML file")
+    if spec.endswith((".yaml", ".yml")) or "/" in spec:
+        return load_map(spec)
+    return shipped_map(spec)

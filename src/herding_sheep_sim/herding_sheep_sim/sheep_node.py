@@ -1,0 +1,111 @@
+"""Sheep node: each sheep's velocity command from the phase flag and the motion-capture poses.
+
+subscribes  /vicon/<name>/<name>   geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
+            /herding/phase         herding_msgs/Phase
+publishes   /<sheep>/cmd_vel       geometry_msgs/TwistStamped, frame ``world``
+
+The models are in sheep_behaviours.py. A sheep whose own pose is missing or invalid, or
+that cannot see every herder, is commanded to stand still (and the reason logged).
+Run it with ``use_sim_time: true`` against the simulated world; on real sheep robots
+their own bridge would execute the commands.
+"""
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from herding_msgs.msg import Phase
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+from herding_planner.maps import map_from_spec
+from herding_planner.node_main import run_node
+from herding_planner.subject_poses import SubjectPoses
+
+from .sheep_behaviours import Flock, FlockSettings
+
+PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class SheepNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("sheep", **kwargs)
+        p = {}
+        for name, default, text in (
+            ("map", "lab_narrow_passage", "shipped map name or YAML file (obstacles the sheep avoid)"),
+            ("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names"),
+            ("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names"),
+            ("modes", ["wander"], "per sheep (or one for all): wander | escape | away_from_goal | module:Class"),
+            ("herding_speed", 0.08, "v_s^H: sheep speed while the herders move [m/s]"),
+            ("repulsion_speed", 0.2, "v_R of eq. (6) [m/s]"),
+            ("spacing", 0.3, "sheep keep this far apart [m]"),
+            ("robot_radius", 0.12, "sheep disc radius [m]"),
+            ("control_rate", 20.0, "commands per second of (simulated) time [Hz]"),
+            ("pose_timeout", 0.5, "older poses are not used [s]"),
+            ("seed", 0, "seed of the random behaviours"),
+        ):
+            p[name] = self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
+        if not p["control_rate"] > 0:
+            raise ValueError(f"control_rate must be > 0, got {p['control_rate']}")
+        self.sheep_names, self.herder_names = list(p["sheep_names"]), list(p["herder_names"])
+        self.flock = Flock(self.sheep_names, list(p["modes"]), map_from_spec(p["map"]),
+                           FlockSettings(p["herding_speed"], p["repulsion_speed"], p["spacing"], p["robot_radius"]),
+                           p["seed"])
+        self.poses = SubjectPoses(self.herder_names + self.sheep_names, p["pose_timeout"])
+        for name in self.herder_names + self.sheep_names:
+            self.create_subscription(PoseStamped, f"/vicon/{name}/{name}",
+                                     lambda msg, n=name: self._on_pose(n, msg), qos_profile_sensor_data)
+        self.phase: int | None = None
+        self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
+        self.cmd_pubs = [self.create_publisher(TwistStamped, f"/{n}/cmd_vel", 10) for n in self.sheep_names]
+        self.dt = 1.0 / p["control_rate"]
+        self._last_problem = ""
+        self.create_timer(self.dt, self._tick)
+        self.get_logger().info(f"sheep {self.sheep_names} with modes {self.flock.modes}")
+
+    def _on_pose(self, name: str, msg: PoseStamped):
+        problem = self.poses.offer_msg(name, msg)
+        if problem:
+            self._report(problem)
+
+    def _on_phase(self, msg: Phase):
+        self.phase = msg.phase
+
+    def _tick(self):
+        now = self.get_clock().now().nanoseconds * 1e-9
+        herders, missing_h = self.poses.positions(self.herder_names, now)
+        sheep, missing_s = self.poses.positions(self.sheep_names, now)
+        velocities = np.zeros((len(self.sheep_names), 2))
+        if missing_h:
+            self._report(f"no fresh pose of herders {missing_h}: sheep stand still")
+        elif missing_s:
+            self._report(f"no fresh pose of sheep {missing_s}: they stand still")
+            ok = [i for i, n in enumerate(self.sheep_names) if n not in missing_s]
+            if ok:
+                velocities[ok] = self.flock.velocities(self.phase, sheep[ok], herders, now, self.dt)
+        else:
+            velocities = self.flock.velocities(self.phase, sheep, herders, now, self.dt)
+            self._last_problem = ""
+        stamp = self.get_clock().now().to_msg()
+        for pub, (vx, vy) in zip(self.cmd_pubs, velocities):
+            cmd = TwistStamped()
+            cmd.header.stamp = stamp
+            cmd.header.frame_id = "world"
+            cmd.twist.linear.x, cmd.twist.linear.y = float(vx), float(vy)
+            pub.publish(cmd)
+
+    def _report(self, problem: str):
+        if problem != self._last_problem:
+            self._last_problem = problem
+            self.get_logger().warning(problem)
+
+
+def main(args=None):
+    return run_node(SheepNode, "sheep", args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

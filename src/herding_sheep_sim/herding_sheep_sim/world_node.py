@@ -1,0 +1,127 @@
+"""Simulated world node: stands in for the robots and the motion-capture system.
+
+subscribes  /<name>/cmd_vel       geometry_msgs/TwistStamped for every herder (body frame,
+                                  from its bridge) and every sheep (world frame, from the sheep node)
+publishes   /vicon/<name>/<name>  geometry_msgs/PoseStamped, frame ``world``, z up, sensor-data QoS,
+                                  at ``rate`` Hz of simulated time (noise, latency, dropout, faults:
+                                  see mocap.py)
+            /clock                rosgraph_msgs/Clock: the simulated time, for ``use_sim_time`` nodes
+
+Simulated time advances by 1/rate per tick; ticks come ``real_time_factor`` times
+faster than real time (a loaded machine runs slower, never less exactly). This node
+keeps wall time itself: it is the clock.
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from herding_planner.maps import map_from_spec
+from herding_planner.node_main import run_node
+
+from .mocap import MocapFault, MocapModel
+from .scenario import default_start
+from .world import HERDER, SHEEP, Body, World
+
+
+def to_time(t: float) -> Time:
+    sec = math.floor(t)
+    return Time(sec=int(sec), nanosec=min(999_999_999, int(round((t - sec) * 1e9))))
+
+
+def _pairs(values, what: str, count: int):
+    values = list(values)
+    if len(values) != 2 * count:
+        raise ValueError(f"{what} needs {2 * count} numbers (x, y per robot), got {len(values)}")
+    return [(values[2 * i], values[2 * i + 1]) for i in range(count)]
+
+
+class SimulatedWorld(Node):
+    def __init__(self, **kwargs):
+        super().__init__("simulated_world", **kwargs)
+        p = {}
+        for name, default, text in (
+            ("map", "lab_narrow_passage", "shipped map name or YAML file"),
+            ("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names"),
+            ("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names"),
+            ("herder_start", [0.0], "x0, y0, x1, y1, ... [m]; [0.0] = a ring around the map's start sheep"),
+            ("sheep_start", [0.0], "x0, y0, ... [m]; [0.0] = a cluster at the map's start sheep"),
+            ("robot_radius", 0.12, "disc radius of every robot [m]"),
+            ("herder_max_speed", 0.3, "herders' physical speed limit [m/s]"),
+            ("sheep_max_speed", 0.25, "sheep's physical speed limit [m/s]"),
+            ("command_timeout", 0.5, "a robot stops when its last command is older [s]"),
+            ("rate", 100.0, "simulation step and pose rate [Hz of simulated time]"),
+            ("real_time_factor", 1.0, "simulated seconds per wall second"),
+            ("mocap_noise", 0.0, "standard deviation of the position noise [m]"),
+            ("mocap_latency", 0.0, "delay of every pose [s]"),
+            ("mocap_dropout", 0.0, "probability that a pose is lost"),
+            ("mocap_faults", [""], "subject:kind:start:end with kind origin|nan|stop"),
+            ("seed", 0, "seed of the mocap noise and dropout"),
+        ):
+            p[name] = self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
+        herding_map = map_from_spec(p["map"])
+        herders, sheep = list(p["herder_names"]), list(p["sheep_names"])
+        if len(herders + sheep) != len(set(herders + sheep)) or "" in herders + sheep:
+            raise ValueError(f"subject names must be unique and not empty: {herders + sheep}")
+        ring, cluster = default_start(herding_map, len(herders), len(sheep))
+        h_start = ring.tolist() if list(p["herder_start"]) == [0.0] else _pairs(p["herder_start"], "herder_start", len(herders))
+        s_start = cluster.tolist() if list(p["sheep_start"]) == [0.0] else _pairs(p["sheep_start"], "sheep_start", len(sheep))
+        for name in ("rate", "real_time_factor", "herder_max_speed", "sheep_max_speed", "command_timeout"):
+            if not p[name] > 0:
+                raise ValueError(f"{name} must be > 0, got {p[name]}")
+        bodies = ([Body(n, HERDER, x, y, max_speed=p["herder_max_speed"]) for n, (x, y) in zip(herders, h_start)]
+                  + [Body(n, SHEEP, x, y, max_speed=p["sheep_max_speed"]) for n, (x, y) in zip(sheep, s_start)])
+        self.world = World(herding_map.workspace, bodies, p["robot_radius"], p["command_timeout"])
+        self.mocap = MocapModel(p["mocap_noise"], p["mocap_latency"], p["mocap_dropout"],
+                                tuple(MocapFault.parse(f) for f in p["mocap_faults"] if f), p["seed"])
+        self.dt = 1.0 / p["rate"]
+        self.clock_pub = self.create_publisher(ClockMsg, "/clock", QoSProfile(depth=10))
+        self.pose_pubs = {n: self.create_publisher(PoseStamped, f"/vicon/{n}/{n}", qos_profile_sensor_data)
+                          for n in herders + sheep}
+        for n in herders + sheep:
+            frame = "body" if n in herders else "world"
+            self.create_subscription(TwistStamped, f"/{n}/cmd_vel",
+                                     lambda msg, n=n, f=frame: self._on_command(n, f, msg), 10)
+        self._warned: set[str] = set()
+        # Wall-clock ticks: this node is the clock, so it must not follow /clock itself.
+        self.create_timer(self.dt / p["real_time_factor"], self._tick,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"world '{herding_map.name}': herders {herders}, sheep {sheep}, "
+                               f"{p['rate']} Hz, real-time factor {p['real_time_factor']}")
+
+    def _on_command(self, name: str, frame: str, msg: TwistStamped):
+        t = msg.twist
+        problem = self.world.command(name, t.linear.x, t.linear.y, t.angular.z, frame)
+        if problem and name not in self._warned:
+            self._warned.add(name)
+            self.get_logger().error(problem)
+
+    def _tick(self):
+        self.world.step(self.dt)
+        now = self.world.time
+        self.clock_pub.publish(ClockMsg(clock=to_time(now)))
+        self.mocap.capture(now, {n: (b.x, b.y, b.yaw) for n, b in self.world.bodies.items()})
+        for sample in self.mocap.deliver(now):
+            msg = PoseStamped()
+            msg.header.stamp = to_time(sample.stamp)
+            msg.header.frame_id = "world"
+            msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = sample.position
+            o = msg.pose.orientation
+            o.x, o.y, o.z, o.w = sample.orientation
+            self.pose_pubs[sample.subject].publish(msg)
+
+
+def main(args=None):
+    return run_node(SimulatedWorld, "simulated_world", args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

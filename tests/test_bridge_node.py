@@ -1,0 +1,104 @@
+"""The mocap bridge node over DDS: kinematics, phases, the LED and the watchdog."""
+import math
+import time
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from herding_msgs.msg import Phase, TeamWaypoints, WheelSpeeds
+from rclpy.qos import qos_profile_sensor_data
+from std_msgs.msg import ColorRGBA
+
+from node_io import PLAN_QOS, Streamer, phase_msg, pose_msg, waypoints_msg
+from ros_harness import node_executable
+
+HERDING, REPULSION = 2, 3
+
+
+@pytest.fixture
+def bridge(launch):
+    process = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
+                      "-r", "__ns:=/h0", "-p", "robot_names:=[h0]", "-p", "wheel_radius:=0.05",
+                      "-p", "base_radius:=0.1", "-p", "max_speed:=0.2"])
+    return process
+
+
+def test_drives_to_its_waypoint_in_the_body_frame_and_stops_on_bad_poses(ros, bridge):
+    node = ros.node("bridge_test")
+    state = {"pose": (1.0, 1.0, math.pi / 2), "phase": HERDING, "send_pose": True, "nan": False}
+
+    def make_pose():
+        if not state["send_pose"]:
+            return None
+        msg = pose_msg(node, *state["pose"])
+        if state["nan"]:
+            msg.pose.position.x = math.nan
+        return msg
+
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, make_pose, qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, state["phase"], 7), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, 7, {"h9": (0.0, 0.0), "h0": (3.0, 1.0)}), PLAN_QOS)
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    wheels = ros.collect(node, WheelSpeeds, "/h0/wheel_speeds")
+    leds = ros.collect(node, ColorRGBA, "/h0/led", PLAN_QOS)
+
+    moving = lambda m: abs(m.twist.linear.y) > 0.1  # noqa: E731
+    cmd = cmds.wait_for(moving, timeout=30)
+    # Facing world +y, a world +x move of 0.2 m/s (capped) is body -y; heading 0 is held.
+    assert cmd.header.frame_id == "h0/base_link"
+    assert cmd.twist.linear.x == pytest.approx(0.0, abs=1e-9)
+    assert cmd.twist.linear.y == pytest.approx(-0.2)
+    assert cmd.twist.angular.z < 0
+    wheel = wheels.wait_for(lambda m: abs(m.speeds[0]) > 1.0)
+    a = np.radians([90.0, 210.0, 330.0])
+    expected = (-np.sin(a) * 0.0 + np.cos(a) * -0.2 + 0.1 * cmd.twist.angular.z) / 0.05
+    np.testing.assert_allclose(wheel.speeds, expected, atol=1e-6)
+    leds.wait_for(lambda m: (m.r, m.g, m.b) == (0.0, 1.0, 0.0))
+
+    # An occluded (NaN) pose: zero at once.
+    state["nan"] = True
+    t0 = time.monotonic()
+    cmds.wait_for(lambda m: m.twist.linear.y == 0.0 and time.monotonic() >= t0, timeout=5)
+    assert time.monotonic() - t0 < 0.2 + 0.3   # 200 ms, plus DDS and scheduling on a loaded machine
+    leds.wait_for(lambda m: (m.r, m.g, m.b) == (1.0, 0.0, 1.0))
+    state["nan"] = False
+    cmds.wait_for(moving, timeout=5)
+
+    # The pose stream stops: the watchdog stops the robot after pose_timeout (0.1 s).
+    state["send_pose"] = False
+    t0 = time.monotonic()
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: m.twist.linear.y == 0.0 and cmds.messages.index(m) >= n, timeout=5)
+    assert time.monotonic() - t0 < 0.2 + 0.3
+    bridge.wait_for_log("pose is stale")
+    state["send_pose"] = True
+    cmds.wait_for(moving, timeout=5)
+
+    # REPULSION: the herders hold still.
+    state["phase"] = REPULSION
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: cmds.messages.index(m) >= n and m.twist.linear.y == 0.0, timeout=5)
+    leds.wait_for(lambda m: (m.r, m.g, m.b) == (1.0, 0.0, 0.0))
+
+
+def test_stale_plan_stops_the_robot(ros, bridge):
+    node = ros.node("bridge_plan_test")
+    state = {"phase": True}
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0,
+             lambda: phase_msg(node, HERDING, 3) if state["phase"] else None, PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0, lambda: waypoints_msg(node, 3, {"h0": (1.0, 2.0)}), PLAN_QOS)
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30)
+    state["phase"] = False    # the planner is gone
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: cmds.messages.index(m) >= n and m.twist.linear.y == 0.0, timeout=5)
+    bridge.wait_for_log("plan is stale")
+
+
+def test_refuses_to_start_without_robot_names(launch):
+    process = launch([node_executable("herding_bridge", "mocap_bridge")])
+    process.popen.wait(30)
+    assert process.popen.returncode == 2
+    assert "robot_names is empty" in process.log()
