@@ -22,6 +22,7 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
+            'planner = herding_planner.planner_node:main',
         ],
     },
 )

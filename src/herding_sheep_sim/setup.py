@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'simulated_world = herding_sheep_sim.world_node:main',
             'sheep = herding_sheep_sim.sheep_node:main',
+            'herding_demo = herding_sheep_sim.mission_demo:main',
         ],
     },
 )

@@ -14,6 +14,6 @@ uint8 DONE = 5       # every sheep is in the goal region; herders hold position
 
 std_msgs/Header header   # stamp: when the phase started
 uint8 phase
-uint32 step              # index of the path step this phase belongs to (0 during acquisition)
+uint32 step              # sequence number of this phase command; waypoints with the same step belong to it
 float64 duration         # planned duration of this phase [s]; 0 when open-ended
 string reason            # why the planner is in this phase (most useful for HOLDING)

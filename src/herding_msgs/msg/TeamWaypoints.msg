@@ -3,7 +3,7 @@
 # world frame, z-up, metres); z is ignored.
 
 std_msgs/Header header
-uint32 step                        # path step index these targets belong to
+uint32 step                        # the Phase.step these targets belong to (drive to them only in that phase)
 string[] herder_names              # herder i drives to targets[i]
 geometry_msgs/Point[] targets      # [m]
 float64 herding_duration           # T: the herding phase this step was planned with [s]

@@ -206,3 +206,19 @@ def map_from_spec(spec: str) -> HerdingMap:
     if spec.endswith((".yaml", ".yml")) or "/" in spec:
         return load_map(spec)
     return shipped_map(spec)
+
+
+def with_goal(herding_map: HerdingMap, goal) -> HerdingMap:
+    """The map with another goal region: [xmin, ymin, xmax, ymax] or [[x, y], ...].
+
+    The same rules as in a map file: a simple polygon inside the bounds, not covered by
+    obstacles. Raises :class:`MapError` naming the problem.
+    """
+    from dataclasses import replace
+
+    polygon = _polygon(goal, "goal")
+    if not herding_map.workspace.bounds.contains(polygon):
+        raise MapError("goal is not inside the map's bounds")
+    if polygon.intersection(herding_map.workspace.free).area <= 0:
+        raise MapError("goal is covered by obstacles (no free space for a herder in it)")
+    return replace(herding_map, goal=polygon)

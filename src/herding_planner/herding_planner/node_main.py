@@ -11,14 +11,15 @@ from rclpy.executors import ExternalShutdownException
 from .maps import MapError
 
 
-def run_node(factory, label: str, args=None, executor=None) -> int:
+def run_node(factory, label: str, args=None, executor_factory=None) -> int:
     rclpy.init(args=args)
     node = None
     try:
         node = factory()
-        if executor is None:
+        if executor_factory is None:
             rclpy.spin(node)
         else:
+            executor = executor_factory()
             executor.add_node(node)
             executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):

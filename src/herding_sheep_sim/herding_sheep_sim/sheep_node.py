@@ -72,7 +72,10 @@ class SheepNode(Node):
             self._report(problem)
 
     def _on_phase(self, msg: Phase):
+        changed = msg.phase != self.phase
         self.phase = msg.phase
+        if changed:   # act on a new phase at once, not at the next tick
+            self._tick()
 
     def _tick(self):
         now = self.get_clock().now().nanoseconds * 1e-9

@@ -71,7 +71,8 @@ class SimulatedWorld(Node):
         herders, sheep = list(p["herder_names"]), list(p["sheep_names"])
         if len(herders + sheep) != len(set(herders + sheep)) or "" in herders + sheep:
             raise ValueError(f"subject names must be unique and not empty: {herders + sheep}")
-        ring, cluster = default_start(herding_map, len(herders), len(sheep))
+        if list(p["herder_start"]) == [0.0] or list(p["sheep_start"]) == [0.0]:
+            ring, cluster = default_start(herding_map, len(herders), len(sheep))
         h_start = ring.tolist() if list(p["herder_start"]) == [0.0] else _pairs(p["herder_start"], "herder_start", len(herders))
         s_start = cluster.tolist() if list(p["sheep_start"]) == [0.0] else _pairs(p["sheep_start"], "sheep_start", len(sheep))
         for name in ("rate", "real_time_factor", "herder_max_speed", "sheep_max_speed", "command_timeout"):

@@ -1,0 +1,332 @@
+"""The mission as a sequence of phases, driven by measured positions (no ROS).
+
+    wait for poses -> acquire a cage -> plan -> (HERDING step, REPULSION) ... -> DONE
+
+* Acquisition: if the measured herders already cage every sheep with margin >= d_CSM
+  the cage is taken as acquired; otherwise Algorithm 1 (smallest cage) or 2 (fewest
+  herders) gives targets, the team drives there (ACQUIRING), and the cage is verified
+  again on arrival. Herders left out of the team hold their positions.
+* Planning (HOLDING while it runs): the RRT caging planner from the measured state.
+  The node runs it in the background (:meth:`take_plan_request` / :meth:`accept_plan`).
+* Each step k -> k+1 of the path is checked *for the measured sheep and herders* with
+  Proposition 2 (safe_moves.check_move). If safe, HERDING lasts
+  T = min(eps_r / v_r + settle, eps_r / v_r + 0.9 (T_max - eps_r / v_r)), strictly
+  inside the safe window, then REPULSION lasts t_R = ratio * T with the herders still.
+  A step must beat the bound by ``step_slack`` (pose and command latency).
+  If not, a shorter move toward the same cage is tried (half, quarter); if none is
+  safe the herders hold for a repulsion phase (the flock settles away from them), and
+  after ``max_holds`` holds in a row the path is re-planned from the measured state.
+* The live monitor (:meth:`monitor`, called at a fixed rate and at every phase
+  boundary) verifies the cage with the measured positions; a lost cage stops the
+  herders and sends the mission back to acquisition.
+* DONE when every measured sheep is in the goal region.
+
+``sequence`` numbers the phase commands: waypoints belong to the phase of the same
+number. Metres, seconds, metres per second.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cage_acquisition import AcquisitionProblem, acquire_fewest_herders, acquire_smallest_cage
+from .cage_monitor import CageMonitor
+from .cage_verification import CageReport, verify_cage
+from .maps import HerdingMap
+from .points import non_negative, positive
+from .rrt_caging_planner import PlanResult
+from .safe_moves import check_move
+
+IDLE, ACQUIRING, HERDING, REPULSION, HOLDING, DONE = range(6)
+PHASE_NAMES = {IDLE: "IDLE", ACQUIRING: "ACQUIRING", HERDING: "HERDING", REPULSION: "REPULSION",
+               HOLDING: "HOLDING", DONE: "DONE"}
+ACQUISITION_MODES = ("smallest_cage", "fewest_herders")
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    herder_speed: float = 0.2          # v_r [m/s]
+    sheep_speed: float = 0.08          # v_s [m/s]
+    repulsion_ratio: float = 1.0       # t_R / t_H
+    safety_margin: float = 0.15        # d_CSM of the acquisition [m]
+    acquisition: str = "smallest_cage"
+    settle_time: float = 0.3           # herding time beyond eps_r / v_r, for the controllers to arrive [s]
+    arrival_tolerance: float = 0.03    # acquisition ends when every herder is this close [m]
+    max_holds: int = 2                 # holds in a row before re-planning
+    max_replans: int = 20
+    max_acquisitions: int = 5
+    # A step must beat Proposition 2 by this much [m]: poses are some tens of ms old when
+    # the step is checked, and commands take as long to act; in that time a sheep in
+    # repulsion (up to v_R = 0.2 m/s) covers about this far.
+    step_slack: float = 0.02
+
+    def __post_init__(self):
+        positive(self.herder_speed, "herder_speed")
+        positive(self.sheep_speed, "sheep_speed")
+        positive(self.repulsion_ratio, "repulsion_ratio (t_R/t_H)")
+        positive(self.safety_margin, "safety_margin")
+        non_negative(self.settle_time, "settle_time")
+        non_negative(self.step_slack, "step_slack")
+        positive(self.arrival_tolerance, "arrival_tolerance")
+        if self.acquisition not in ACQUISITION_MODES:
+            raise ValueError(f"acquisition must be one of {ACQUISITION_MODES}, got {self.acquisition!r}")
+        if self.max_holds < 1 or self.max_replans < 0 or self.max_acquisitions < 1:
+            raise ValueError("max_holds and max_acquisitions must be >= 1, max_replans >= 0")
+
+
+@dataclass
+class MissionState:
+    phase: int = IDLE
+    sequence: int = 0
+    reason: str = "waiting for a mission"
+    phase_start: float = 0.0
+    phase_duration: float = 0.0            # 0: until further notice [s]
+    targets: np.ndarray | None = None      # (n, 2) waypoints of every herder, in moving phases
+    herding_duration: float = 0.0
+    path_index: int = 0
+    path_length: int = 0
+    replans: int = 0
+    acquisitions: int = 0
+    holds: int = 0
+    steps: int = 0                          # herding phases executed
+    finished: bool = False
+    success: bool = False
+    team: tuple[int, ...] = ()
+    events: list[str] = field(default_factory=list)
+
+
+class MissionScheduler:
+    def __init__(self, herding_map: HerdingMap, n_herders: int, config: MissionConfig = MissionConfig()):
+        if n_herders < 3:
+            raise ValueError(f"a cage needs at least 3 herders, got {n_herders}")
+        self.map = herding_map
+        self.n = n_herders
+        self.config = config
+        self.monitor_ = CageMonitor()
+        self.state = MissionState()
+        self._stage = "idle"
+        self._plan: PlanResult | None = None
+        self._plan_request = None
+        self._held_positions: np.ndarray | None = None
+
+    # ------------------------------------------------------------------ control
+
+    @property
+    def active(self) -> bool:
+        return self._stage not in ("idle", "finished")
+
+    def start(self, herding_map: HerdingMap | None = None) -> None:
+        """Begin a mission (optionally on a map with another goal) from the next measurement."""
+        if self.active:
+            raise RuntimeError("a mission is already running")
+        if herding_map is not None:
+            self.map = herding_map
+        self.monitor_.reset()
+        self.state = MissionState(sequence=self.state.sequence)
+        self._stage = "acquire"
+        self._plan = None
+        self._set(HOLDING, 0.0, "starting: waiting for the first measurement", 0.0)
+
+    def stop(self, now: float, reason: str) -> None:
+        """End the mission where it is; the herders hold still."""
+        if self.active:
+            self._finish(now, False, reason)
+
+    def take_plan_request(self):
+        """(herders (k, 2), sheep (m, 2)) to plan from, once, when a plan is wanted."""
+        request, self._plan_request = self._plan_request, None
+        return request
+
+    def accept_plan(self, result: PlanResult, now: float) -> None:
+        if self._stage != "planning":
+            return
+        if result.success and result.steps > 0:
+            self._plan = result
+            self.state.path_index, self.state.path_length = 0, result.steps
+            self._event(now, f"plan: {result.steps} steps in {result.planning_time:.2f} s")
+            self._stage = "step"
+            self._set(REPULSION, 0.0, "plan ready", now)   # ends at once: the next update starts step 1
+        elif result.success:
+            self._stage = "step"
+        else:
+            self.state.replans += 1
+            self._event(now, f"planning failed: {result.reason}")
+            if self.state.replans > self.config.max_replans:
+                self._finish(now, False, f"no caging path after {self.state.replans} attempts: {result.reason}")
+            else:
+                self._stage = "plan"
+
+    def monitor(self, herders, sheep) -> CageReport:
+        """The live monitor: verify with measured positions (and keep the mission's score)."""
+        return self.monitor_.check(herders, sheep)
+
+    def hold_for_poses(self, now: float, why: str) -> None:
+        """Poses are missing or invalid: herders hold; re-verify and re-plan once they are back."""
+        if not self.active or (self.state.phase == HOLDING and self.state.reason == why):
+            return
+        self._event(now, f"holding: {why}")
+        # Once they are back, the next step is checked against the measured state again
+        # (a lost cage sends the mission back to acquisition, an unsafe step to a re-plan).
+        self._set(HOLDING, 0.0, why, now)
+
+    def update(self, now: float, herders: np.ndarray, sheep: np.ndarray) -> None:
+        """Advance with fresh measured positions (every herder and sheep, no NaN)."""
+        if not self.active:
+            return
+        s = self.state
+        if s.phase in (HERDING, ACQUIRING, REPULSION):
+            report = self.monitor_.last if self.monitor_.last is not None else self.monitor(herders, sheep)
+            if s.phase == HERDING and not report.all_caged:
+                self._event(now, "cage lost during a herding phase: stopping and re-acquiring")
+                self._stage = "acquire"
+                self._set(HOLDING, 0.0, "cage lost: re-acquiring", now)
+                return
+        if s.phase_duration > 0 and now < s.phase_start + s.phase_duration and not self._arrived(herders):
+            return
+        if s.phase_duration == 0 and s.phase not in (HOLDING, REPULSION):
+            return
+        self.monitor(herders, sheep)     # every phase boundary is verified
+        if self._stage == "acquire":
+            self._acquire(now, herders, sheep)
+        elif self._stage == "acquiring":
+            self._check_acquired(now, herders, sheep)
+        elif self._stage == "plan":
+            team = list(s.team) or list(range(self.n))
+            self._plan_request = (herders[team].copy(), sheep.copy())
+            self._held_positions = herders.copy()
+            self._stage = "planning"
+            self._set(HOLDING, 0.0, "planning a caging path", now)
+        elif self._stage == "step":
+            self._next_phase(now, herders, sheep)
+
+    def _arrived(self, herders) -> bool:
+        """Acquisition ends early once every herder is at its target."""
+        s = self.state
+        if s.phase != ACQUIRING or s.targets is None:
+            return False
+        return bool(np.all(np.hypot(*(s.targets - herders).T) <= self.config.arrival_tolerance))
+
+    # ------------------------------------------------------------------ stages
+
+    def _acquire(self, now, herders, sheep):
+        s, cfg = self.state, self.config
+        if self.map.contains_goal(sheep).all():
+            self._finish(now, True, "every sheep is in the goal region")
+            return
+        report = verify_cage(herders, sheep)
+        if report.all_caged and report.min_margin >= cfg.safety_margin:
+            s.team = tuple(range(self.n))
+            self._event(now, f"already caged (margin {report.min_margin:.3f} m >= d_CSM {cfg.safety_margin} m)")
+            self._stage = "plan"
+            self._set(HOLDING, 0.0, "cage acquired", now)
+            return
+        s.acquisitions += 1
+        if s.acquisitions > cfg.max_acquisitions:
+            self._finish(now, False, f"cage not acquired after {cfg.max_acquisitions} attempts")
+            return
+        problem = AcquisitionProblem(herders, sheep, cfg.sheep_speed, cfg.herder_speed, cfg.safety_margin,
+                                     self.map.workspace)
+        plan = (acquire_smallest_cage(problem) if cfg.acquisition == "smallest_cage"
+                else acquire_fewest_herders(problem))
+        if not plan.feasible:
+            if report.all_caged:
+                # No better cage in reach, but the flock is caged: herd with the margin it has.
+                s.team = tuple(range(self.n))
+                self._event(now, f"acquisition infeasible ({plan.reason}); the flock is caged "
+                                 f"(margin {report.min_margin:.3f} m): herding with this cage")
+                self._stage = "plan"
+                self._set(HOLDING, 0.0, "caged below d_CSM", now)
+                return
+            self._finish(now, False, f"cage acquisition infeasible: {plan.reason}")
+            return
+        targets = herders.copy()
+        targets[list(plan.herders)] = plan.targets
+        s.team = tuple(sorted(plan.herders))
+        self._event(now, f"acquiring with {plan.team_size} herders, cage radius {plan.cage_radius:.2f} m, "
+                         f"arrival in {plan.arrival_time:.1f} s")
+        self._stage = "acquiring"
+        self._set(ACQUIRING, plan.arrival_time + cfg.settle_time + 1.0, "acquiring the cage", now,
+                  targets, plan.arrival_time)
+
+    def _check_acquired(self, now, herders, sheep):
+        report = verify_cage(herders[list(self.state.team)], sheep)
+        if report.all_caged:
+            self._event(now, f"cage acquired (margin {report.min_margin:.3f} m)")
+            self._stage = "plan"
+        else:
+            self._event(now, "acquisition ended without a cage: trying again")
+            self._stage = "acquire"
+        self._set(HOLDING, 0.0, "verifying the acquired cage", now)
+
+    def _next_phase(self, now, herders, sheep):
+        s, cfg = self.state, self.config
+        if s.phase == HERDING:    # a herding phase ends: repulsion, herders still
+            self._set(REPULSION, cfg.repulsion_ratio * s.herding_duration, "repulsion", now)
+            return
+        if self.map.contains_goal(sheep).all():
+            self._finish(now, True, "every sheep is in the goal region")
+            return
+        team = list(s.team)
+        c0 = herders[team]
+        if s.path_index >= self._plan.steps:
+            self._replan(now, "the path ended before the flock reached the goal")
+            return
+        target = self._plan.configurations[s.path_index + 1]
+        for fraction in (1.0, 0.5, 0.25):
+            c1 = c0 + fraction * (target - c0)
+            move = check_move(c0, c1, sheep, cfg.herder_speed, cfg.sheep_speed)
+            if not move.safe and "does not cage" in move.reason:
+                self._event(now, f"the measured flock is not caged ({move.reason}): re-acquiring")
+                self._stage = "acquire"
+                self._set(HOLDING, 0.0, "cage lost: re-acquiring", now)
+                return
+            if move.safe and move.slack > cfg.step_slack:
+                break
+        else:
+            s.holds += 1
+            if s.holds > cfg.max_holds:
+                why = move.reason or f"slack {move.slack:.3f} m is not above step_slack {cfg.step_slack} m"
+                self._replan(now, f"step {s.path_index + 1} stayed unsafe for the measured sheep ({why})")
+                return
+            self._set(REPULSION, cfg.repulsion_ratio * max(cfg.settle_time, 0.5),
+                      f"holding: step {s.path_index + 1} unsafe for the measured sheep", now)
+            return
+        s.holds = 0
+        if fraction == 1.0:
+            s.path_index += 1
+        shortest, longest = move.shortest_phase, move.longest_phase
+        duration = min(shortest + cfg.settle_time, shortest + 0.9 * (longest - shortest))
+        targets = self._held_positions.copy() if self._held_positions is not None else herders.copy()
+        targets[team] = c1
+        s.steps += 1
+        self._set(HERDING, duration, f"step {s.path_index}/{self._plan.steps}" + ("" if fraction == 1.0 else
+                  f" ({fraction:g} of it: the full step is unsafe for the measured sheep)"), now, targets, duration)
+
+    def _replan(self, now, why: str):
+        self.state.replans += 1
+        self._event(now, f"re-planning: {why}")
+        if self.state.replans > self.config.max_replans:
+            self._finish(now, False, f"gave up after {self.config.max_replans} re-plans: {why}")
+            return
+        self.state.holds = 0
+        self._stage = "plan"
+        self._set(HOLDING, 0.0, f"re-planning: {why}", now)
+
+    def _finish(self, now, success: bool, reason: str):
+        s = self.state
+        s.finished, s.success = True, success
+        self._stage = "finished"
+        self._event(now, ("mission complete: " if success else "mission failed: ") + reason)
+        self._set(DONE if success else HOLDING, 0.0, reason, now)
+
+    def _set(self, phase, duration, reason, now, targets=None, herding_duration=0.0):
+        s = self.state
+        s.phase, s.phase_duration, s.reason, s.phase_start = phase, duration, reason, now
+        s.targets = None if targets is None else np.asarray(targets, dtype=float)
+        s.herding_duration = herding_duration if phase in (HERDING, ACQUIRING) else s.herding_duration
+        s.sequence += 1
+
+    def _event(self, now, text: str):
+        self.state.events.append(f"t={now:.2f} s: {text}")

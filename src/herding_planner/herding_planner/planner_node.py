@@ -1,0 +1,365 @@
+"""Planner node: cage acquisition, the RRT caging planner, the phase scheduler and the
+live cage monitor, over DDS. The logic is in phase_scheduler.py; this is the shell.
+
+subscribes  /vicon/<name>/<name>    geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
+publishes   /herding/phase          herding_msgs/Phase, on every change and at ``heartbeat_rate``
+                                    (bridges stop when it goes stale); reliable, transient local
+            /herding/waypoints      herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
+            /herding/cage_status    herding_msgs/CageStatus at ``monitor_rate``: the measured cage, P_max
+            /herding/markers        visualization_msgs/MarkerArray for RViz (frame ``world``)
+serves      /herding/herd           herding_msgs/action/Herd: a mission to a goal region
+
+With ``autostart`` the mission to the map's (or ``goal_region``'s) goal starts once every
+subject has been seen. Run with ``use_sim_time: true`` against the simulated world.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import threading
+import time
+
+import numpy as np
+from geometry_msgs.msg import Point, PoseStamped
+from herding_msgs.action import Herd
+from herding_msgs.msg import CageStatus, Phase, SheepCage, TeamWaypoints
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from .maps import MapError, map_from_spec, with_goal
+from .node_main import run_node
+from .phase_scheduler import ACQUIRING, HERDING, PHASE_NAMES, MissionConfig, MissionScheduler
+from .rrt_caging_planner import CagingPlanner, PlannerConfig
+from .subject_poses import SubjectPoses
+
+PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+PARAMETERS = (
+    ("map", "lab_narrow_passage", "shipped map name or YAML map file"),
+    ("goal_region", [0.0], "[xmin, ymin, xmax, ymax] or x0, y0, x1, y1, ... [m]; [0.0] = the map's goal"),
+    ("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names (>= 3)"),
+    ("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names (>= 1)"),
+    ("herder_speed", 0.2, "v_r: herder speed the plan assumes [m/s]"),
+    ("sheep_speed", 0.08, "v_s: bound on the sheep's speed while herders move [m/s]"),
+    ("repulsion_ratio", 1.0, "t_R / t_H: repulsion phase length per herding phase length"),
+    ("safety_margin", 0.15, "d_CSM: cage margin the acquisition aims for [m]"),
+    ("sheep_spacing", 0.3, "how far apart the sheep keep (the planner's sheep prediction uses it) [m]"),
+    ("acquisition_mode", "smallest_cage", "smallest_cage (Algorithm 1) or fewest_herders (Algorithm 2)"),
+    ("planning_time_limit", 10.0, "wall-clock limit of one planning attempt [s]"),
+    ("seed", 0, "seed of the RRT caging planner"),
+    ("autostart", True, "start a mission to the goal as soon as every subject is seen"),
+    ("control_rate", 20.0, "scheduler rate [Hz]"),
+    ("monitor_rate", 5.0, "live cage monitor rate [Hz]"),
+    ("heartbeat_rate", 10.0, "phase flag rate [Hz]"),
+    ("pose_timeout", 1.0, "a subject whose pose is older is missing [s]"),
+    ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for pose and command latency [m]"),
+)
+
+
+def _polygon_from_flat(values):
+    values = list(values)
+    if len(values) == 4:
+        return values
+    if len(values) < 6 or len(values) % 2:
+        raise MapError(f"goal_region needs 4 numbers (a rectangle) or >= 3 x, y pairs, got {len(values)} numbers")
+    return [values[i:i + 2] for i in range(0, len(values), 2)]
+
+
+class PlannerNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("herding_planner", **kwargs)
+        p = {name: self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
+             for name, default, text in PARAMETERS}
+        self.herder_names, self.sheep_names = list(p["herder_names"]), list(p["sheep_names"])
+        names = self.herder_names + self.sheep_names
+        if len(self.herder_names) < 3:
+            raise ValueError(f"herder_names: a cage needs at least 3 herders, got {self.herder_names}")
+        if not self.sheep_names:
+            raise ValueError("sheep_names is empty")
+        if len(set(names)) != len(names) or "" in names:
+            raise ValueError(f"subject names must be unique and not empty: {names}")
+        for name in ("control_rate", "monitor_rate", "heartbeat_rate", "pose_timeout", "planning_time_limit"):
+            if not (math.isfinite(p[name]) and p[name] > 0):
+                raise ValueError(f"{name} must be a positive number, got {p[name]}")
+        self.map = map_from_spec(p["map"])
+        if list(p["goal_region"]) != [0.0]:
+            self.map = with_goal(self.map, _polygon_from_flat(p["goal_region"]))
+        self.mission_config = MissionConfig(p["herder_speed"], p["sheep_speed"], p["repulsion_ratio"],
+                                            p["safety_margin"], p["acquisition_mode"],
+                                            step_slack=p["step_slack"])
+        diameter = self.map.workspace.diameter
+        if p["safety_margin"] >= diameter:
+            raise ValueError(f"safety_margin {p['safety_margin']} m is larger than the map ({diameter:.2f} m)")
+        self.planning_time_limit = p["planning_time_limit"]
+        self.seed = int(p["seed"])
+        self.sheep_spacing = float(p["sheep_spacing"])
+        if not (math.isfinite(self.sheep_spacing) and self.sheep_spacing >= 0):
+            raise ValueError(f"sheep_spacing must be a number >= 0, got {self.sheep_spacing}")
+        self.autostart = bool(p["autostart"])
+        self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
+        self.poses = SubjectPoses(names, p["pose_timeout"])
+        self.lock = threading.RLock()
+        self._planning = False
+        self._plan_result = None
+        self._published_sequence = -1
+        self._mission_started_at = 0.0
+        self._reported_finish = False
+        self._events_logged = 0
+        self._last_problem = ""
+
+        control = MutuallyExclusiveCallbackGroup()
+        for name in names:
+            self.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: self._on_pose(n, m),
+                                     qos_profile_sensor_data, callback_group=control)
+        self.phase_pub = self.create_publisher(Phase, "/herding/phase", PLAN_QOS)
+        self.waypoint_pub = self.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
+        self.status_pub = self.create_publisher(CageStatus, "/herding/cage_status", 10)
+        self.marker_pub = self.create_publisher(MarkerArray, "/herding/markers", 10)
+        self.create_timer(1.0 / p["control_rate"], self._control_tick, callback_group=control)
+        self.create_timer(1.0 / p["monitor_rate"], self._monitor_tick, callback_group=control)
+        self.create_timer(1.0 / p["heartbeat_rate"], self._publish_phase, callback_group=control)
+        self.action_server = ActionServer(self, Herd, "/herding/herd", self._execute,
+                                          goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                          callback_group=ReentrantCallbackGroup())
+        self.get_logger().info(f"map '{self.map.name}', herders {self.herder_names}, sheep {self.sheep_names}, "
+                               f"v_r {p['herder_speed']} m/s, v_s {p['sheep_speed']} m/s, "
+                               f"t_R/t_H {p['repulsion_ratio']}, autostart {self.autostart}")
+
+    # ------------------------------------------------------------------ time and poses
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_pose(self, name: str, msg: PoseStamped):
+        problem = self.poses.offer_msg(name, msg)
+        if problem and problem != self._last_problem:
+            self._last_problem = problem
+            self.get_logger().error(problem)
+
+    def _measured(self, now):
+        herders, missing_h = self.poses.positions(self.herder_names, now)
+        sheep, missing_s = self.poses.positions(self.sheep_names, now)
+        return herders, sheep, missing_h + missing_s
+
+    # ------------------------------------------------------------------ the scheduler
+
+    def _control_tick(self):
+        with self.lock:
+            now = self._now()
+            herders, sheep, missing = self._measured(now)
+            if self.autostart and not self.scheduler.active and not self.scheduler.state.finished and not missing:
+                self.autostart = False
+                self._begin(now)
+            if missing:
+                self.scheduler.hold_for_poses(now, f"no fresh pose of {', '.join(missing)}")
+            else:
+                if self._plan_result is not None:
+                    result, self._plan_result = self._plan_result, None
+                    self.scheduler.accept_plan(result, now)
+                self.scheduler.update(now, herders, sheep)
+                request = self.scheduler.take_plan_request()
+                if request is not None:
+                    self._start_planning(*request)
+            if self.scheduler.state.sequence != self._published_sequence:
+                self._publish_phase()
+            self._log_events()
+            self._report_finish(now)
+
+    def _log_events(self):
+        events = self.scheduler.state.events
+        for text in events[self._events_logged:]:
+            self.get_logger().info(text)
+        self._events_logged = len(events)
+
+    def _begin(self, now, herding_map=None):
+        self.scheduler.start(herding_map)
+        self._events_logged = 0
+        self._mission_started_at = now
+        self._reported_finish = False
+        self.get_logger().info(f"mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started")
+
+    def _start_planning(self, herders, sheep):
+        attempt = self.scheduler.state.replans
+        config = PlannerConfig(herder_speed=self.mission_config.herder_speed,
+                               sheep_speed=self.mission_config.sheep_speed,
+                               time_limit=self.planning_time_limit, seed=self.seed + attempt,
+                               sheep_spacing=self.sheep_spacing)
+        planner = CagingPlanner(self.scheduler.map, config)
+        self._planning = True
+
+        def work():
+            try:
+                result = planner.plan(herders, sheep)
+            except ValueError as exc:   # measured state the planner refuses: a failed attempt
+                from .rrt_caging_planner import PlanResult
+                result = PlanResult(False, f"planner refused the measured state: {exc}")
+            with self.lock:
+                self._plan_result = result
+                self._planning = False
+            self.get_logger().info(f"planning: {'found' if result.success else 'failed'} "
+                                   f"({result.reason or f'{result.steps} steps'}) in {result.planning_time:.2f} s")
+
+        threading.Thread(target=work, name="caging-planner", daemon=True).start()
+
+    def _report_finish(self, now):
+        s = self.scheduler.state
+        if s.finished and not self._reported_finish:
+            self._reported_finish = True
+            m = self.scheduler.monitor_
+            text = (f"{'SUCCESS' if s.success else 'FAILED'}: {s.reason}; {s.steps} herding steps, "
+                    f"{s.replans} re-plans, smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
+                    f"escapes {m.escapes}, mission time {now - self._mission_started_at:.1f} s")
+            (self.get_logger().info if s.success else self.get_logger().error)(text)
+
+    # ------------------------------------------------------------------ outputs
+
+    def _publish_phase(self):
+        with self.lock:
+            s = self.scheduler.state
+            msg = Phase()
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = "world"
+            msg.phase, msg.step, msg.duration, msg.reason = s.phase, s.sequence, float(s.phase_duration), s.reason
+            if s.sequence != self._published_sequence:
+                self._published_sequence = s.sequence
+                if s.phase in (HERDING, ACQUIRING) and s.targets is not None:
+                    wp = TeamWaypoints()
+                    wp.header = msg.header
+                    wp.step = s.sequence
+                    wp.herder_names = self.herder_names
+                    wp.targets = [Point(x=float(x), y=float(y)) for x, y in s.targets]
+                    wp.herding_duration = float(s.herding_duration)
+                    wp.max_speed = float(self.mission_config.herder_speed)
+                    self.waypoint_pub.publish(wp)
+                self.get_logger().info(f"[{s.sequence}] {PHASE_NAMES[s.phase]} "
+                                       f"{s.phase_duration:.2f} s: {s.reason}")
+            self.phase_pub.publish(msg)
+
+    def _monitor_tick(self):
+        with self.lock:
+            now = self._now()
+            herders, sheep, missing = self._measured(now)
+            if missing:
+                return
+            report = self.scheduler.monitor(herders, sheep)
+            status = CageStatus()
+            status.header.stamp = self.get_clock().now().to_msg()
+            status.header.frame_id = "world"
+            status.step = self.scheduler.state.sequence
+            status.all_caged = report.all_caged
+            status.min_margin = float(report.min_margin)
+            status.p_max = float(report.p_max)
+            for name, cage in zip(self.sheep_names, report.sheep):
+                status.sheep.append(SheepCage(
+                    sheep_name=name, caged=cage.caged, chain=[self.herder_names[i] for i in cage.chain],
+                    chain_width=float(cage.chain_width), distance_to_nearest_herder=float(cage.distance),
+                    margin=float(cage.margin), fence_potential=float(cage.fence_potential),
+                    potential=float(cage.potential), reason=cage.reason))
+            self.status_pub.publish(status)
+            self.marker_pub.publish(self._markers(herders, report, status.header))
+
+    def _markers(self, herders, report, header) -> MarkerArray:
+        out = MarkerArray()
+
+        def strip(ns, idx, points, colour, width=0.03):
+            m = Marker(header=header, ns=ns, id=idx, type=Marker.LINE_STRIP, action=Marker.ADD)
+            m.scale.x = width
+            m.color = ColorRGBA(r=colour[0], g=colour[1], b=colour[2], a=1.0)
+            m.points = [Point(x=float(x), y=float(y)) for x, y in points]
+            m.pose.orientation.w = 1.0
+            out.markers.append(m)
+
+        for i, obstacle in enumerate(self.map.workspace.obstacles):
+            strip("obstacles", i, obstacle.exterior.coords, (0.4, 0.4, 0.4))
+        strip("goal", 0, self.scheduler.map.goal.exterior.coords, (0.0, 0.8, 0.0))
+        targets = self.scheduler.state.targets
+        if targets is not None:
+            m = Marker(header=header, ns="targets", id=0, type=Marker.SPHERE_LIST, action=Marker.ADD)
+            m.scale.x = m.scale.y = m.scale.z = 0.08
+            m.color = ColorRGBA(r=0.0, g=0.4, b=1.0, a=0.8)
+            m.pose.orientation.w = 1.0
+            m.points = [Point(x=float(x), y=float(y)) for x, y in targets]
+            out.markers.append(m)
+        for k, cage in enumerate(report.sheep):
+            if not cage.chain:
+                continue
+            # Coloured by margin: green with room to spare, through yellow, to red at none.
+            level = float(np.clip(cage.margin / 0.3, 0.0, 1.0)) if math.isfinite(cage.margin) else 0.0
+            chain = [herders[i] for i in cage.chain] + [herders[cage.chain[0]]]
+            strip("cage", k, chain, (min(1.0, 2 * (1 - level)), min(1.0, 2 * level), 0.0), 0.02)
+        return out
+
+    # ------------------------------------------------------------------ the herding action
+
+    def _on_goal(self, goal_request) -> GoalResponse:
+        with self.lock:
+            if self.scheduler.active:
+                self.get_logger().error("herding request refused: a mission is running")
+                return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _execute(self, goal_handle):
+        request = goal_handle.request
+        result = Herd.Result()
+        with self.lock:
+            try:
+                herding_map = self.map
+                points = [(p.x, p.y) for p in request.goal_region.points]
+                if points:
+                    herding_map = with_goal(self.map, points)
+            except MapError as exc:
+                self.get_logger().error(f"herding request refused: {exc}")
+                result.success, result.reason = False, f"invalid goal region: {exc}"
+                goal_handle.abort()
+                return result
+            if self.scheduler.active:
+                result.success, result.reason = False, "a mission is running"
+                goal_handle.abort()
+                return result
+            if request.planning_time_limit > 0:
+                self.planning_time_limit = float(request.planning_time_limit)
+            self.autostart = False
+            self._begin(self._now(), herding_map)
+        while True:
+            time.sleep(0.1)
+            with self.lock:
+                s = self.scheduler.state
+                monitor = self.scheduler.monitor_
+                if goal_handle.is_cancel_requested:
+                    self.scheduler.stop(self._now(), "cancelled by the client")
+                    self._log_events()
+                if s.finished:
+                    result.success, result.reason = s.success, "" if s.success else s.reason
+                    result.steps, result.replans = s.steps, s.replans
+                    result.min_margin = float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
+                    result.p_max = float(monitor.max_p)
+                    result.elapsed = self._now() - self._mission_started_at
+                    if goal_handle.is_cancel_requested:
+                        goal_handle.canceled()
+                    elif s.success:
+                        goal_handle.succeed()
+                    else:
+                        goal_handle.abort()
+                    return result
+                fb = Herd.Feedback()
+                fb.phase, fb.step, fb.total_steps = s.phase, s.path_index, s.path_length
+                fb.progress = float(s.path_index / s.path_length) if s.path_length else 0.0
+                last = monitor.last
+                fb.cage_margin = float(last.min_margin) if last is not None and math.isfinite(last.min_margin) else 0.0
+                fb.p_max = float(last.p_max) if last is not None else 0.0
+            goal_handle.publish_feedback(fb)
+
+
+def main(args=None):
+    return run_node(PlannerNode, "herding_planner", args, executor_factory=lambda: MultiThreadedExecutor(num_threads=3))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,303 @@
+"""The closed-loop demo: every node in its own process over DDS, one mission, a summary.
+
+Starts the simulated world, the sheep node, one mocap bridge per herder (each in its
+own namespace, as on the robots) and the planner, all with ``use_sim_time``; records
+the mission (mission_log.py) from an in-process recorder node; asks the planner for
+the mission with the herding action; prints progress; and ends with a summary. In the
+output folder: ``mission.jsonl`` (the log), ``trajectories.png`` (Figs. 10-13),
+``p_max.png`` (Fig. 14), ``summary.json`` and every node's log under ``logs/``.
+DDS stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in a domain of
+its own.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import fcntl
+import json
+import math
+import os
+import pathlib
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from herding_planner.maps import map_from_spec
+
+from .mission_check import check_escapes
+from .mission_figures import p_max_figure, trajectory_figure
+from .mission_log import MissionLogWriter, finite_or_none, read_mission_log
+from .scenario import default_names, default_start
+
+PHASES = ["IDLE", "ACQUIRING", "HERDING", "REPULSION", "HOLDING", "DONE"]
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(prog="herding_demo", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--map", default="lab_narrow_passage", help="shipped map name or YAML file")
+    parser.add_argument("--herders", type=int, default=5, help="number of herders (>= 3)")
+    parser.add_argument("--sheep", type=int, default=2, help="number of sheep (>= 1)")
+    parser.add_argument("--modes", default="wander",
+                        help="sheep herding mode(s), comma separated: wander, escape, away_from_goal, module:Class")
+    parser.add_argument("--ratio", type=float, default=1.0, help="t_R / t_H")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--real-time-factor", type=float, default=2.0, help="simulated seconds per wall second")
+    parser.add_argument("--pose-rate", type=float, default=100.0, help="mocap rate [Hz]")
+    parser.add_argument("--time-limit", type=float, default=600.0, help="give up after this much simulated time [s]")
+    parser.add_argument("--output", type=pathlib.Path, default=None,
+                        help="output folder (default: output/demo-<map>-<time>)")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    args = parser.parse_args(argv)
+    if args.herders < 3 or args.sheep < 1:
+        parser.error("need at least 3 herders and 1 sheep")
+    if not (args.ratio > 0 and args.real_time_factor > 0 and args.pose_rate > 0 and args.time_limit > 0):
+        parser.error("--ratio, --real-time-factor, --pose-rate and --time-limit must be > 0")
+    return args
+
+
+def _free_domain_id():
+    """A ROS_DOMAIN_ID (101..200) no other demo or test run here holds; held while we run."""
+    for domain in random.sample(range(101, 201), 100):
+        lock = open(pathlib.Path(tempfile.gettempdir()) / f"herding-ros-domain-{domain}.lock", "w")
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return domain, lock
+        except OSError:
+            lock.close()
+    raise RuntimeError("no free ROS_DOMAIN_ID in 101..200")
+
+
+def _executable(package: str, name: str) -> str:
+    from ament_index_python.packages import get_package_prefix
+
+    return str(pathlib.Path(get_package_prefix(package), "lib", package, name))
+
+
+def _list(values) -> str:
+    return "[" + ",".join(str(v) for v in values) + "]"
+
+
+class Processes:
+    def __init__(self, log_dir: pathlib.Path):
+        self.log_dir = log_dir
+        self.running: list[tuple[str, subprocess.Popen]] = []
+
+    def start(self, name: str, argv: list[str]) -> None:
+        log = open(self.log_dir / f"{name}.log", "wb")
+        popen = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                 env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True)
+        self.running.append((name, popen))
+
+    def dead(self) -> list[str]:
+        return [f"{name} (exit {p.returncode})" for name, p in self.running if p.poll() is not None]
+
+    def stop(self) -> None:
+        for _, popen in self.running:
+            if popen.poll() is None:
+                popen.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + 10
+        for _, popen in self.running:
+            try:
+                popen.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                os.killpg(popen.pid, signal.SIGKILL)
+                popen.wait(5)
+
+
+def run(args) -> dict:
+    herding_map = map_from_spec(args.map)
+    herder_names, sheep_names = default_names(args.herders, args.sheep)
+    herders0, sheep0 = default_start(herding_map, args.herders, args.sheep)
+    modes = args.modes.split(",")
+    stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+    out = args.output or pathlib.Path("output") / f"demo-{herding_map.name}-{stamp}"
+    (out / "logs").mkdir(parents=True, exist_ok=True)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.pop("ROS_LOCALHOST_ONLY", None)
+    os.environ.pop("ROS_STATIC_PEERS", None)
+    lock = None
+    if "ROS_DOMAIN_ID" not in os.environ or not os.environ["ROS_DOMAIN_ID"]:
+        domain, lock = _free_domain_id()
+        os.environ["ROS_DOMAIN_ID"] = str(domain)
+    os.environ.setdefault("ROS_LOG_DIR", str(out / "logs" / "ros"))
+
+    sim = ["-p", "use_sim_time:=true"]
+    common = ["-p", f"herder_names:={_list(herder_names)}", "-p", f"sheep_names:={_list(sheep_names)}",
+              "-p", f"map:={args.map}"]
+    procs = Processes(out / "logs")
+    procs.start("simulated_world", [_executable("herding_sheep_sim", "simulated_world"), "--ros-args", *common,
+                                    "-p", f"herder_start:={_list(herders0.ravel().tolist())}",
+                                    "-p", f"sheep_start:={_list(sheep0.ravel().tolist())}",
+                                    "-p", f"rate:={args.pose_rate}", "-p", f"real_time_factor:={args.real_time_factor}",
+                                    "-p", f"seed:={args.seed}"])
+    procs.start("sheep", [_executable("herding_sheep_sim", "sheep"), "--ros-args", *common, *sim,
+                          "-p", f"modes:={_list(modes)}", "-p", f"seed:={args.seed}"])
+    for name in herder_names:
+        procs.start(f"bridge_{name}", [_executable("herding_bridge", "mocap_bridge"), "--ros-args",
+                                       "-r", f"__ns:=/{name}", *sim, "-p", f"robot_names:=[{name}]"])
+    procs.start("planner", [_executable("herding_planner", "planner"), "--ros-args", *common, *sim,
+                            "-p", "autostart:=false", "-p", f"repulsion_ratio:={args.ratio}",
+                            "-p", f"seed:={args.seed}"])
+    writer = MissionLogWriter(out / "mission.jsonl")
+    writer.write({"type": "meta", "t": 0.0, "map": herding_map.name, "map_spec": args.map,
+                  "herders": herder_names, "sheep": sheep_names, "modes": modes, "ratio": args.ratio,
+                  "seed": args.seed, "goal": list(herding_map.goal.exterior.coords)})
+    started = time.monotonic()
+    try:
+        result = _mission(args, herder_names, sheep_names, writer, procs, herding_map)
+    finally:
+        writer.close()
+        procs.stop()
+        if lock is not None:
+            lock.close()
+    wall = time.monotonic() - started
+    log = read_mission_log(out / "mission.jsonl")
+    check = check_escapes(log)
+    trajectory_figure(log, herding_map, out / "trajectories.png")
+    p_max_figure(log, out / "p_max.png")
+    summary = dict(result, wall_time=round(wall, 1), escapes=check.escapes, escape_instants=check.escape_instants,
+                   escaped_sheep=list(check.escaped_sheep), checked_records=check.records_checked,
+                   logged_min_margin=finite_or_none(check.min_margin), logged_max_p=check.max_p,
+                   output=str(out))
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dict:
+    import rclpy
+    from geometry_msgs.msg import Point32, PoseStamped
+    from herding_msgs.action import Herd
+    from herding_msgs.msg import CageStatus, Phase, TeamWaypoints
+    from rclpy.action import ActionClient
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+    plan_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    rclpy.init()
+    node = rclpy.create_node("mission_recorder", parameter_overrides=[Parameter("use_sim_time", value=True)])
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    names = herder_names + sheep_names
+    latest: dict[str, list] = {}
+    now = lambda: node.get_clock().now().nanoseconds * 1e-9  # noqa: E731
+    state = {"phase": 0, "reason": "", "feedback": None}
+
+    def on_pose(name, msg):
+        p = msg.pose.position
+        if math.isfinite(p.x) and math.isfinite(p.y) and not (p.x == 0.0 and p.y == 0.0 and p.z == 0.0):
+            latest[name] = [p.x, p.y]
+
+    def on_phase(msg):
+        if msg.step != state.get("step"):
+            state.update(step=msg.step, phase=msg.phase, reason=msg.reason)
+            writer.write({"type": "phase", "t": now(), "phase": msg.phase, "name": PHASES[msg.phase],
+                          "step": msg.step, "duration": msg.duration, "reason": msg.reason})
+
+    def on_waypoints(msg):
+        writer.write({"type": "waypoints", "t": now(), "step": msg.step,
+                      "targets": [[p.x, p.y] for p in msg.targets]})
+
+    def on_cage(msg):
+        writer.write({"type": "cage", "t": now(), "all_caged": msg.all_caged,
+                      "min_margin": finite_or_none(msg.min_margin), "p_max": finite_or_none(msg.p_max),
+                      "sheep": [{"name": s.sheep_name, "caged": s.caged, "chain": list(s.chain),
+                                 "margin": finite_or_none(s.margin)} for s in msg.sheep]})
+        state["cage"] = msg
+
+    def record():
+        writer.write({"type": "poses", "t": now(), "herders": [latest.get(n) for n in herder_names],
+                      "sheep": [latest.get(n) for n in sheep_names]})
+
+    for name in names:
+        node.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: on_pose(n, m),
+                                 qos_profile_sensor_data)
+    node.create_subscription(Phase, "/herding/phase", on_phase, plan_qos)
+    node.create_subscription(TeamWaypoints, "/herding/waypoints", on_waypoints, plan_qos)
+    node.create_subscription(CageStatus, "/herding/cage_status", on_cage, 10)
+    node.create_timer(0.1, record)
+    client = ActionClient(node, Herd, "/herding/herd")
+    result: dict = {"success": False, "reason": ""}
+    try:
+        deadline = time.monotonic() + 120
+        while not client.wait_for_server(timeout_sec=0.5):
+            executor.spin_once(timeout_sec=0.05)
+            if procs.dead():
+                raise RuntimeError(f"node(s) exited during start-up: {procs.dead()}; see their logs")
+            if time.monotonic() > deadline:
+                raise RuntimeError("the planner's herding action did not appear within 120 s")
+        while len(latest) < len(names):     # every subject seen: the world runs
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"no poses of {sorted(set(names) - set(latest))} within 120 s")
+        goal = Herd.Goal()
+        goal.goal_region.points = [Point32(x=float(x), y=float(y)) for x, y in herding_map.goal.exterior.coords[:-1]]
+        sent = client.send_goal_async(goal, feedback_callback=lambda fb: state.update(feedback=fb.feedback))
+        while not sent.done():
+            executor.spin_once(timeout_sec=0.05)
+        handle = sent.result()
+        if not handle.accepted:
+            raise RuntimeError("the planner refused the herding request")
+        got = handle.get_result_async()
+        t_start, last_print = now(), 0.0
+        while not got.done():
+            executor.spin_once(timeout_sec=0.05)
+            if procs.dead():
+                result["reason"] = f"node(s) died: {procs.dead()}"
+                break
+            if now() - t_start > args.time_limit:
+                result["reason"] = f"time limit of {args.time_limit} s of simulated time reached"
+                handle.cancel_goal_async()
+                end = time.monotonic() + 10
+                while not got.done() and time.monotonic() < end:
+                    executor.spin_once(timeout_sec=0.05)
+                break
+            if not args.quiet and time.monotonic() - last_print > 2.0:
+                last_print = time.monotonic()
+                fb = state["feedback"]
+                progress = f"step {fb.step}/{fb.total_steps}" if fb else ""
+                cage = state.get("cage")
+                margin = f"margin {cage.min_margin:.3f} m, P_max {cage.p_max:.3f}" if cage else ""
+                print(f"[t={now() - t_start:6.1f} s] {PHASES[state['phase']]:<9} {progress:<14} {margin}  "
+                      f"{state['reason']}", flush=True)
+        if got.done():
+            r = got.result().result
+            result = {"success": bool(r.success), "reason": r.reason, "steps": int(r.steps),
+                      "replans": int(r.replans), "min_margin": r.min_margin, "p_max": r.p_max,
+                      "simulated_time": round(r.elapsed, 2)}
+        record()
+        writer.write(dict({"type": "result", "t": now()}, **result))
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return result
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        summary = run(args)
+    except (RuntimeError, ValueError) as exc:
+        print(f"herding_demo: {exc}", file=sys.stderr)
+        return 1
+    print()
+    print(f"{'SUCCESS' if summary['success'] and summary['escapes'] == 0 else 'FAILED'}"
+          f"{': ' + summary['reason'] if summary.get('reason') else ''}")
+    rows = [("simulated time", f"{summary.get('simulated_time', float('nan'))} s"),
+            ("wall time", f"{summary['wall_time']} s"), ("herding steps", summary.get("steps")),
+            ("re-plans", summary.get("replans")),
+            ("smallest cage margin", f"{summary.get('min_margin', float('nan')):.3f} m"),
+            ("largest P_max", f"{summary.get('p_max', float('nan')):.3f}"),
+            ("escapes (checked from the log)", summary["escapes"]), ("output", summary["output"])]
+    for label, value in rows:
+        print(f"  {label:<32} {value}")
+    return 0 if summary["success"] and summary["escapes"] == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

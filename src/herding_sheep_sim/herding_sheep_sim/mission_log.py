@@ -1,0 +1,99 @@
+"""The mission log: JSON lines of poses, phases, waypoints and cage status (no ROS).
+
+One JSON object per line, each with ``"type"`` and ``"t"`` (simulated time [s]):
+
+    {"type": "meta", "t": 0, "map": ..., "herders": [names], "sheep": [names], "goal": [[x, y], ...], ...}
+    {"type": "poses", "t": 12.3, "herders": [[x, y], ...], "sheep": [[x, y], ...]}   # [m], world frame
+    {"type": "phase", "t": 12.3, "phase": 2, "name": "HERDING", "step": 41, "duration": 0.6, "reason": "..."}
+    {"type": "waypoints", "t": 12.3, "step": 41, "targets": [[x, y], ...]}
+    {"type": "cage", "t": 12.4, "all_caged": true, "min_margin": 0.21, "p_max": 0.08,
+     "sheep": [{"name": ..., "caged": true, "chain": [names], "margin": 0.21}]}
+    {"type": "result", "t": 80.0, "success": true, ...}
+
+Rows of "herders" and "sheep" follow the names in "meta"; a subject not seen yet is null.
+"""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class MissionLogWriter:
+    def __init__(self, path: pathlib.Path):
+        self.path = pathlib.Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "w")
+
+    def write(self, record: dict) -> None:
+        self._file.write(json.dumps(record, allow_nan=False, default=_plain) + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def _plain(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"cannot log {type(value).__name__}")
+
+
+def finite_or_none(x: float):
+    return float(x) if math.isfinite(x) else None
+
+
+@dataclass
+class MissionLog:
+    meta: dict
+    times: np.ndarray                        # (T,) of the pose records [s]
+    herders: np.ndarray                      # (T, n, 2), NaN where unseen
+    sheep: np.ndarray                        # (T, m, 2)
+    phases: list[dict] = field(default_factory=list)
+    waypoints: list[dict] = field(default_factory=list)
+    cages: list[dict] = field(default_factory=list)
+    result: dict | None = None
+
+    def phase_at(self, t: float) -> int | None:
+        """The phase in force at time t (None before the first)."""
+        current = None
+        for record in self.phases:
+            if record["t"] > t:
+                break
+            current = record["phase"]
+        return current
+
+
+def read_mission_log(path) -> MissionLog:
+    meta, times, herders, sheep, phases, waypoints, cages, result = None, [], [], [], [], [], [], None
+    with open(path) as f:
+        for number, line in enumerate(f, 1):
+            try:
+                record = json.loads(line)
+                kind = record["type"]
+            except (ValueError, KeyError, TypeError):
+                raise ValueError(f"{path}:{number}: not a mission log record") from None
+            if kind == "meta":
+                meta = record
+            elif kind == "poses":
+                times.append(record["t"])
+                herders.append([p if p is not None else [math.nan, math.nan] for p in record["herders"]])
+                sheep.append([p if p is not None else [math.nan, math.nan] for p in record["sheep"]])
+            elif kind == "phase":
+                phases.append(record)
+            elif kind == "waypoints":
+                waypoints.append(record)
+            elif kind == "cage":
+                cages.append(record)
+            elif kind == "result":
+                result = record
+    if meta is None:
+        raise ValueError(f"{path}: no meta record")
+    n, m = len(meta["herders"]), len(meta["sheep"])
+    return MissionLog(meta, np.array(times, dtype=float), np.array(herders, dtype=float).reshape(-1, n, 2),
+                      np.array(sheep, dtype=float).reshape(-1, m, 2), phases, waypoints, cages, result)

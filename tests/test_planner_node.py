@@ -1,0 +1,92 @@
+"""The planner node over DDS: the phase sequence of a mission, its waypoints, the cage
+status, and herding requests it must refuse."""
+import numpy as np
+import pytest
+from geometry_msgs.msg import Point32, PoseStamped
+from herding_msgs.action import Herd
+from herding_msgs.msg import CageStatus, Phase, TeamWaypoints
+from rclpy.action import ActionClient
+from rclpy.qos import qos_profile_sensor_data
+
+from node_io import PLAN_QOS, Streamer, pose_msg
+from ros_harness import node_executable
+
+ACQUIRING, HERDING, REPULSION, HOLDING = 1, 2, 3, 4
+HERDERS = {"h0": (1.6, 1.5), "h1": (1.0, 2.1), "h2": (0.4, 1.5), "h3": (1.0, 0.9)}
+
+
+def _wait(ros, future, timeout=30):
+    ros.wait_until(future.done, timeout, "an action response")
+    return future.result()
+
+
+def test_phase_sequence_waypoints_and_refused_requests(ros, launch):
+    planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+                      "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]",
+                      "-p", "autostart:=false", "-p", "repulsion_ratio:=2.0"])
+    node = ros.node("planner_test")
+    positions = dict(HERDERS, s0=(1.0, 1.5))
+    for name in positions:
+        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
+                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    waypoints = ros.collect(node, TeamWaypoints, "/herding/waypoints", PLAN_QOS)
+    status = ros.collect(node, CageStatus, "/herding/cage_status")
+    client = ActionClient(node, Herd, "/herding/herd")
+    assert client.wait_for_server(timeout_sec=30)
+
+    # A goal outside the map is refused with the reason.
+    bad = Herd.Goal()
+    bad.goal_region.points = [Point32(x=5.0, y=0.0), Point32(x=6.0, y=0.0), Point32(x=6.0, y=1.0)]
+    handle = _wait(ros, client.send_goal_async(bad))
+    result = _wait(ros, handle.get_result_async()).result
+    assert not result.success and "not inside the map" in result.reason
+
+    goal = Herd.Goal()
+    goal.goal_region.points = [Point32(x=2.7, y=0.9), Point32(x=3.8, y=0.9), Point32(x=3.8, y=2.1),
+                               Point32(x=2.7, y=2.1)]
+    handle = _wait(ros, client.send_goal_async(goal))
+    assert handle.accepted
+    # A second request while the mission runs is refused.
+    second = _wait(ros, client.send_goal_async(goal))
+    assert not second.accepted
+
+    # The herders here never move (these poses are fixed), so the mission walks the first
+    # steps of its plan from the same measured state: HOLDING (planning) -> HERDING ->
+    # REPULSION (t_R = 2 t_H) -> HERDING ...
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == HERDING and any(
+        p.phase == REPULSION and p.step < m.step for p in phases.messages), timeout=30)
+    seen = []
+    for m in phases.messages:
+        if not seen or seen[-1].step != m.step:
+            seen.append(m)
+    kinds = [m.phase for m in seen]
+    first_herding = kinds.index(HERDING)
+    assert any(m.phase == HOLDING and "planning" in m.reason for m in seen[:first_herding])
+    herding = seen[first_herding]
+    repulsion = next(m for m in seen[first_herding + 1:] if m.phase == REPULSION)
+    assert repulsion.step == herding.step + 1
+    assert repulsion.duration == pytest.approx(2.0 * herding.duration)
+    wp = waypoints.wait_for(lambda w: w.step == herding.step)
+    assert list(wp.herder_names) == list(HERDERS)
+    assert wp.herding_duration == pytest.approx(herding.duration)
+    assert wp.max_speed == pytest.approx(0.2)
+    # The step is small: every herder moves less than the cage's margin allows.
+    moves = [np.hypot(t.x - HERDERS[n][0], t.y - HERDERS[n][1]) for n, t in zip(wp.herder_names, wp.targets)]
+    assert 0 < max(moves) < 0.2
+    cage = status.wait_for(lambda s: s.all_caged)
+    assert cage.sheep[0].sheep_name == "s0" and sorted(cage.sheep[0].chain) == sorted(HERDERS)
+    assert cage.min_margin > 0 and cage.p_max > 0
+    _wait(ros, handle.cancel_goal_async())
+    result = _wait(ros, handle.get_result_async()).result
+    assert not result.success and "cancelled" in result.reason
+    planner.wait_for_log("mission failed: cancelled by the client")
+
+
+def test_planner_refuses_too_few_herders(launch):
+    process = launch([node_executable("herding_planner", "planner"), "--ros-args",
+                      "-p", "herder_names:=[h0, h1]"])
+    process.popen.wait(30)
+    assert process.popen.returncode == 2
+    assert "at least 3 herders" in process.log()
