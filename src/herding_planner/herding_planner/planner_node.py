@@ -50,6 +50,7 @@ PARAMETERS = (
     ("sheep_speed", 0.08, "v_s: bound on the sheep's speed while herders move [m/s]"),
     ("repulsion_ratio", 1.0, "t_R / t_H: repulsion phase length per herding phase length"),
     ("safety_margin", 0.15, "d_CSM: cage margin the acquisition aims for [m]"),
+    ("min_cage_margin", 0.05, "every cage of a planned path keeps at least this margin [m]; > step_slack"),
     ("sheep_spacing", 0.3, "how far apart the sheep keep (the planner's sheep prediction uses it) [m]"),
     ("acquisition_mode", "smallest_cage", "smallest_cage (Algorithm 1) or fewest_herders (Algorithm 2)"),
     ("planning_time_limit", 10.0, "wall-clock limit of one planning attempt [s]"),
@@ -100,6 +101,9 @@ class PlannerNode(Node):
         self.planning_time_limit = p["planning_time_limit"]
         self.seed = int(p["seed"])
         self.sheep_spacing = float(p["sheep_spacing"])
+        self.min_cage_margin = float(p["min_cage_margin"])
+        if not (math.isfinite(self.min_cage_margin) and self.min_cage_margin >= 0):
+            raise ValueError(f"min_cage_margin must be a number >= 0, got {self.min_cage_margin}")
         if not (math.isfinite(self.sheep_spacing) and self.sheep_spacing >= 0):
             raise ValueError(f"sheep_spacing must be a number >= 0, got {self.sheep_spacing}")
         self.autostart = bool(p["autostart"])
@@ -190,7 +194,7 @@ class PlannerNode(Node):
         config = PlannerConfig(herder_speed=self.mission_config.herder_speed,
                                sheep_speed=self.mission_config.sheep_speed,
                                time_limit=self.planning_time_limit, seed=self.seed + attempt,
-                               sheep_spacing=self.sheep_spacing)
+                               sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin)
         planner = CagingPlanner(self.scheduler.map, config)
         self._planning = True
 

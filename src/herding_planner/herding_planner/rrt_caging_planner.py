@@ -74,12 +74,14 @@ class PlannerConfig:
     shortcut: bool = True               # guided: shortcut the path (same checks)
     sheep_relaxation: float | None = None    # repulsion travel of the prediction [m]; default 10 % of the diameter
     sheep_spacing: float = 0.0          # predicted sheep keep this far apart [m]
+    min_margin: float = 0.0             # cages of the path keep this margin (or half the start's, if less) [m]
     potential: DistancePotential = DEFAULT_POTENTIAL
     max_nodes: int = 500_000
 
     def __post_init__(self):
         positive(self.herder_speed, "herder_speed")
         non_negative(self.sheep_speed, "sheep_speed")
+        non_negative(self.min_margin, "min_margin")
         positive(self.time_limit, "time_limit")
         if self.variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
@@ -195,7 +197,9 @@ class CagingPlanner:
             return None
         f1 = predict_sheep(f0, c0, c1, self._relaxation, self.config.sheep_spacing)
         report = verify_cage(c1, f1, self.config.potential)
-        return (f1, report.min_margin) if report.all_caged else None
+        if not report.all_caged or report.min_margin < self._margin_floor:
+            return None
+        return f1, report.min_margin
 
     # ------------------------------------------------------------------ actions
 
@@ -307,6 +311,9 @@ class CagingPlanner:
         self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter
         self._translation = cfg.translation_range if cfg.translation_range is not None else self._diameter
         self._relaxation = cfg.sheep_relaxation if cfg.sheep_relaxation is not None else 0.1 * self._diameter
+        # A start below min_margin (measured sheep near the fence) may still be left: the
+        # path's cages keep at least half the start's margin until they reach min_margin.
+        self._margin_floor = min(cfg.min_margin, 0.5 * report.min_margin)
 
         path = None
         if cfg.variant == "guided":

@@ -40,7 +40,7 @@ PHASES = ["IDLE", "ACQUIRING", "HERDING", "REPULSION", "HOLDING", "DONE"]
 def parse_args(argv=None):
     parser = argparse.ArgumentParser(prog="herding_demo", description=__doc__.split("\n\n")[0])
     parser.add_argument("--map", default="lab_narrow_passage", help="shipped map name or YAML file")
-    parser.add_argument("--herders", type=int, default=5, help="number of herders (>= 3)")
+    parser.add_argument("--herders", type=int, default=6, help="number of herders (>= 3)")
     parser.add_argument("--sheep", type=int, default=2, help="number of sheep (>= 1)")
     parser.add_argument("--modes", default="wander",
                         help="sheep herding mode(s), comma separated: wander, escape, away_from_goal, module:Class")
