@@ -1,0 +1,84 @@
+"""The mission's phase scheduler without ROS: acquisition, planning hand-off, steps checked
+with Proposition 2 for the measured state, repulsion length, holds and the end."""
+import numpy as np
+import pytest
+
+from herding_planner.maps import shipped_map
+from herding_planner.phase_scheduler import (ACQUIRING, DONE, HERDING, HOLDING, REPULSION, MissionConfig,
+                                             MissionScheduler)
+from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+
+MAP = shipped_map("lab_small")
+
+
+def test_a_flock_not_yet_caged_is_acquired_then_planned_for():
+    # Six herders on a half ring above the sheep: the bottom is open.
+    a = np.radians(np.arange(6) * 36.0)
+    sheep = np.array([[1.5, 1.5]])
+    herders = sheep[0] + 0.8 * np.c_[np.cos(a), np.sin(a)]
+    scheduler = MissionScheduler(MAP, len(herders), MissionConfig(safety_margin=0.1))
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    s = scheduler.state
+    assert s.phase == ACQUIRING and s.targets.shape == herders.shape
+    assert s.phase_duration > s.herding_duration > 0      # the arrival time, plus settling
+    targets = s.targets.copy()
+    # Before the herders arrive nothing changes; once they are in place the cage is
+    # verified and a plan is requested from the measured state.
+    scheduler.update(0.1, herders, sheep)
+    assert s.phase == ACQUIRING
+    scheduler.update(0.2, targets, sheep)
+    assert s.phase == HOLDING and any("cage acquired" in e for e in s.events)
+    scheduler.update(0.3, targets, sheep)
+    request = scheduler.take_plan_request()
+    assert request is not None and np.allclose(request[0], targets)
+
+
+def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal():
+    herders, sheep = MAP.start_herders, MAP.start_sheep
+    config = MissionConfig(repulsion_ratio=2.0)
+    scheduler = MissionScheduler(MAP, len(herders), config)
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)            # already caged: plan next
+    assert any("already caged" in e for e in scheduler.state.events)
+    scheduler.update(0.05, herders, sheep)
+    request = scheduler.take_plan_request()
+    assert request is not None and scheduler.state.phase == HOLDING
+    plan = CagingPlanner(MAP, PlannerConfig(sheep_spacing=0.3, min_margin=0.05)).plan(*request)
+    assert plan.success
+    scheduler.accept_plan(plan, 1.0)
+    t, c, f = 1.0, herders.copy(), sheep.copy()
+    for _ in range(400):
+        scheduler.update(t, c, f)
+        s = scheduler.state
+        if s.phase == HERDING:
+            assert s.phase_duration > 0
+            c = s.targets.copy()                     # the herders arrive
+            herding = s.phase_duration
+            t += herding
+            scheduler.update(t, c, f)
+            assert s.phase == REPULSION and s.phase_duration == pytest.approx(2.0 * herding)
+            f = plan.sheep[min(s.path_index, plan.steps)]   # the sheep do as predicted
+            t += s.phase_duration
+        elif s.phase == DONE:
+            break
+        else:
+            t += 0.05
+    assert scheduler.state.phase == DONE and scheduler.state.success
+    assert scheduler.state.steps >= plan.steps
+
+
+def test_a_step_unsafe_for_the_measured_sheep_is_not_taken():
+    herders, sheep = MAP.start_herders, MAP.start_sheep
+    scheduler = MissionScheduler(MAP, len(herders), MissionConfig())
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    scheduler.update(0.05, herders, sheep)
+    plan = CagingPlanner(MAP, PlannerConfig()).plan(*scheduler.take_plan_request())
+    scheduler.accept_plan(plan, 0.1)
+    # The sheep is measured right next to a herder: no move keeps Proposition 2.
+    near = herders[0] + np.array([-0.13, 0.0])
+    for k in range(6):
+        scheduler.update(0.2 + k, herders, near[None])
+        assert scheduler.state.phase != HERDING
+    assert scheduler.state.replans >= 1 or scheduler.state.phase == HOLDING
