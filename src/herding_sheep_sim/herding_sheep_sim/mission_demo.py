@@ -46,6 +46,8 @@ def parse_args(argv=None):
                         help="sheep herding mode(s), comma separated: wander, escape, away_from_goal, module:Class")
     parser.add_argument("--ratio", type=float, default=1.0, help="t_R / t_H")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--sheep-spacing", type=float, default=0.3,
+                        help="how far apart the sheep keep [m]; the planner's prediction uses the same")
     parser.add_argument("--real-time-factor", type=float, default=2.0, help="simulated seconds per wall second")
     parser.add_argument("--pose-rate", type=float, default=100.0, help="mocap rate [Hz]")
     parser.add_argument("--time-limit", type=float, default=600.0, help="give up after this much simulated time [s]")
@@ -55,6 +57,8 @@ def parse_args(argv=None):
     args = parser.parse_args(argv)
     if args.herders < 3 or args.sheep < 1:
         parser.error("need at least 3 herders and 1 sheep")
+    if not args.sheep_spacing >= 0:
+        parser.error("--sheep-spacing must be >= 0")
     if not (args.ratio > 0 and args.real_time_factor > 0 and args.pose_rate > 0 and args.time_limit > 0):
         parser.error("--ratio, --real-time-factor, --pose-rate and --time-limit must be > 0")
     return args
@@ -136,13 +140,14 @@ def run(args) -> dict:
                                     "-p", f"rate:={args.pose_rate}", "-p", f"real_time_factor:={args.real_time_factor}",
                                     "-p", f"seed:={args.seed}"])
     procs.start("sheep", [_executable("herding_sheep_sim", "sheep"), "--ros-args", *common, *sim,
-                          "-p", f"modes:={_list(modes)}", "-p", f"seed:={args.seed}"])
+                          "-p", f"modes:={_list(modes)}", "-p", f"seed:={args.seed}",
+                          "-p", f"spacing:={args.sheep_spacing}"])
     for name in herder_names:
         procs.start(f"bridge_{name}", [_executable("herding_bridge", "mocap_bridge"), "--ros-args",
                                        "-r", f"__ns:=/{name}", *sim, "-p", f"robot_names:=[{name}]"])
     procs.start("planner", [_executable("herding_planner", "planner"), "--ros-args", *common, *sim,
                             "-p", "autostart:=false", "-p", f"repulsion_ratio:={args.ratio}",
-                            "-p", f"seed:={args.seed}"])
+                            "-p", f"seed:={args.seed}", "-p", f"sheep_spacing:={args.sheep_spacing}"])
     writer = MissionLogWriter(out / "mission.jsonl")
     writer.write({"type": "meta", "t": 0.0, "map": herding_map.name, "map_spec": args.map,
                   "herders": herder_names, "sheep": sheep_names, "modes": modes, "ratio": args.ratio,
