@@ -12,12 +12,14 @@ stops. A pose is rejected when
 
 and the robot is *stale* when the last accepted pose is older than ``pose_timeout``.
 Times are seconds on one clock (the stamps'); positions metres. Only the standard
-library and math: this runs on the herders' Raspberry Pis.
+library (and numpy, through waypoint_control): this runs on the herders' Raspberry Pis.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from .waypoint_control import yaw_from_quaternion
 
 
 @dataclass
@@ -49,8 +51,7 @@ class PoseWatchdog:
         if problem:
             self.last_problem = problem
             return problem
-        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-        pose = Pose2D(x, y, yaw, stamp)
+        pose = Pose2D(x, y, yaw_from_quaternion(qx, qy, qz, qw), stamp)
         if self.last is not None and not self._plausible(self.last, pose):
             if self._candidate is not None and self._plausible(self._candidate, pose):
                 self._agreeing += 1
