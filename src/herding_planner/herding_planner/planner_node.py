@@ -35,7 +35,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .maps import MapError, map_from_spec, with_goal
 from .node_main import run_node
 from .phase_scheduler import ACQUIRING, HERDING, PHASE_NAMES, MissionConfig, MissionScheduler
-from .rrt_caging_planner import CagingPlanner, PlannerConfig
+from .rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
 from .subject_poses import SubjectPoses
 
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -110,7 +110,6 @@ class PlannerNode(Node):
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
         self.poses = SubjectPoses(names, p["pose_timeout"])
         self.lock = threading.RLock()
-        self._planning = False
         self._plan_result = None
         self._published_sequence = -1
         self._mission_started_at = 0.0
@@ -196,17 +195,14 @@ class PlannerNode(Node):
                                time_limit=self.planning_time_limit, seed=self.seed + attempt,
                                sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin)
         planner = CagingPlanner(self.scheduler.map, config)
-        self._planning = True
 
         def work():
             try:
                 result = planner.plan(herders, sheep)
             except ValueError as exc:   # measured state the planner refuses: a failed attempt
-                from .rrt_caging_planner import PlanResult
                 result = PlanResult(False, f"planner refused the measured state: {exc}")
             with self.lock:
                 self._plan_result = result
-                self._planning = False
             self.get_logger().info(f"planning: {'found' if result.success else 'failed'} "
                                    f"({result.reason or f'{result.steps} steps'}) in {result.planning_time:.2f} s")
 
