@@ -13,8 +13,9 @@ Per phase (herding_msgs/Phase numbers):
   caging chain), ``away_from_goal`` (straight away from the goal region's centre), or
   any class given as ``module:Class`` (see :class:`HerdingBehaviour`).
 
-Sheep keep ``spacing`` from each other and stay clear of obstacles (a move that would
-break either is reduced to a slide along one axis, or cancelled). Metres, seconds.
+Sheep keep ``spacing`` from each other and stay clear of obstacles: a move that would
+break either slides around the neighbour it presses against, or along one axis, or is
+cancelled. Metres, seconds.
 """
 from __future__ import annotations
 
@@ -220,7 +221,7 @@ class Flock:
         nearest herder."""
         y = sheep[i]
         others = np.delete(sheep, i, axis=0)
-        for trial in (v, np.array([v[0], 0.0]), np.array([0.0, v[1]])):
+        for trial in (v, self._around_neighbours(y, others, v, dt), np.array([v[0], 0.0]), np.array([0.0, v[1]])):
             if not trial.any():
                 continue
             nxt = y + trial * dt
@@ -235,3 +236,17 @@ class Flock:
                 continue
             return trial
         return np.zeros(2)
+
+    def _around_neighbours(self, y: np.ndarray, others: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
+        """v without its components towards the sheep it would come too near: a sheep
+        pressed against another slides around it instead of stopping."""
+        if not len(others):
+            return v
+        towards = others - y
+        distance = np.hypot(*towards.T)
+        nxt = np.hypot(*(others - (y + v * dt)).T)
+        out = v.copy()
+        for k in np.flatnonzero((nxt < self.settings.spacing) & (distance > 1e-9)):
+            u = towards[k] / distance[k]
+            out -= max(float(out @ u), 0.0) * u
+        return out

@@ -91,3 +91,16 @@ def test_mocap_latency_dropout_and_faults():
     assert max(s.stamp for s in out) == pytest.approx(0.25)     # 50 ms late
     with pytest.raises(ValueError, match="kind"):
         MocapFault.parse("a:smoke:0:1")
+
+
+def test_a_sheep_pressed_against_another_slides_around_it():
+    # The herder behind a pushes it diagonally at b: neither the straight move nor a
+    # slide along an axis keeps the spacing, but going round b does.
+    herders = np.array([[2.5, 1.6], [4.0, 4.5], [6.0, 2.5], [4.0, 0.2]])
+    sheep = np.array([[3.787, 2.287], [4.0, 2.5]])
+    flock = Flock(["a", "b"], ["wander"], MAP)
+    v = flock.velocities(REPULSION, sheep, herders, 0.0, 0.05)
+    assert np.hypot(*v[0]) > 0.03
+    after = sheep[0] + 0.05 * v[0]
+    assert np.hypot(*(after - sheep[1])) >= np.hypot(*(sheep[0] - sheep[1])) - 1e-12
+    assert np.hypot(*(herders - after).T).min() >= np.hypot(*(herders - sheep[0]).T).min()
