@@ -11,7 +11,7 @@
     repulsion_ratio: 1.0             # t_R / t_H
     safety_margin: 0.15              # d_CSM [m]
     sheep_spacing: 0.3               # [m]
-    min_cage_margin: 0.05            # [m]
+    min_cage_margin: 0.12            # [m]
     acquisition_mode: smallest_cage  # or fewest_herders
     planning_time_limit: 10.0        # [s] wall clock per attempt
     seed: 0

@@ -12,7 +12,8 @@
   Proposition 2 (safe_moves.check_move). If safe, HERDING lasts
   T = min(eps_r / v_r + settle, eps_r / v_r + 0.9 (T_max - eps_r / v_r)), strictly
   inside the safe window, then REPULSION lasts t_R = ratio * T with the herders still.
-  A step must beat the bound by ``step_slack`` (pose and command latency).
+  A step must beat the bound by ``step_slack`` (pose and command latency): T_max is
+  the longest T with margin - 2 eps_r - v_s T > step_slack.
   If not, a shorter move toward the same cage is tried (half, quarter); if none is
   safe the herders hold for a repulsion phase (the flock settles away from them), and
   after ``max_holds`` holds in a row the path is re-planned from the measured state.
@@ -155,8 +156,9 @@ class MissionScheduler:
             self._event(now, f"planning failed: {result.reason}")
             if self.state.replans > self.config.max_replans:
                 self._finish(now, False, f"no caging path after {self.state.replans} attempts: {result.reason}")
-            else:
+            else:   # the flock settles away from the herders before the next attempt
                 self._stage = "plan"
+                self._set(REPULSION, self._hold_time, f"planning failed, holding: {result.reason}", now)
 
     def monitor(self, herders, sheep) -> CageReport:
         """The live monitor: verify with measured positions (and keep the mission's score)."""
@@ -200,6 +202,11 @@ class MissionScheduler:
             self._set(HOLDING, 0.0, "planning a caging path", now)
         elif self._stage == "step":
             self._next_phase(now, herders, sheep)
+
+    @property
+    def _hold_time(self) -> float:
+        """A repulsion phase with the herders still, for the flock to settle [s]."""
+        return self.config.repulsion_ratio * max(self.config.settle_time, 0.5)
 
     def _arrived(self, herders) -> bool:
         """Acquisition ends early once every herder is at its target."""
@@ -282,27 +289,40 @@ class MissionScheduler:
                 self._stage = "acquire"
                 self._set(HOLDING, 0.0, "cage lost: re-acquiring", now)
                 return
-            if move.safe and move.slack > cfg.step_slack:
+            duration = self._herding_duration(move)
+            if move.safe and duration is not None:
                 break
         else:
             s.holds += 1
             if s.holds > cfg.max_holds:
-                why = move.reason or f"slack {move.slack:.3f} m is not above step_slack {cfg.step_slack} m"
+                why = move.reason or f"slack {move.slack:.3f} m at full speed leaves no phase above step_slack {cfg.step_slack} m"
                 self._replan(now, f"step {s.path_index + 1} stayed unsafe for the measured sheep ({why})")
                 return
-            self._set(REPULSION, cfg.repulsion_ratio * max(cfg.settle_time, 0.5),
+            self._set(REPULSION, self._hold_time,
                       f"holding: step {s.path_index + 1} unsafe for the measured sheep", now)
             return
         s.holds = 0
         if fraction == 1.0:
             s.path_index += 1
-        shortest, longest = move.shortest_phase, move.longest_phase
-        duration = min(shortest + cfg.settle_time, shortest + 0.9 * (longest - shortest))
         targets = self._held_positions.copy() if self._held_positions is not None else herders.copy()
         targets[team] = c1
         s.steps += 1
         self._set(HERDING, duration, f"step {s.path_index}/{self._plan.steps}" + ("" if fraction == 1.0 else
                   f" ({fraction:g} of it: the full step is unsafe for the measured sheep)"), now, targets, duration)
+
+    def _herding_duration(self, move) -> float | None:
+        """T of a herding phase for a safe move, or None if no T keeps ``step_slack``.
+
+        Proposition 2 with the slack: margin - 2 eps_r - v_s T > step_slack, for the
+        phase as it is commanded (the herders' settling time included), not only for
+        the move at full speed.
+        """
+        cfg = self.config
+        shortest = move.shortest_phase
+        longest = (move.min_margin - 2.0 * move.max_displacement - cfg.step_slack) / cfg.sheep_speed
+        if longest <= shortest:
+            return None
+        return min(shortest + cfg.settle_time, shortest + 0.9 * (longest - shortest))
 
     def _replan(self, now, why: str):
         self.state.replans += 1

@@ -7,7 +7,8 @@ A tree node holds a herder configuration c (n, 2) and the predicted sheep positi
    before the collision is taken instead),
 2. c_new cages the predicted sheep f' (CageVerification, Algorithm 3),
 3. c_near and c_new are safely connected for the sheep f at c_near (AreSafelyConnected,
-   Proposition 2 at full herder speed: margin > eps_s + 2 eps_r, eps_s = (v_s/v_r) eps_r),
+   Proposition 2 at full herder speed: margin > eps_s + 2 eps_r + step_slack,
+   eps_s = (v_s/v_r) eps_r; the slack is 0 unless the running system asks for one),
 4. c_new is more than epsilon from every node of the tree.
 
 Both variants share that function, so every edge of every returned path passes the
@@ -75,6 +76,9 @@ class PlannerConfig:
     sheep_relaxation: float | None = None    # repulsion travel of the prediction [m]; default 10 % of the diameter
     sheep_spacing: float = 0.0          # predicted sheep keep this far apart [m]
     min_margin: float = 0.0             # cages of the path keep this margin (or half the start's, if less) [m]
+    # Every step must beat Proposition 2 by this much [m], as the running system demands
+    # of a step before it executes it (phase_scheduler.MissionConfig.step_slack).
+    step_slack: float = 0.0
     potential: DistancePotential = DEFAULT_POTENTIAL
     max_nodes: int = 500_000
 
@@ -82,6 +86,7 @@ class PlannerConfig:
         positive(self.herder_speed, "herder_speed")
         non_negative(self.sheep_speed, "sheep_speed")
         non_negative(self.min_margin, "min_margin")
+        non_negative(self.step_slack, "step_slack")
         positive(self.time_limit, "time_limit")
         if self.variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
@@ -193,11 +198,11 @@ class CagingPlanner:
         if eps_r <= 0.0:
             return None
         eps_s = self.config.sheep_speed / self.config.herder_speed * eps_r
-        if not is_safe_step(margin0, eps_r, eps_s):
+        if not is_safe_step(margin0 - self.config.step_slack, eps_r, eps_s):
             return None
         f1 = predict_sheep(f0, c0, c1, self._relaxation, self.config.sheep_spacing)
         report = verify_cage(c1, f1, self.config.potential)
-        if not report.all_caged or report.min_margin < self._margin_floor:
+        if not report.all_caged or report.min_margin < min(self.config.min_margin, margin0):
             return None
         return f1, report.min_margin
 
@@ -206,7 +211,7 @@ class CagingPlanner:
     def _max_step(self, margin: float) -> float:
         """The largest herder displacement a step from a node of this margin may use."""
         ratio = self.config.sheep_speed / self.config.herder_speed
-        return self.config.step_fraction * margin / (2.0 + ratio)
+        return self.config.step_fraction * max(margin - self.config.step_slack, 0.0) / (2.0 + ratio)
 
     def _best_action(self, c_near, c_rand, margin) -> np.ndarray:
         """Per herder the discretised move (direction k * delta_phi, length m * delta_d) closest to c_rand."""
@@ -306,14 +311,14 @@ class CagingPlanner:
         if closest_approach(herders, herders) < 2.0 * self.workspace.robot_radius:
             return self._failure("no initial cage: two herders start closer than two robot radii", started)
 
+        if report.min_margin <= cfg.step_slack:
+            return self._failure(f"the start's cage margin {report.min_margin:.3f} m leaves no step above the "
+                                 f"step slack {cfg.step_slack} m", started)
         self._diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
         # Small: a node of small margin may only take steps of a fraction of its margin.
         self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter
         self._translation = cfg.translation_range if cfg.translation_range is not None else self._diameter
         self._relaxation = cfg.sheep_relaxation if cfg.sheep_relaxation is not None else 0.1 * self._diameter
-        # A start below min_margin (measured sheep near the fence) may still be left: the
-        # path's cages keep at least half the start's margin until they reach min_margin.
-        self._margin_floor = min(cfg.min_margin, 0.5 * report.min_margin)
 
         path = None
         if cfg.variant == "guided":

@@ -44,7 +44,7 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
     scheduler.update(0.05, herders, sheep)
     request = scheduler.take_plan_request()
     assert request is not None and scheduler.state.phase == HOLDING
-    plan = CagingPlanner(MAP, PlannerConfig(sheep_spacing=0.3, min_margin=0.05)).plan(*request)
+    plan = CagingPlanner(MAP, PlannerConfig(sheep_spacing=0.3, min_margin=0.1, step_slack=0.02)).plan(*request)
     assert plan.success
     scheduler.accept_plan(plan, 1.0)
     t, c, f = 1.0, herders.copy(), sheep.copy()
@@ -53,6 +53,10 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
         s = scheduler.state
         if s.phase == HERDING:
             assert s.phase_duration > 0
+            # Proposition 2 holds with the slack for the phase as commanded.
+            eps_r = np.hypot(*(s.targets - c).T).max()
+            margin = scheduler.monitor(c, f).min_margin
+            assert margin - 2 * eps_r - config.sheep_speed * s.phase_duration > config.step_slack
             c = s.targets.copy()                     # the herders arrive
             herding = s.phase_duration
             t += herding

@@ -94,3 +94,23 @@ def test_sheep_prediction_follows_the_cage_and_settles_away_from_herders():
     settled = predict_sheep(start, c0, c0, relaxation=0.3)
     distance = lambda p: np.min(np.linalg.norm(c0 - p, axis=1))  # noqa: E731
     assert distance(settled[0]) > distance(start[0])
+
+
+def test_every_planned_step_beats_proposition_2_by_the_step_slack():
+    herding_map, result = plan_on("lab_small", step_slack=0.03, min_margin=0.08)
+    assert result.success, result.reason
+    need = result.step_displacement * (2.0 + 0.08 / 0.2) + 0.03
+    assert np.all(result.margins[:-1] > need)
+    # Below the margin floor a cage's margin never shrinks from its parent's.
+    low = result.margins[:-1] < 0.08
+    assert np.all(result.margins[1:][low] >= result.margins[:-1][low])
+
+
+def test_a_start_margin_below_the_step_slack_fails_at_once_and_says_why():
+    herding_map = shipped_map("lab_small")
+    herders = herding_map.start_herders
+    sheep = herders[:1] + np.array([[0.0, 0.0]]) + 0.9 * (herders.mean(axis=0) - herders[:1])
+    planner = CagingPlanner(herding_map, PlannerConfig(**{**LAB, "step_slack": 0.5}))
+    result = planner.plan(herders, sheep)
+    assert not result.success and "step slack" in result.reason
+    assert result.planning_time < 1.0
