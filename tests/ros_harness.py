@@ -95,10 +95,14 @@ class MessageCollector:
                 return
 
     def wait_for(self, predicate: Callable[[Any], bool] = lambda m: True,
-                 timeout: float = 10.0):
-        """The first message (received so far or within ``timeout`` s) that fits."""
+                 timeout: float = 10.0, since: int = 0):
+        """The first message (received so far or within ``timeout`` s) that fits.
+
+        ``since``: skip the first ``since`` messages (``len(messages)`` before an action,
+        to wait for what comes after it; equal messages cannot be told apart otherwise).
+        """
         deadline = time.monotonic() + timeout
-        seen = 0
+        seen = since
         while True:
             self._drain()
             for msg in self.messages[seen:]:

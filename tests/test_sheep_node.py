@@ -44,8 +44,8 @@ def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point
     i, j = cage.sheep[0].weakest_segment
     target = (herders[i] + herders[j]) / 2
     n = len(cmds.messages)
-    cmd = cmds.wait_for(lambda m: cmds.messages.index(m) >= n and
-                        abs(np.hypot(m.twist.linear.x, m.twist.linear.y) - 0.08) < 1e-9, timeout=10)
+    cmd = cmds.wait_for(lambda m: abs(np.hypot(m.twist.linear.x, m.twist.linear.y) - 0.08) < 1e-9,
+                        timeout=10, since=n)
     v = np.array([cmd.twist.linear.x, cmd.twist.linear.y])
     assert v / 0.08 == pytest.approx((target - y) / np.hypot(*(target - y)), abs=1e-6)
 
