@@ -4,9 +4,11 @@ import time
 
 import numpy as np
 import pytest
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import Phase, TeamWaypoints, WheelSpeeds
 from rclpy.qos import qos_profile_sensor_data
+from rosgraph_msgs.msg import Clock
 from std_msgs.msg import ColorRGBA
 
 from node_io import PLAN_QOS, Streamer, phase_msg, pose_msg, waypoints_msg
@@ -69,7 +71,7 @@ def test_drives_to_its_waypoint_in_the_body_frame_and_stops_on_bad_poses(ros, br
     state["send_pose"] = False
     t0 = time.monotonic()
     n = len(cmds.messages)
-    cmds.wait_for(lambda m: m.twist.linear.y == 0.0 and cmds.messages.index(m) >= n, timeout=5)
+    cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
     assert time.monotonic() - t0 < 0.2 + 0.3
     bridge.wait_for_log("pose is stale")
     state["send_pose"] = True
@@ -78,7 +80,7 @@ def test_drives_to_its_waypoint_in_the_body_frame_and_stops_on_bad_poses(ros, br
     # REPULSION: the herders hold still.
     state["phase"] = REPULSION
     n = len(cmds.messages)
-    cmds.wait_for(lambda m: cmds.messages.index(m) >= n and m.twist.linear.y == 0.0, timeout=5)
+    cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
     leds.wait_for(lambda m: (m.r, m.g, m.b) == (1.0, 0.0, 0.0))
 
 
@@ -93,8 +95,49 @@ def test_stale_plan_stops_the_robot(ros, bridge):
     cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30)
     state["phase"] = False    # the planner is gone
     n = len(cmds.messages)
-    cmds.wait_for(lambda m: cmds.messages.index(m) >= n and m.twist.linear.y == 0.0, timeout=5)
-    bridge.wait_for_log("plan is stale")
+    cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
+    bridge.wait_for_log("no phase flag has arrived")
+
+
+def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, launch):
+    # Under use_sim_time the bridge's clock is /clock: when the link to the mocap host is
+    # cut, clock and poses stop together and no stamp ever looks old. The wall-time link
+    # watchdog stops the wheels anyway.
+    bridge = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args", "-r", "__ns:=/h0",
+                     "-p", "robot_names:=[h0]", "-p", "use_sim_time:=true"])
+    node = ros.node("bridge_link_test")
+    state = {"link": True, "t": 100.0}
+
+    def clock():
+        if not state["link"]:
+            return None
+        state["t"] += 0.01
+        return Clock(clock=Time(sec=int(state["t"]), nanosec=int(state["t"] % 1 * 1e9)))
+
+    def stamp():
+        return Time(sec=int(state["t"]), nanosec=int(state["t"] % 1 * 1e9))
+
+    Streamer(node, Clock, "/clock", 100.0, clock)
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0,
+             lambda: pose_msg(node, 1.0, 1.0, 0.0, stamp()) if state["link"] else None, qos_profile_sensor_data)
+    def phase():
+        if not state["link"]:
+            return None
+        msg = phase_msg(node, HERDING, 3)
+        msg.header.stamp = stamp()      # on the simulated clock, as the planner's are
+        return msg
+
+    Streamer(node, Phase, "/herding/phase", 10.0, phase, PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0, lambda: waypoints_msg(node, 3, {"h0": (1.0, 2.0)}),
+             PLAN_QOS)
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30)
+    state["link"] = False
+    t0 = time.monotonic()
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
+    assert time.monotonic() - t0 < 0.2 + 0.3     # 200 ms, plus DDS and scheduling on a loaded machine
+    bridge.wait_for_log("no pose has arrived")
 
 
 def test_refuses_to_start_without_robot_names(launch):

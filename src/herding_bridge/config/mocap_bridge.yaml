@@ -17,5 +17,6 @@
     max_wheel_speed: 20.0     # [rad/s]
     pose_timeout: 0.1         # [s]
     plan_timeout: 0.5         # [s]
+    link_timeout: 0.2         # [s] of wall time without a pose or a phase flag
     max_plausible_speed: 1.0  # [m/s]
     control_rate: 50.0        # [Hz]

@@ -15,7 +15,10 @@ publishes
 In ACQUIRING and HERDING the robot drives to its waypoint of the current step; in every
 other phase, and whenever the pose is invalid or stale or the plan is stale, it commands
 zero. A command is computed on every accepted pose (lowest latency); a timer at
-``control_rate`` enforces the watchdog when poses stop arriving. Only rclpy, the message
+``control_rate`` on the steady clock enforces the watchdog when poses stop arriving.
+Besides the stamps' age, the watchdog counts wall time since a pose and a phase flag
+last *arrived* (``link_timeout``): a cut network link stops the robot even under
+``use_sim_time``, when the node's own clock stops with /clock. Only rclpy, the message
 packages and numpy are imported: the node runs on a herder's Raspberry Pi.
 """
 from __future__ import annotations
@@ -27,6 +30,7 @@ import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import Phase, TeamWaypoints, WheelSpeeds
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data)
@@ -50,6 +54,7 @@ class _Robot:
         self.name = name
         self.watchdog = watchdog
         self.stopped_because = "starting"
+        self.received = -math.inf     # steady-clock time of the last accepted pose [s]
         self.cmd_pub = self.wheel_pub = self.led_pub = None
 
 
@@ -62,6 +67,9 @@ class MocapBridge(Node):
         self.controller = WaypointController(p["gain"], p["max_speed"], p["position_tolerance"],
                                              p["heading"], p["heading_gain"], p["max_yaw_rate"])
         self.plan_timeout = p["plan_timeout"]
+        self.link_timeout = p["link_timeout"]
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.phase_received = -math.inf
         self.phase: Phase | None = None
         self.waypoints: TeamWaypoints | None = None
         self.robots: dict[str, _Robot] = {}
@@ -75,7 +83,7 @@ class MocapBridge(Node):
             self.robots[name] = robot
         self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
         self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
-        self.create_timer(1.0 / p["control_rate"], self._watchdog_tick)
+        self.create_timer(1.0 / p["control_rate"], self._watchdog_tick, clock=self.steady)
         self.get_logger().info(f"bridging {', '.join(self.robots)}: wheels at {p['wheel_angles_deg']} deg, "
                                f"v_r {p['max_speed']} m/s, pose timeout {p['pose_timeout']} s")
 
@@ -95,6 +103,7 @@ class MocapBridge(Node):
             "max_wheel_speed": (20.0, "wheel speed limit [rad/s]; all wheels are scaled together above it"),
             "pose_timeout": (0.1, "a pose older than this stops the robot [s]"),
             "plan_timeout": (0.5, "a phase flag older than this stops the robot [s]"),
+            "link_timeout": (0.2, "no pose or no phase flag arriving for this long (wall time) stops the robot [s]"),
             "max_plausible_speed": (1.0, "a pose jumping faster than this is rejected [m/s]"),
             "control_rate": (50.0, "watchdog rate [Hz]"),
         }
@@ -109,7 +118,8 @@ class MocapBridge(Node):
             problems.append(f"robot_names has duplicates: {names}")
         values["robot_names"] = names
         for name in ("max_speed", "gain", "heading_gain", "max_yaw_rate", "wheel_radius", "base_radius",
-                     "max_wheel_speed", "pose_timeout", "plan_timeout", "max_plausible_speed", "control_rate"):
+                     "max_wheel_speed", "pose_timeout", "plan_timeout", "link_timeout", "max_plausible_speed",
+                     "control_rate"):
             if not (isinstance(values[name], (int, float)) and math.isfinite(values[name]) and values[name] > 0):
                 problems.append(f"{name} must be a positive number, got {values[name]!r}")
         if len(values["wheel_angles_deg"]) != 3:
@@ -120,8 +130,12 @@ class MocapBridge(Node):
 
     # ------------------------------------------------------------------ inputs
 
+    def _steady_now(self) -> float:
+        return self.steady.now().nanoseconds * 1e-9
+
     def _on_phase(self, msg: Phase):
         self.phase = msg
+        self.phase_received = self._steady_now()
         for robot in self.robots.values():
             robot.led_pub.publish(self._led(robot))
 
@@ -138,6 +152,7 @@ class MocapBridge(Node):
         if problem:
             self._stop(robot, problem)
             return
+        robot.received = self._steady_now()
         self._command(robot)
 
     def _watchdog_tick(self):
@@ -156,7 +171,7 @@ class MocapBridge(Node):
         if pose is None:
             self._stop(robot, robot.watchdog.last_problem)
             return
-        why = self._plan_problem(robot, now)
+        why = self._link_problem(robot) or self._plan_problem(robot, now)
         if why is None:
             target = self._target(robot)
             if target is None:
@@ -166,6 +181,16 @@ class MocapBridge(Node):
             return
         limit = self.waypoints.max_speed if self.waypoints.max_speed > 0 else None
         self._publish(robot, self.controller.body_twist((pose.x, pose.y), pose.yaw, target, limit), "")
+
+    def _link_problem(self, robot: _Robot) -> str | None:
+        """A fault if poses or phase flags have stopped arriving (wall time)."""
+        now = self._steady_now()
+        if now - robot.received > self.link_timeout:
+            return f"no pose has arrived for {now - robot.received:.2f} s (link_timeout {self.link_timeout} s)"
+        if self.phase is not None and now - self.phase_received > self.link_timeout:
+            return (f"no phase flag has arrived for {now - self.phase_received:.2f} s "
+                    f"(link_timeout {self.link_timeout} s): link to the planner lost?")
+        return None
 
     def _plan_problem(self, robot: _Robot, now: float) -> str | None:
         """None when the robot should track its waypoint; '' to hold still; else a fault."""

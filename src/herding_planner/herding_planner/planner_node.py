@@ -26,6 +26,7 @@ from herding_msgs.msg import CageStatus, Phase, SheepCage, TeamWaypoints
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -128,7 +129,10 @@ class PlannerNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, "/herding/markers", 10)
         self.create_timer(1.0 / p["control_rate"], self._control_tick, callback_group=control)
         self.create_timer(1.0 / p["monitor_rate"], self._monitor_tick, callback_group=control)
-        self.create_timer(1.0 / p["heartbeat_rate"], self._publish_phase, callback_group=control)
+        # The phase flag is the bridges' sign of a live link: sent on wall time, so it keeps
+        # coming however slowly simulated time runs.
+        self.create_timer(1.0 / p["heartbeat_rate"], self._publish_phase, callback_group=control,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.action_server = ActionServer(self, Herd, "/herding/herd", self._execute,
                                           goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
                                           callback_group=ReentrantCallbackGroup())
