@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SheepCage.msg"
   "msg/CageStatus.msg"
   "msg/WheelSpeeds.msg"
+  "msg/BridgeStatus.msg"
   "action/Herd.action"
   "srv/DeclareHerderFailed.srv"
   DEPENDENCIES std_msgs geometry_msgs

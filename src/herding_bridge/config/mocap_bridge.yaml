@@ -20,3 +20,4 @@
     link_timeout: 0.2         # [s] of wall time without a pose or a phase flag
     max_plausible_speed: 1.0  # [m/s]
     control_rate: 50.0        # [Hz]
+    status_rate: 5.0          # [Hz] of /<herder>/bridge_status

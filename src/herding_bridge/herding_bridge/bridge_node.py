@@ -11,6 +11,8 @@ publishes
   /<r>/cmd_vel              geometry_msgs/TwistStamped, body frame <r>/base_link
   /<r>/wheel_speeds         herding_msgs/WheelSpeeds [rad/s], sign convention in omni_kinematics.py
   /<r>/led                  std_msgs/ColorRGBA, the phase colour (magenta: stopped by the watchdog)
+  /<r>/bridge_status        herding_msgs/BridgeStatus at ``status_rate`` (wall time) and on changes:
+                            the planner's sign that this bridge is alive; the fault, if any
 
 In ACQUIRING and HERDING the robot drives to its waypoint of the current step; in every
 other phase, and whenever the pose is invalid or stale or the plan is stale, it commands
@@ -28,7 +30,7 @@ import sys
 
 import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from herding_msgs.msg import Phase, TeamWaypoints, WheelSpeeds
+from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
@@ -55,7 +57,8 @@ class _Robot:
         self.watchdog = watchdog
         self.stopped_because = "starting"
         self.received = -math.inf     # steady-clock time of the last accepted pose [s]
-        self.cmd_pub = self.wheel_pub = self.led_pub = None
+        self.driving = False
+        self.cmd_pub = self.wheel_pub = self.led_pub = self.status_pub = None
 
 
 class MocapBridge(Node):
@@ -78,12 +81,14 @@ class MocapBridge(Node):
             robot.cmd_pub = self.create_publisher(TwistStamped, f"/{name}/cmd_vel", 10)
             robot.wheel_pub = self.create_publisher(WheelSpeeds, f"/{name}/wheel_speeds", 10)
             robot.led_pub = self.create_publisher(ColorRGBA, f"/{name}/led", PLAN_QOS)
+            robot.status_pub = self.create_publisher(BridgeStatus, f"/{name}/bridge_status", 10)
             self.create_subscription(PoseStamped, p["pose_topic"].format(name=name),
                                      lambda msg, r=robot: self._on_pose(r, msg), qos_profile_sensor_data)
             self.robots[name] = robot
         self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
         self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
         self.create_timer(1.0 / p["control_rate"], self._watchdog_tick, clock=self.steady)
+        self.create_timer(1.0 / p["status_rate"], self._publish_status, clock=self.steady)
         self.get_logger().info(f"bridging {', '.join(self.robots)}: wheels at {p['wheel_angles_deg']} deg, "
                                f"v_r {p['max_speed']} m/s, pose timeout {p['pose_timeout']} s")
 
@@ -106,6 +111,7 @@ class MocapBridge(Node):
             "link_timeout": (0.2, "no pose or no phase flag arriving for this long (wall time) stops the robot [s]"),
             "max_plausible_speed": (1.0, "a pose jumping faster than this is rejected [m/s]"),
             "control_rate": (50.0, "watchdog rate [Hz]"),
+            "status_rate": (5.0, "bridge_status rate [Hz] (wall time); the planner counts a silent bridge as failed"),
         }
         values = {}
         for name, (default, text) in spec.items():
@@ -119,7 +125,7 @@ class MocapBridge(Node):
         values["robot_names"] = names
         for name in ("max_speed", "gain", "heading_gain", "max_yaw_rate", "wheel_radius", "base_radius",
                      "max_wheel_speed", "pose_timeout", "plan_timeout", "link_timeout", "max_plausible_speed",
-                     "control_rate"):
+                     "control_rate", "status_rate"):
             if not (isinstance(values[name], (int, float)) and math.isfinite(values[name]) and values[name] > 0):
                 problems.append(f"{name} must be a positive number, got {values[name]!r}")
         if len(values["wheel_angles_deg"]) != 3:
@@ -225,6 +231,9 @@ class MocapBridge(Node):
             robot.stopped_because = fault
             robot.led_pub.publish(self._led(robot))
         vx, vy, wz = twist
+        driving = any(v != 0.0 for v in twist)
+        changed = driving != robot.driving
+        robot.driving = driving
         wheels, scale = self.base.wheel_speeds(vx, vy, wz)
         vx, vy, wz = vx * scale, vy * scale, wz * scale
         stamp = self.get_clock().now().to_msg()
@@ -238,6 +247,19 @@ class MocapBridge(Node):
         out.speeds = [float(w) for w in wheels]
         out.wheel_angles = list(self.base.wheel_angles)
         robot.wheel_pub.publish(out)
+        if changed:
+            self._publish_status(robot)
+
+    def _publish_status(self, robot: _Robot | None = None):
+        for r in [robot] if robot is not None else self.robots.values():
+            status = BridgeStatus()
+            status.header.stamp = self.get_clock().now().to_msg()
+            status.header.frame_id = f"{r.name}/base_link"
+            status.herder_name = r.name
+            status.driving = r.driving
+            status.step = self.phase.step if self.phase is not None else 0
+            status.fault = r.stopped_because if r.stopped_because != "starting" else ""
+            r.status_pub.publish(status)
 
     def _led(self, robot: _Robot) -> ColorRGBA:
         fault = bool(robot.stopped_because) and robot.stopped_because != "starting"
