@@ -1,0 +1,84 @@
+"""Planning in a process of its own, so the planner node stays responsive (no ROS).
+
+The RRT caging planner is CPU-bound Python: run in a thread it holds the GIL for
+seconds and starves the node's executor (phase heartbeats, pose callbacks, the live
+monitor). Here each planning attempt runs in a child process forked from a
+"forkserver" that has the planning modules loaded already; the result comes back
+through a pipe. :meth:`BackgroundPlanner.stop` ends an attempt that is no longer wanted.
+The child runs at a lower CPU priority (``PLANNING_NICENESS``): on a busy machine the
+herders' control comes first, the planning time limit is wall time either way.
+"""
+from __future__ import annotations
+
+import multiprocessing
+import os
+
+import numpy as np
+
+from .maps import HerdingMap
+from .rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
+
+PLANNING_NICENESS = 10
+_CONTEXT = multiprocessing.get_context("forkserver")
+_CONTEXT.set_forkserver_preload([__name__])
+
+
+def _plan(connection, herding_map, config, herders, sheep, fixed) -> None:
+    # Control (bridges, world, the node itself) comes first on a busy machine.
+    os.nice(PLANNING_NICENESS)
+    try:
+        result = CagingPlanner(herding_map, config).plan(herders, sheep, fixed)
+    except ValueError as exc:    # a measured state the planner refuses: a failed attempt
+        result = PlanResult(False, f"planner refused the measured state: {exc}")
+    connection.send(result)
+    connection.close()
+
+
+class BackgroundPlanner:
+    def __init__(self):
+        self._process = None
+        self._connection = None
+
+    @property
+    def busy(self) -> bool:
+        return self._process is not None
+
+    def start(self, herding_map: HerdingMap, config: PlannerConfig, herders: np.ndarray, sheep: np.ndarray,
+              fixed: np.ndarray | None = None) -> None:
+        """Begin one planning attempt (an attempt still running is stopped first)."""
+        self.stop()
+        receive, send = _CONTEXT.Pipe(duplex=False)
+        self._process = _CONTEXT.Process(target=_plan, args=(send, herding_map, config, herders, sheep, fixed),
+                                         name="caging-planner", daemon=True)
+        self._process.start()
+        send.close()
+        self._connection = receive
+
+    def result(self) -> PlanResult | None:
+        """The attempt's result once it is there (then the planner is free again), else None."""
+        if self._process is None:
+            return None
+        if self._connection.poll():
+            try:
+                result = self._connection.recv()
+            except EOFError:
+                result = None
+            if result is not None:
+                self._reap()
+                return result
+        if not self._process.is_alive():
+            code = self._process.exitcode
+            self._reap()
+            return PlanResult(False, f"the planning process ended without a result (exit code {code})")
+        return None
+
+    def stop(self) -> None:
+        if self._process is not None and self._process.is_alive():
+            self._process.terminate()
+        self._reap()
+
+    def _reap(self) -> None:
+        if self._process is not None:
+            self._process.join(timeout=5)
+            self._connection.close()
+        self._process = self._connection = None
