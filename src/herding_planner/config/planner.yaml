@@ -21,3 +21,4 @@
     heartbeat_rate: 10.0             # [Hz]
     pose_timeout: 1.0                # [s]
     step_slack: 0.02                 # [m]
+    bridge_timeout: 2.0              # [s] of wall time; 0: do not watch the bridges

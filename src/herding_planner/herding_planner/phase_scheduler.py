@@ -21,6 +21,16 @@
   boundary) verifies the cage with the measured positions; a lost cage stops the
   herders and sends the mission back to acquisition.
 * DONE when every measured sheep is in the goal region.
+* A herder declared failed (its bridge fell silent, or a user said so) leaves the
+  team: the others stop, and the cage is re-formed from the measured state with the
+  remaining herders (acquisition, as at the start; paper section 10.5). A failed
+  herder that stands still where it failed (a stopped robot is still a robot the
+  sheep shy away from) stays in the cage as a fixed member: the planner moves the
+  others around it, and where acquisition is out of reach the team re-forms by
+  planning from the cage it has. Once it moves more than ``standing_tolerance`` or its
+  pose is lost it counts no more, and the cage is re-formed without it. With fewer
+  than three herders left the herders hold still (the sheep settle in repulsion) and
+  the mission ends with the reason.
 
 ``sequence`` numbers the phase commands: waypoints belong to the phase of the same
 number. Metres, seconds, metres per second.
@@ -28,7 +38,7 @@ number. Metres, seconds, metres per second.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -62,6 +72,7 @@ class MissionConfig:
     # the step is checked, and commands take as long to act; in that time a sheep in
     # repulsion (up to v_R = 0.2 m/s) covers about this far.
     step_slack: float = 0.02
+    standing_tolerance: float = 0.05   # a failed herder farther than this from where it failed has moved [m]
 
     def __post_init__(self):
         positive(self.herder_speed, "herder_speed")
@@ -111,6 +122,10 @@ class MissionScheduler:
         self._plan: PlanResult | None = None
         self._plan_request = None
         self._held_positions: np.ndarray | None = None
+        self.failed: set[int] = set()
+        self.standing: dict[int, np.ndarray] = {}    # failed herders still in the cage -> where they stand
+        self._members: list[int] = []                 # the herders (rows) of the current plan
+        self._reforming = False                       # after a failure: keep any cage that still holds
 
     # ------------------------------------------------------------------ control
 
@@ -135,8 +150,14 @@ class MissionScheduler:
         if self.active:
             self._finish(now, False, reason)
 
+    @property
+    def awaiting_plan(self) -> bool:
+        """A plan has been asked for and not yet accepted."""
+        return self._stage == "planning" or self._plan_request is not None
+
     def take_plan_request(self):
-        """(herders (k, 2), sheep (m, 2)) to plan from, once, when a plan is wanted."""
+        """(herders (k, 2), sheep (m, 2), fixed (k,)) to plan from, once, when a plan is
+        wanted: the cage's members, ``fixed`` marking failed herders standing in it."""
         request, self._plan_request = self._plan_request, None
         return request
 
@@ -160,9 +181,63 @@ class MissionScheduler:
                 self._stage = "plan"
                 self._set(REPULSION, self._hold_time, f"planning failed, holding: {result.reason}", now)
 
+    @property
+    def available(self) -> list[int]:
+        """Indices of the herders not declared failed."""
+        return [i for i in range(self.n) if i not in self.failed]
+
+    def members(self, herders) -> list[int]:
+        """The herders that make the cage: the available ones and the failed ones still
+        standing where they failed (``herders``: measured, NaN rows where missing)."""
+        herders = np.asarray(herders, dtype=float)
+        for i, where in list(self.standing.items()):
+            if not np.all(np.isfinite(herders[i])) or np.hypot(*(herders[i] - where)) > self.config.standing_tolerance:
+                del self.standing[i]
+                self._event(self.state.phase_start, f"failed herder {i} no longer stands where it failed: "
+                                                    f"the cage no longer counts on it")
+                if self.active and i in self._members:
+                    self._reforming = True
+                    self._stage = "acquire"
+                    self._set(HOLDING, 0.0, f"failed herder {i} moved or was lost: re-forming", self.state.phase_start)
+        return sorted(set(self.available) | set(self.standing))
+
     def monitor(self, herders, sheep) -> CageReport:
-        """The live monitor: verify with measured positions (and keep the mission's score)."""
-        return self.monitor_.check(herders, sheep)
+        """The live monitor: verify with the measured positions of the cage's members
+        (and keep the mission's score). Chains index all herders."""
+        members = self.members(herders)
+        report = self.monitor_.check(np.asarray(herders)[members], sheep)
+        return _reindexed(report, members)
+
+    def declare_failed(self, herder: int, now: float, why: str, position=None) -> None:
+        """Take a herder out of the team (see the module doc). ``position``: where it
+        stands now, if measured; it then stays in the cage as a fixed member."""
+        if not 0 <= herder < self.n:
+            raise ValueError(f"no herder {herder} (the team has {self.n})")
+        if herder in self.failed:
+            return
+        self.failed.add(herder)
+        self._reforming = True
+        if position is not None and np.all(np.isfinite(position)):
+            self.standing[herder] = np.asarray(position, dtype=float).copy()
+        self._event(now, f"herder {herder} failed ({why}): {len(self.available)} herders left")
+        if not self.active:
+            return
+        if len(self.available) < 3:
+            self._finish(now, False, f"herder {herder} failed ({why}) and only {len(self.available)} herders "
+                                     f"are left: holding the cage they still form")
+            return
+        if self.state.team and herder not in self.state.team and herder not in self._members:
+            return          # it was standing aside: the team goes on
+        self._plan_request = None
+        self._stage = "acquire"
+        self._set(HOLDING, 0.0, f"herder {herder} failed: re-forming the cage with the others", now)
+
+    def declare_recovered(self, herder: int, now: float) -> None:
+        """A failed herder is back: it may join the team at the next acquisition."""
+        if herder in self.failed:
+            self.failed.discard(herder)
+            self.standing.pop(herder, None)
+            self._event(now, f"herder {herder} is back: it may join at the next acquisition")
 
     def hold_for_poses(self, now: float, why: str) -> None:
         """Poses are missing or invalid: herders hold; re-verify and re-plan once they are back."""
@@ -195,8 +270,9 @@ class MissionScheduler:
         elif self._stage == "acquiring":
             self._check_acquired(now, herders, sheep)
         elif self._stage == "plan":
-            team = list(s.team) or list(range(self.n))
-            self._plan_request = (herders[team].copy(), sheep.copy())
+            self._members = members = self.members(herders)
+            fixed = np.array([i in self.standing for i in members])
+            self._plan_request = (herders[members].copy(), sheep.copy(), fixed)
             self._held_positions = herders.copy()
             self._stage = "planning"
             self._set(HOLDING, 0.0, "planning a caging path", now)
@@ -222,9 +298,20 @@ class MissionScheduler:
         if self.map.contains_goal(sheep).all():
             self._finish(now, True, "every sheep is in the goal region")
             return
-        report = verify_cage(herders, sheep)
+        available, members = self.available, self.members(herders)
+        report = verify_cage(herders[members], sheep)
+        if report.all_caged and self._reforming and report.min_margin > cfg.step_slack:
+            # Re-forming after a failure: acquisition would open the cage while the herders
+            # regroup; the planner reshapes the one that still holds instead.
+            s.team = tuple(available)
+            self._reforming = False
+            self._event(now, f"re-forming from the cage that still holds (margin {report.min_margin:.3f} m)")
+            self._stage = "plan"
+            self._set(HOLDING, 0.0, "re-forming the cage by planning", now)
+            return
         if report.all_caged and report.min_margin >= cfg.safety_margin:
-            s.team = tuple(range(self.n))
+            s.team = tuple(available)
+            self._reforming = False
             self._event(now, f"already caged (margin {report.min_margin:.3f} m >= d_CSM {cfg.safety_margin} m)")
             self._stage = "plan"
             self._set(HOLDING, 0.0, "cage acquired", now)
@@ -233,14 +320,15 @@ class MissionScheduler:
         if s.acquisitions > cfg.max_acquisitions:
             self._finish(now, False, f"cage not acquired after {cfg.max_acquisitions} attempts")
             return
-        problem = AcquisitionProblem(herders, sheep, cfg.sheep_speed, cfg.herder_speed, cfg.safety_margin,
-                                     self.map.workspace)
+        problem = AcquisitionProblem(herders[available], sheep, cfg.sheep_speed, cfg.herder_speed,
+                                     cfg.safety_margin, self.map.workspace)
         plan = (acquire_smallest_cage(problem) if cfg.acquisition == "smallest_cage"
                 else acquire_fewest_herders(problem))
         if not plan.feasible:
-            if report.all_caged:
-                # No better cage in reach, but the flock is caged: herd with the margin it has.
-                s.team = tuple(range(self.n))
+            if report.all_caged and report.min_margin > cfg.step_slack:
+                # No better cage in reach, but the flock is caged: herd with the margin it has
+                # (the planner reshapes the cage on the way).
+                s.team = tuple(available)
                 self._event(now, f"acquisition infeasible ({plan.reason}); the flock is caged "
                                  f"(margin {report.min_margin:.3f} m): herding with this cage")
                 self._stage = "plan"
@@ -248,9 +336,10 @@ class MissionScheduler:
                 return
             self._finish(now, False, f"cage acquisition infeasible: {plan.reason}")
             return
+        chosen = [available[i] for i in plan.herders]
         targets = herders.copy()
-        targets[list(plan.herders)] = plan.targets
-        s.team = tuple(sorted(plan.herders))
+        targets[chosen] = plan.targets
+        s.team = tuple(sorted(chosen))
         self._event(now, f"acquiring with {plan.team_size} herders, cage radius {plan.cage_radius:.2f} m, "
                          f"arrival in {plan.arrival_time:.1f} s")
         self._stage = "acquiring"
@@ -275,7 +364,7 @@ class MissionScheduler:
         if self.map.contains_goal(sheep).all():
             self._finish(now, True, "every sheep is in the goal region")
             return
-        team = list(s.team)
+        team = self._members
         c0 = herders[team]
         if s.path_index >= self._plan.steps:
             self._replan(now, "the path ended before the flock reached the goal")
@@ -350,3 +439,14 @@ class MissionScheduler:
 
     def _event(self, now, text: str):
         self.state.events.append(f"t={now:.2f} s: {text}")
+
+
+def _reindexed(report: CageReport, herders: list[int]) -> CageReport:
+    """``report`` of a subset of the herders, its chains in the indices of all of them."""
+    if herders == list(range(len(herders))):
+        return report
+    def full(cage):
+        segment = cage.weakest_segment
+        return cage._replace(chain=tuple(herders[i] for i in cage.chain),
+                             weakest_segment=None if segment is None else tuple(herders[i] for i in segment))
+    return replace(report, sheep=tuple(full(c) for c in report.sheep))

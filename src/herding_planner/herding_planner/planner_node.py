@@ -2,12 +2,15 @@
 live cage monitor, over DDS. The logic is in phase_scheduler.py; this is the shell.
 
 subscribes  /vicon/<name>/<name>    geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
+            /<herder>/bridge_status herding_msgs/BridgeStatus from each herder's bridge: its sign of
+                                    life; silent for ``bridge_timeout`` (wall time) -> herder failed
 publishes   /herding/phase          herding_msgs/Phase, on every change and at ``heartbeat_rate``
                                     (bridges stop when it goes stale); reliable, transient local
             /herding/waypoints      herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
             /herding/cage_status    herding_msgs/CageStatus at ``monitor_rate``: the measured cage, P_max
             /herding/markers        visualization_msgs/MarkerArray for RViz (frame ``world``)
 serves      /herding/herd           herding_msgs/action/Herd: a mission to a goal region
+            /herding/declare_herder_failed  herding_msgs/srv/DeclareHerderFailed
 
 With ``autostart`` the mission to the map's (or ``goal_region``'s) goal starts once every
 subject has been seen. Run with ``use_sim_time: true`` against the simulated world.
@@ -22,7 +25,8 @@ import time
 import numpy as np
 from geometry_msgs.msg import Point, PoseStamped
 from herding_msgs.action import Herd
-from herding_msgs.msg import CageStatus, Phase, SheepCage, TeamWaypoints
+from herding_msgs.msg import BridgeStatus, CageStatus, Phase, SheepCage, TeamWaypoints
+from herding_msgs.srv import DeclareHerderFailed
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
@@ -33,10 +37,11 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from .background_planning import BackgroundPlanner
 from .maps import MapError, map_from_spec, with_goal
 from .node_main import run_node
 from .phase_scheduler import ACQUIRING, HERDING, PHASE_NAMES, MissionConfig, MissionScheduler
-from .rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
+from .rrt_caging_planner import PlannerConfig
 from .subject_poses import SubjectPoses
 
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -63,6 +68,8 @@ PARAMETERS = (
     ("heartbeat_rate", 10.0, "phase flag rate [Hz]"),
     ("pose_timeout", 1.0, "a subject whose pose is older is missing [s]"),
     ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for pose and command latency [m]"),
+    ("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) has "
+                            "failed [s]; 0: do not watch the bridges"),
 )
 
 
@@ -91,6 +98,9 @@ class PlannerNode(Node):
         for name in ("control_rate", "monitor_rate", "heartbeat_rate", "pose_timeout", "planning_time_limit"):
             if not (math.isfinite(p[name]) and p[name] > 0):
                 raise ValueError(f"{name} must be a positive number, got {p[name]}")
+        if not (math.isfinite(p["bridge_timeout"]) and p["bridge_timeout"] >= 0):
+            raise ValueError(f"bridge_timeout must be a number >= 0, got {p['bridge_timeout']}")
+        self.bridge_timeout = float(p["bridge_timeout"])
         self.map = map_from_spec(p["map"])
         if list(p["goal_region"]) != [0.0]:
             self.map = with_goal(self.map, _polygon_from_flat(p["goal_region"]))
@@ -112,17 +122,26 @@ class PlannerNode(Node):
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
         self.poses = SubjectPoses(names, p["pose_timeout"])
         self.lock = threading.RLock()
-        self._plan_result = None
+        self.planning = BackgroundPlanner()
         self._published_sequence = -1
         self._mission_started_at = 0.0
         self._reported_finish = False
         self._events_logged = 0
         self._last_problem = ""
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._bridge_heard: dict[str, float] = {}     # herder -> steady time of its last status [s]
+        self._declared_silent: dict[str, bool] = {}   # failed because its bridge went silent
 
         control = MutuallyExclusiveCallbackGroup()
         for name in names:
             self.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: self._on_pose(n, m),
                                      qos_profile_sensor_data, callback_group=control)
+        if self.bridge_timeout > 0:
+            for name in self.herder_names:
+                self.create_subscription(BridgeStatus, f"/{name}/bridge_status",
+                                         lambda _m, n=name: self._on_bridge(n), 10, callback_group=control)
+        self.create_service(DeclareHerderFailed, "/herding/declare_herder_failed", self._on_declare_failed,
+                            callback_group=control)
         self.phase_pub = self.create_publisher(Phase, "/herding/phase", PLAN_QOS)
         self.waypoint_pub = self.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
         self.status_pub = self.create_publisher(CageStatus, "/herding/cage_status", 10)
@@ -154,13 +173,76 @@ class PlannerNode(Node):
     def _measured(self, now):
         herders, missing_h = self.poses.positions(self.herder_names, now)
         sheep, missing_s = self.poses.positions(self.sheep_names, now)
-        return herders, sheep, missing_h + missing_s
+        failed = {self.herder_names[i] for i in self.scheduler.failed}
+        return herders, sheep, [n for n in missing_h if n not in failed] + missing_s
+
+    # ------------------------------------------------------------------ failed herders
+
+    def _steady_now(self) -> float:
+        return self.steady.now().nanoseconds * 1e-9
+
+    def _position_of(self, name: str):
+        """The herder's measured position if it is fresh, else None."""
+        position, missing = self.poses.positions([name], self._now())
+        return None if missing else position[0]
+
+    def _on_bridge(self, name: str):
+        with self.lock:
+            self._bridge_heard[name] = self._steady_now()
+            i = self.herder_names.index(name)
+            if i in self.scheduler.failed and self._declared_silent.get(name):
+                self._declared_silent[name] = False
+                self.get_logger().info(f"the bridge of {name} is back")
+                self.scheduler.declare_recovered(i, self._now())
+
+    def _check_bridges(self):
+        """Herders whose bridge has fallen silent while others' still speak have failed.
+
+        If every bridge is silent at once, the fault is more likely here (this process
+        starved, or the workstation's own link is down): nobody is declared failed, the
+        bridges stop by their own watchdogs, and the cage holds.
+        """
+        if self.bridge_timeout <= 0 or not self._bridge_heard:
+            return
+        now = self._steady_now()
+        if now - max(self._bridge_heard.values()) > 0.5 * self.bridge_timeout:
+            return
+        for name, heard in self._bridge_heard.items():
+            i = self.herder_names.index(name)
+            if i not in self.scheduler.failed and now - heard > self.bridge_timeout:
+                why = f"its bridge has been silent for {now - heard:.1f} s"
+                self.get_logger().error(f"herder {name} failed: {why}")
+                self._declared_silent[name] = True
+                self.scheduler.declare_failed(i, self._now(), f"{name}: {why}", self._position_of(name))
+
+    def _on_declare_failed(self, request, response):
+        with self.lock:
+            if request.herder_name not in self.herder_names:
+                response.accepted = False
+                response.message = f"unknown herder {request.herder_name!r}; herders are {self.herder_names}"
+                self.get_logger().error(f"declare_herder_failed refused: {response.message}")
+                return response
+            i = self.herder_names.index(request.herder_name)
+            if i in self.scheduler.failed:
+                response.accepted, response.message = True, f"{request.herder_name} was already out of the team"
+                return response
+            why = request.reason or "declared failed"
+            self.get_logger().error(f"herder {request.herder_name} declared failed: {why}")
+            self.scheduler.declare_failed(i, self._now(), f"{request.herder_name}: {why}",
+                                          self._position_of(request.herder_name))
+            self._log_events()
+            left = len(self.scheduler.available)
+            response.accepted = True
+            response.message = (f"{request.herder_name} is out of the team; {left} herders left" +
+                                ("" if left >= 3 else ": too few for a cage, holding"))
+            return response
 
     # ------------------------------------------------------------------ the scheduler
 
     def _control_tick(self):
         with self.lock:
             now = self._now()
+            self._check_bridges()
             herders, sheep, missing = self._measured(now)
             if self.autostart and not self.scheduler.active and not self.scheduler.state.finished and not missing:
                 self.autostart = False
@@ -168,13 +250,18 @@ class PlannerNode(Node):
             if missing:
                 self.scheduler.hold_for_poses(now, f"no fresh pose of {', '.join(missing)}")
             else:
-                if self._plan_result is not None:
-                    result, self._plan_result = self._plan_result, None
+                result = self.planning.result()
+                if result is not None:
+                    self.get_logger().info(f"planning: {'found' if result.success else 'failed'} "
+                                           f"({result.reason or f'{result.steps} steps'}) "
+                                           f"in {result.planning_time:.2f} s")
                     self.scheduler.accept_plan(result, now)
                 self.scheduler.update(now, herders, sheep)
                 request = self.scheduler.take_plan_request()
                 if request is not None:
                     self._start_planning(*request)
+            if self.planning.busy and not self.scheduler.awaiting_plan:
+                self.planning.stop()      # the mission moved on (a failure, a stop): no use for it
             if self.scheduler.state.sequence != self._published_sequence:
                 self._publish_phase()
             self._log_events()
@@ -187,32 +274,25 @@ class PlannerNode(Node):
         self._events_logged = len(events)
 
     def _begin(self, now, herding_map=None):
+        self.planning.stop()
         self.scheduler.start(herding_map)
         self._events_logged = 0
         self._mission_started_at = now
         self._reported_finish = False
         self.get_logger().info(f"mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started")
 
-    def _start_planning(self, herders, sheep):
+    def _start_planning(self, herders, sheep, fixed):
         attempt = self.scheduler.state.replans
         config = PlannerConfig(herder_speed=self.mission_config.herder_speed,
                                sheep_speed=self.mission_config.sheep_speed,
                                time_limit=self.planning_time_limit, seed=self.seed + attempt,
                                sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
                                step_slack=self.mission_config.step_slack)
-        planner = CagingPlanner(self.scheduler.map, config)
+        self.planning.start(self.scheduler.map, config, herders, sheep, fixed)
 
-        def work():
-            try:
-                result = planner.plan(herders, sheep)
-            except ValueError as exc:   # measured state the planner refuses: a failed attempt
-                result = PlanResult(False, f"planner refused the measured state: {exc}")
-            with self.lock:
-                self._plan_result = result
-            self.get_logger().info(f"planning: {'found' if result.success else 'failed'} "
-                                   f"({result.reason or f'{result.steps} steps'}) in {result.planning_time:.2f} s")
-
-        threading.Thread(target=work, name="caging-planner", daemon=True).start()
+    def destroy_node(self):
+        self.planning.stop()
+        super().destroy_node()
 
     def _report_finish(self, now):
         s = self.scheduler.state

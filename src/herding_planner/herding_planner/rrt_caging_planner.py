@@ -182,6 +182,8 @@ class CagingPlanner:
     def _new_vertex(self, tree: _Tree, near: int, target: np.ndarray):
         """AddVertex (Algorithm 6): (config, sheep, margin) if the edge is admissible, else None."""
         c0 = tree.configs[near]
+        if self._fixed.any():
+            target = np.where(self._fixed[:, None], c0, target)
         c1, _ = last_free_configuration(self.workspace, c0, target, grid=self.grid)   # LastBeforeCollision
         checked = self._safe_and_caging(c0, tree.sheep[near], float(tree.margin[near]), c1)
         if checked is None or tree.nearest(c1)[1] <= self._epsilon:
@@ -258,7 +260,11 @@ class CagingPlanner:
         else:  # a node from the advancing band, so the search can back off a dead end
             band = np.flatnonzero(tree.progress[:size] >= best - self._band)
             k = int(rng.choice(band))
-        c = tree.configs[k]
+        # Fixed herders (failed, standing in the cage) keep their places; the cage shape
+        # is drawn for the others.
+        free = ~self._fixed
+        full = tree.configs[k]
+        c = full[free]
         flock = tree.sheep[k].mean(axis=0)
         if rng.random() < 0.3:   # reshape where the flock is (a wider cage takes longer steps)
             centre = flock
@@ -287,16 +293,30 @@ class CagingPlanner:
             if not tight.any():
                 break
             scale[tight] *= 0.8
-        return centre + rel * scale[:, None]
+        sample = full.copy()
+        sample[free] = centre + rel * scale[:, None]
+        return sample
 
     # ------------------------------------------------------------------ planning
 
-    def plan(self, herders, sheep, time_limit: float | None = None, seed: int | None = None) -> PlanResult:
+    def plan(self, herders, sheep, fixed=None, time_limit: float | None = None,
+             seed: int | None = None) -> PlanResult:
+        """A caging path from ``herders`` (n, 2) around ``sheep`` (m, 2) to the goal.
+
+        ``fixed``: (n,) booleans, herders that cannot move (a failed herder standing in
+        the cage); they keep their positions on the whole path and still count for
+        the cage and for collisions.
+        """
         cfg = self.config
         started = time.perf_counter()
         limit = cfg.time_limit if time_limit is None else time_limit
         herders = as_points(herders, "herders")
         sheep = as_points(sheep, "sheep")
+        self._fixed = np.zeros(len(herders), dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
+        if self._fixed.shape != (len(herders),):
+            raise ValueError(f"fixed must hold one flag per herder ({len(herders)}), got shape {self._fixed.shape}")
+        if np.count_nonzero(~self._fixed) == 0:
+            return self._failure("every herder is fixed: nothing can move", time.perf_counter())
         rng = np.random.default_rng(cfg.seed if seed is None else seed)
         report = verify_cage(herders, sheep, cfg.potential)
         if not report.all_caged:

@@ -86,3 +86,72 @@ def test_a_step_unsafe_for_the_measured_sheep_is_not_taken():
         scheduler.update(0.2 + k, herders, near[None])
         assert scheduler.state.phase != HERDING
     assert scheduler.state.replans >= 1 or scheduler.state.phase == HOLDING
+
+
+def _herding_with(herders, sheep, config=MissionConfig()):
+    scheduler = MissionScheduler(MAP, len(herders), config)
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    scheduler.update(0.05, herders, sheep)
+    plan = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=0.02)).plan(*scheduler.take_plan_request())
+    scheduler.accept_plan(plan, 0.1)
+    scheduler.update(0.2, herders, sheep)
+    assert scheduler.state.phase == HERDING
+    return scheduler
+
+
+def _five_on_a_ring():
+    sheep = MAP.start_sheep
+    a = 2 * np.pi * np.arange(5) / 5
+    return sheep[0] + 0.75 * np.c_[np.cos(a), np.sin(a)], sheep
+
+
+def test_a_failed_herder_standing_still_stays_in_the_cage_and_the_others_move_around_it():
+    herders, sheep = _five_on_a_ring()
+    scheduler = _herding_with(herders, sheep)
+    scheduler.declare_failed(2, 0.3, "its bridge has been silent for 1.0 s", position=herders[2])
+    s = scheduler.state
+    assert s.phase == HOLDING and "herder 2 failed" in s.reason
+    assert scheduler.available == [0, 1, 3, 4] and scheduler.members(herders) == [0, 1, 2, 3, 4]
+    scheduler.update(0.35, herders, sheep)          # the cage still holds: re-form by planning
+    scheduler.update(0.4, herders, sheep)
+    assert any("re-forming from the cage that still holds" in e for e in s.events)
+    members, flock, fixed = scheduler.take_plan_request()
+    assert fixed.tolist() == [False, False, True, False, False]
+    plan = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=0.02)).plan(members, flock, fixed)
+    assert plan.success, plan.reason
+    assert np.all(plan.configurations[:, 2] == herders[2])    # it never moves on the path
+    assert np.ptp(plan.configurations[:, 0], axis=0).max() > 0.1
+    # If it moves after all (or its pose is lost), the cage stops counting on it.
+    scheduler.accept_plan(plan, 0.5)
+    moved = herders.copy()
+    moved[2] += [0.2, 0.0]
+    report = scheduler.monitor(moved, sheep)
+    assert scheduler.members(moved) == [0, 1, 3, 4] and 2 not in report.sheep[0].chain
+    assert s.phase == HOLDING and "re-forming" in s.reason
+
+
+def test_a_failed_herder_that_is_gone_leaves_the_others_to_re_form_the_cage():
+    herders, sheep = _five_on_a_ring()
+    scheduler = _herding_with(herders, sheep)
+    scheduler.declare_failed(2, 0.3, "declared failed", position=None)
+    lost = herders.copy()
+    lost[2] = np.nan
+    scheduler.update(0.35, lost, sheep)
+    scheduler.update(0.4, lost, sheep)
+    members, flock, fixed = scheduler.take_plan_request()
+    assert len(members) == 4 and not fixed.any()
+    assert np.allclose(members, herders[[0, 1, 3, 4]])
+    report = scheduler.monitor(lost, sheep)
+    assert report.all_caged and set(report.sheep[0].chain) <= {0, 1, 3, 4}
+
+
+def test_with_fewer_than_three_herders_left_the_mission_holds_and_says_why():
+    herders, sheep = MAP.start_herders, MAP.start_sheep     # four herders
+    scheduler = _herding_with(herders, sheep)
+    scheduler.declare_failed(0, 0.3, "declared failed")
+    assert scheduler.state.phase == HOLDING or scheduler.state.phase == ACQUIRING
+    scheduler.declare_failed(1, 0.4, "declared failed")
+    s = scheduler.state
+    assert s.finished and not s.success and s.phase == HOLDING
+    assert "only 2 herders" in s.reason
