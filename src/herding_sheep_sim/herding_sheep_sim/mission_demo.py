@@ -7,7 +7,9 @@ the mission with the herding action; prints progress; and ends with a summary. I
 output folder: ``mission.jsonl`` (the log), ``trajectories.png`` (Figs. 10-13),
 ``p_max.png`` (Fig. 14), ``summary.json`` and every node's log under ``logs/``.
 DDS stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in a domain of
-its own.
+its own, unless ``--discovery subnet``; with ``--bridges external`` the bridges run
+elsewhere (on the herders' Pis, or the multi-host test's namespaces) and the demo
+waits for every one of them.
 """
 from __future__ import annotations
 
@@ -54,6 +56,10 @@ def parse_args(argv=None):
     parser.add_argument("--output", type=pathlib.Path, default=None,
                         help="output folder (default: output/demo-<map>-<time>)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--bridges", choices=("local", "external"), default="local",
+                        help="start one mocap bridge per herder here, or use bridges running elsewhere")
+    parser.add_argument("--discovery", choices=("localhost", "subnet"), default="localhost",
+                        help="ROS_AUTOMATIC_DISCOVERY_RANGE: this machine only, or the local subnet")
     args = parser.parse_args(argv)
     if args.herders < 3 or args.sheep < 1:
         parser.error("need at least 3 herders and 1 sheep")
@@ -121,7 +127,7 @@ def run(args) -> dict:
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
     out = args.output or pathlib.Path("output") / f"demo-{herding_map.name}-{stamp}"
     (out / "logs").mkdir(parents=True, exist_ok=True)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = args.discovery.upper()
     os.environ.pop("ROS_LOCALHOST_ONLY", None)
     os.environ.pop("ROS_STATIC_PEERS", None)
     lock = None
@@ -142,7 +148,7 @@ def run(args) -> dict:
     procs.start("sheep", [_executable("herding_sheep_sim", "sheep"), "--ros-args", *common, *sim,
                           "-p", f"modes:={_list(modes)}", "-p", f"seed:={args.seed}",
                           "-p", f"spacing:={args.sheep_spacing}"])
-    for name in herder_names:
+    for name in herder_names if args.bridges == "local" else ():
         procs.start(f"bridge_{name}", [_executable("herding_bridge", "mocap_bridge"), "--ros-args",
                                        "-r", f"__ns:=/{name}", *sim, "-p", f"robot_names:=[{name}]"])
     procs.start("planner", [_executable("herding_planner", "planner"), "--ros-args", *common, *sim,
@@ -240,6 +246,12 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
             executor.spin_once(timeout_sec=0.05)
             if time.monotonic() > deadline:
                 raise RuntimeError(f"no poses of {sorted(set(names) - set(latest))} within 120 s")
+        missing = herder_names
+        while missing:                        # every herder's bridge is up
+            executor.spin_once(timeout_sec=0.05)
+            missing = [n for n in herder_names if node.count_publishers(f"/{n}/cmd_vel") == 0]
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"no mocap bridge for {missing} within 120 s")
         goal = Herd.Goal()
         goal.goal_region.points = [Point32(x=float(x), y=float(y)) for x, y in herding_map.goal.exterior.coords[:-1]]
         sent = client.send_goal_async(goal, feedback_callback=lambda fb: state.update(feedback=fb.feedback))

@@ -1,0 +1,96 @@
+"""The lab topology over real network links: the planner, the simulated world (the robots
+and the mocap system) and the sheep node on a "workstation", each herder's bridge on a
+"Raspberry Pi" of its own, the hosts network namespaces joined by a virtual switch (netns.py).
+DDS discovers across the links (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET, inside the namespaces
+only; shared memory is off so that nothing bypasses the cables)."""
+import json
+import os
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+import netns
+from herding_sheep_sim.mission_check import check_escapes
+from herding_sheep_sim.mission_log import read_mission_log
+from ros_harness import node_executable
+
+WHY_NOT = netns.unavailable()
+pytestmark = pytest.mark.skipif(bool(WHY_NOT), reason=f"no network namespaces here: {WHY_NOT}")
+
+
+def lab_env(tmp_path) -> dict:
+    return {"ROS_DOMAIN_ID": os.environ["ROS_DOMAIN_ID"], "ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET",
+            "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4", "ROS_LOG_DIR": str(tmp_path / "ros-logs")}
+
+
+def start_bridges(lab, launch, env, herders: int) -> list:
+    bridge = node_executable("herding_bridge", "mocap_bridge")
+    return [launch(lab.run(f"pi{k}", [bridge, "--ros-args", "-r", f"__ns:=/herder_{k}", "-p", "use_sim_time:=true",
+                                      "-p", f"robot_names:=[herder_{k}]"], env), name=f"bridge_pi{k}")
+            for k in range(herders)]
+
+
+def demo(lab, env, out, *args) -> subprocess.Popen:
+    argv = [node_executable("herding_sheep_sim", "herding_demo"), "--map", "lab_small", "--bridges", "external",
+            "--discovery", "subnet", "--output", out, *args]
+    return subprocess.Popen(lab.run("ws", argv, env), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def check_mission(out, output: str):
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["success"], output[-3000:]
+    check = check_escapes(read_mission_log(out / "mission.jsonl"))
+    assert check.records_checked > 100 and check.escapes == 0, f"escape at t = {check.first_escape} s"
+    return summary
+
+
+def test_bridges_on_their_own_hosts_herd_the_flock_home(tmp_path, launch):
+    env = lab_env(tmp_path)
+    out = tmp_path / "mission"
+    with netns.Lab(["ws", "pi0", "pi1", "pi2", "pi3"]) as lab:
+        bridges = start_bridges(lab, launch, env, 4)
+        run = demo(lab, env, out, "--herders", "4", "--sheep", "1", "--time-limit", "240", "--quiet")
+        output, _ = run.communicate(timeout=400)
+        assert run.returncode == 0, output[-3000:]
+        check_mission(out, output)
+        assert all(bridge.running for bridge in bridges)
+    # Every herder moved, and only its bridge, on its own host, could have driven it.
+    log = read_mission_log(out / "mission.jsonl")
+    travelled = np.nansum(np.hypot(*np.diff(log.herders, axis=0).transpose(2, 0, 1)), axis=0)
+    assert np.all(travelled > 0.3), travelled
+
+
+def test_a_pi_cut_off_mid_mission_stops_and_the_others_re_form_the_cage(tmp_path, launch):
+    env = lab_env(tmp_path)
+    out = tmp_path / "mission"
+    with netns.Lab(["ws", "pi0", "pi1", "pi2", "pi3", "pi4"]) as lab:
+        bridges = start_bridges(lab, launch, env, 5)
+        run = demo(lab, env, out, "--herders", "5", "--sheep", "1", "--time-limit", "300")
+        run_output = []
+        cut_at = None
+        deadline = time.monotonic() + 400
+        for line in run.stdout:            # progress lines: "[t=  8.1 s] HERDING ..."
+            run_output.append(line)
+            if cut_at is None and line.startswith("[t=") and "HERDING" in line and \
+                    float(line[3:line.index("s]")]) >= 8.0:
+                lab.cut("pi2")
+                cut_at = time.monotonic()
+            assert time.monotonic() < deadline, "".join(run_output)[-3000:]
+        run.wait(30)
+        output = "".join(run_output)
+        assert cut_at is not None, output[-3000:]
+        assert run.returncode == 0, output[-3000:]
+        check_mission(out, output)
+    # The cut-off bridge stopped its wheels by its own watchdog...
+    assert "herder_2: stopping: no pose has arrived" in bridges[2].log()
+    # ...the planner found the herder gone and re-formed the cage with the others...
+    planner_log = (out / "logs" / "planner.log").read_text()
+    assert "herder herder_2 failed: its bridge has been silent" in planner_log
+    assert "re-forming" in planner_log
+    # ...and herder_2 stood still from shortly after the cut (its wheels at zero).
+    log = read_mission_log(out / "mission.jsonl")
+    failed_at = next(e["t"] for e in log.phases if "re-forming" in e["reason"])
+    after = log.herders[log.times > failed_at, 2]
+    assert np.ptp(after[~np.isnan(after[:, 0])], axis=0).max() < 0.02
