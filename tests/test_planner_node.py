@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from geometry_msgs.msg import Point32, PoseStamped
 from herding_msgs.action import Herd
-from herding_msgs.msg import CageStatus, Phase, TeamWaypoints
+from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
+from herding_msgs.srv import DeclareHerderFailed
 from rclpy.action import ActionClient
 from rclpy.qos import qos_profile_sensor_data
 
@@ -90,3 +91,45 @@ def test_planner_refuses_too_few_herders(launch):
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert "at least 3 herders" in process.log()
+
+
+def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_failed(ros, launch):
+    herders = dict(HERDERS, h4=(1.45, 1.95))     # the square of HERDERS, and one more at a corner
+    planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+                      "-p", f"herder_names:=[{','.join(herders)}]", "-p", "sheep_names:=[s0]",
+                      "-p", "bridge_timeout:=0.5"])
+    node = ros.node("planner_failure_test")
+    positions = dict(herders, s0=(1.0, 1.5))
+    for name in positions:
+        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
+                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    alive = {name: True for name in herders}
+    for name in herders:
+        Streamer(node, BridgeStatus, f"/{name}/bridge_status", 5.0,
+                 lambda n=name: BridgeStatus(herder_name=n) if alive[n] else None)
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    client = node.create_client(DeclareHerderFailed, "/herding/declare_herder_failed")
+    assert client.wait_for_service(timeout_sec=30)
+
+    unknown = _wait(ros, client.call_async(DeclareHerderFailed.Request(herder_name="h9", reason="test")))
+    assert not unknown.accepted and "unknown herder 'h9'" in unknown.message
+    planner.wait_for_log("declare_herder_failed refused")
+
+    n = len(phases.messages)
+    answer = _wait(ros, client.call_async(DeclareHerderFailed.Request(herder_name="h1", reason="wheel broke")))
+    assert answer.accepted and "4 herders left" in answer.message
+    planner.wait_for_log("herder h1 declared failed: wheel broke")
+    phases.wait_for(lambda m: m.phase == HOLDING and "re-form" in m.reason, timeout=10, since=n)
+
+    # A bridge that falls silent while the others go on: that herder has failed too.
+    alive["h4"] = False
+    planner.wait_for_log("herder h4 failed: its bridge has been silent", timeout=20)
+    # Standing still, failed herders still fence the sheep; once h4 moves the cage no
+    # longer counts on it.
+    status = ros.collect(node, CageStatus, "/herding/cage_status")
+    positions["h4"] = (1.8, 2.3)
+    planner.wait_for_log("failed herder 4 no longer stands where it failed", timeout=10)
+    n = len(status.messages)
+    cage = status.wait_for(lambda s: s.sheep, timeout=10, since=n)
+    assert cage.all_caged and "h4" not in cage.sheep[0].chain and "h1" in cage.sheep[0].chain
