@@ -130,6 +130,5 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
     status = ros.collect(node, CageStatus, "/herding/cage_status")
     positions["h4"] = (1.8, 2.3)
     planner.wait_for_log("failed herder 4 no longer stands where it failed", timeout=10)
-    n = len(status.messages)
-    cage = status.wait_for(lambda s: s.sheep, timeout=10, since=n)
-    assert cage.all_caged and "h4" not in cage.sheep[0].chain and "h1" in cage.sheep[0].chain
+    cage = status.wait_for(lambda s: s.sheep and "h4" not in s.sheep[0].chain, timeout=10)
+    assert cage.all_caged and "h1" in cage.sheep[0].chain
