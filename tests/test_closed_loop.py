@@ -31,3 +31,23 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     assert 2.7 <= x <= 3.8 and 0.9 <= y <= 2.1
     for name in ("trajectories.png", "p_max.png"):
         assert (out / name).stat().st_size > 10_000
+
+
+def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_path):
+    # While herding, the sheep is occluded for 2.5 s (reported at the origin), later a
+    # herder's pose turns NaN for 1.5 s; throughout, 10 % of the poses are lost and every
+    # pose is 20 ms late.
+    out = tmp_path / "mission"
+    run = subprocess.run([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+                          "--herders", "4", "--sheep", "1", "--time-limit", "240", "--output", str(out),
+                          "--mocap-dropout", "0.1", "--mocap-latency", "0.02",
+                          "--mocap-fault", "sheep_0:origin:20:22.5", "--mocap-fault", "herder_1:nan:30:31.5"],
+                         capture_output=True, text=True, timeout=280)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    planner = (out / "logs" / "planner.log").read_text()
+    assert "holding: no fresh pose of sheep_0" in planner
+    assert "holding: no fresh pose of herder_1" in planner
+    bridge = (out / "logs" / "bridge_herder_1.log").read_text()
+    assert "herder_1: stopping: pose has a NaN" in bridge
+    check = check_escapes(read_mission_log(out / "mission.jsonl"))
+    assert check.records_checked > 100 and check.escapes == 0, f"escape at t = {check.first_escape} s"

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import threading
+from multiprocessing import forkserver
 
 import numpy as np
 
@@ -38,6 +40,9 @@ class BackgroundPlanner:
     def __init__(self):
         self._process = None
         self._connection = None
+        # Boot the forkserver now (it imports numpy, gudhi, shapely, scipy: seconds on a
+        # busy machine), not inside the first planning request.
+        threading.Thread(target=forkserver.ensure_running, name="forkserver-boot", daemon=True).start()
 
     @property
     def busy(self) -> bool:

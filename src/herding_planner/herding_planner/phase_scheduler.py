@@ -175,7 +175,9 @@ class MissionScheduler:
         else:
             self.state.replans += 1
             self._event(now, f"planning failed: {result.reason}")
-            if self.state.replans > self.config.max_replans:
+            if result.unreachable:
+                self._finish(now, False, result.reason)
+            elif self.state.replans > self.config.max_replans:
                 self._finish(now, False, f"no caging path after {self.state.replans} attempts: {result.reason}")
             else:   # the flock settles away from the herders before the next attempt
                 self._stage = "plan"

@@ -120,7 +120,7 @@ class PlannerNode(Node):
             raise ValueError(f"sheep_spacing must be a number >= 0, got {self.sheep_spacing}")
         self.autostart = bool(p["autostart"])
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
-        self.poses = SubjectPoses(names, p["pose_timeout"])
+        self.poses = SubjectPoses(names, p["pose_timeout"], self.map.workspace.extent)
         self.lock = threading.RLock()
         self.planning = BackgroundPlanner()
         self._published_sequence = -1
@@ -133,9 +133,12 @@ class PlannerNode(Node):
         self._declared_silent: dict[str, bool] = {}   # failed because its bridge went silent
 
         control = MutuallyExclusiveCallbackGroup()
+        # Poses in a group of their own: a long control tick (an acquisition, a cage
+        # check) must not leave them queued until they look stale.
+        poses = MutuallyExclusiveCallbackGroup()
         for name in names:
             self.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: self._on_pose(n, m),
-                                     qos_profile_sensor_data, callback_group=control)
+                                     qos_profile_sensor_data, callback_group=poses)
         if self.bridge_timeout > 0:
             for name in self.herder_names:
                 self.create_subscription(BridgeStatus, f"/{name}/bridge_status",

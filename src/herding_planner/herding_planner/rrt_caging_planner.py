@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -116,6 +116,7 @@ class PlanResult:
     iterations: int = 0
     tree_size: int = 0
     variant: str = ""
+    unreachable: bool = False   # no free path for the flock to the goal at all: trying again will not help
 
     @property
     def steps(self) -> int:
@@ -345,7 +346,8 @@ class CagingPlanner:
             path = guidance_path(self.grid, sheep.mean(axis=0), self.map.goal,
                                  min_clearance=0.0, preferred_clearance=0.5 * self._diameter)
             if path is None:
-                return self._failure("goal unreachable: no free path for the flock to the goal region", started)
+                return replace(self._failure("goal unreachable: no free path for the flock to the goal region",
+                                             started), unreachable=True)
 
         tree = _Tree(len(herders), len(sheep))
         progress = (lambda s: float(path.progress(s.mean(axis=0))[0])) if path else (lambda s: 0.0)

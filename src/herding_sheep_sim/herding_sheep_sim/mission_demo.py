@@ -56,6 +56,12 @@ def parse_args(argv=None):
     parser.add_argument("--output", type=pathlib.Path, default=None,
                         help="output folder (default: output/demo-<map>-<time>)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--mocap-noise", type=float, default=0.0, help="position noise of the mocap [m, std]")
+    parser.add_argument("--mocap-latency", type=float, default=0.0, help="delay of every pose [s]")
+    parser.add_argument("--mocap-dropout", type=float, default=0.0, help="probability that a pose is lost")
+    parser.add_argument("--mocap-fault", action="append", default=[], metavar="SUBJECT:KIND:START:END",
+                        help="a scheduled mocap failure, KIND origin|nan|stop, times in simulated "
+                             "seconds (repeatable), e.g. sheep_0:origin:20:23")
     parser.add_argument("--bridges", choices=("local", "external"), default="local",
                         help="start one mocap bridge per herder here, or use bridges running elsewhere")
     parser.add_argument("--discovery", choices=("localhost", "subnet"), default="localhost",
@@ -67,10 +73,12 @@ def parse_args(argv=None):
         parser.error("--sheep-spacing must be >= 0")
     if not (args.ratio > 0 and args.real_time_factor > 0 and args.pose_rate > 0 and args.time_limit > 0):
         parser.error("--ratio, --real-time-factor, --pose-rate and --time-limit must be > 0")
+    if not (args.mocap_noise >= 0 and args.mocap_latency >= 0 and 0 <= args.mocap_dropout < 1):
+        parser.error("--mocap-noise and --mocap-latency must be >= 0, --mocap-dropout in [0, 1)")
     return args
 
 
-def _free_domain_id():
+def free_domain_id():
     """A ROS_DOMAIN_ID (101..200) no other demo or test run here holds; held while we run."""
     for domain in random.sample(range(101, 201), 100):
         lock = open(pathlib.Path(tempfile.gettempdir()) / f"herding-ros-domain-{domain}.lock", "w")
@@ -132,7 +140,7 @@ def run(args) -> dict:
     os.environ.pop("ROS_STATIC_PEERS", None)
     lock = None
     if "ROS_DOMAIN_ID" not in os.environ or not os.environ["ROS_DOMAIN_ID"]:
-        domain, lock = _free_domain_id()
+        domain, lock = free_domain_id()
         os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ.setdefault("ROS_LOG_DIR", str(out / "logs" / "ros"))
 
@@ -144,7 +152,11 @@ def run(args) -> dict:
                                     "-p", f"herder_start:={_list(herders0.ravel().tolist())}",
                                     "-p", f"sheep_start:={_list(sheep0.ravel().tolist())}",
                                     "-p", f"rate:={args.pose_rate}", "-p", f"real_time_factor:={args.real_time_factor}",
-                                    "-p", f"seed:={args.seed}"])
+                                    "-p", f"seed:={args.seed}", "-p", f"mocap_noise:={args.mocap_noise}",
+                                    "-p", f"mocap_latency:={args.mocap_latency}",
+                                    "-p", f"mocap_dropout:={args.mocap_dropout}",
+                                    *(["-p", "mocap_faults:=[" + ",".join(f"'{f}'" for f in args.mocap_fault) + "]"]
+                                      if args.mocap_fault else [])])
     procs.start("sheep", [_executable("herding_sheep_sim", "sheep"), "--ros-args", *common, *sim,
                           "-p", f"modes:={_list(modes)}", "-p", f"seed:={args.seed}",
                           "-p", f"spacing:={args.sheep_spacing}"])

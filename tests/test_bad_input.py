@@ -1,0 +1,91 @@
+"""Bad input to the planner node: a clear error that names the problem, no crash, and the
+herders held still. Parameters the node cannot work with stop it at start-up (exit code 2,
+the problem in its log); bad data while it runs gets a logged error, a status a user sees
+(the phase flag's reason, the action's result) and a HOLDING phase."""
+import pytest
+from geometry_msgs.msg import PoseStamped
+from herding_msgs.action import Herd
+from herding_msgs.msg import Phase
+from rclpy.action import ActionClient
+from rclpy.qos import qos_profile_sensor_data
+
+from node_io import PLAN_QOS, Streamer, pose_msg
+from ros_harness import node_executable
+
+HERDERS = {"h0": (1.6, 1.5), "h1": (1.0, 2.1), "h2": (0.4, 1.5), "h3": (1.0, 0.9)}
+HOLDING = 4
+BOWTIE = "name: bowtie\nbounds: [0, 0, 4, 3]\ngoal: [3, 1, 3.8, 2]\nobstacles:\n  - [[1, 1], [2, 2], [2, 1], [1, 2]]\n"
+GOAL_IN_WALL = "name: walled\nbounds: [0, 0, 4, 3]\ngoal: [3, 1, 3.5, 2]\nobstacles:\n  - [2.9, 0.9, 3.6, 2.1]\n"
+
+
+def planner_argv(*params):
+    args = ["-p", "map:=lab_small", "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]"]
+    for p in params:
+        args += ["-p", p]
+    return [node_executable("herding_planner", "planner"), "--ros-args", *args]
+
+
+@pytest.mark.parametrize("params, problem", [
+    (["herder_speed:=-0.2"], "herder_speed must be a finite number > 0"),
+    (["sheep_speed:=0.0"], "sheep_speed must be a finite number > 0"),
+    (["repulsion_ratio:=0.0"], "repulsion_ratio (t_R/t_H) must be a finite number > 0"),
+    (["safety_margin:=50.0"], "larger than the map"),
+    (["sheep_names:=[h0]"], "subject names must be unique"),
+    (["herder_names:=[h0, h1]"], "at least 3 herders"),
+    (["map:=/nonexistent/map.yaml"], "cannot read"),
+    (["map:={bowtie}"], "invalid polygon"),
+    (["map:={walled}"], "goal is covered by obstacles"),
+    (["goal_region:=[7.0, 7.0, 8.0, 8.0]"], "goal is not inside the map's bounds"),
+    (["acquisition_mode:=biggest"], "acquisition must be one of"),
+])
+def test_parameters_it_cannot_work_with_stop_it_with_the_reason(launch, tmp_path, params, problem):
+    (tmp_path / "bowtie.yaml").write_text(BOWTIE)
+    (tmp_path / "walled.yaml").write_text(GOAL_IN_WALL)
+    params = [p.format(bowtie=tmp_path / "bowtie.yaml", walled=tmp_path / "walled.yaml") for p in params]
+    process = launch(planner_argv(*params))
+    process.popen.wait(30)
+    assert process.popen.returncode == 2, process.log()
+    assert problem in process.log()
+
+
+def test_poses_outside_the_map_or_not_finite_hold_the_herders_with_the_reason(ros, launch):
+    planner = launch(planner_argv())
+    node = ros.node("bad_pose_test")
+    positions = dict(HERDERS, s0=(1.0, 1.5))
+    for name in positions:
+        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
+                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    phases.wait_for(lambda m: m.step > 0 and "planning" in m.reason or m.phase == 2, timeout=60)
+    positions["s0"] = (12.0, 1.5)          # a subject mistaken for another, or a wrong frame
+    planner.wait_for_log("pose of s0 at (12.00, 1.50) m is outside the map")
+    phases.wait_for(lambda m: m.phase == HOLDING and "no fresh pose of s0" in m.reason, timeout=10)
+    positions["s0"] = (float("nan"), 1.5)
+    planner.wait_for_log("pose of s0 is not finite")
+    assert planner.running
+
+
+def test_an_unreachable_goal_ends_the_mission_at_once_and_says_why(ros, launch, tmp_path):
+    # A wall across the whole field: the goal is free, but nothing leads there.
+    walled = tmp_path / "cut_off.yaml"
+    walled.write_text("name: cut_off\nbounds: [0, 0, 4, 3]\ngoal: [2.9, 0.9, 3.8, 2.1]\n"
+                      "obstacles:\n  - [2.4, 0.0, 2.6, 3.0]\n")
+    planner = launch(planner_argv(f"map:={walled}", "autostart:=false"))
+    node = ros.node("unreachable_test")
+    positions = dict(HERDERS, s0=(1.0, 1.5))
+    for name in positions:
+        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
+                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    client = ActionClient(node, Herd, "/herding/herd")
+    assert client.wait_for_server(timeout_sec=30)
+    sent = client.send_goal_async(Herd.Goal())     # no region given: the map's goal
+    ros.wait_until(sent.done, 30, "the goal response")
+    handle = sent.result()
+    assert handle.accepted
+    got = handle.get_result_async()
+    ros.wait_until(got.done, 60, "the mission's end")
+    result = got.result().result
+    assert not result.success and "goal unreachable" in result.reason
+    assert result.replans == 1             # not tried again and again
+    planner.wait_for_log("mission failed: goal unreachable")
+    assert planner.running
