@@ -33,6 +33,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data)
@@ -45,6 +46,11 @@ from .waypoint_control import WaypointController
 
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# No QoS-event handlers on the high-rate topics: rclpy puts every handler into the wait
+# set of every spin, which was most of a bridge's CPU on a Pi-class core. The plan
+# topics keep theirs (an incompatible QoS there is worth a warning).
+NO_EVENTS_PUB = dict(event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+NO_EVENTS_SUB = dict(event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
 
 
 def stamp_seconds(stamp) -> float:
@@ -78,12 +84,13 @@ class MocapBridge(Node):
         self.robots: dict[str, _Robot] = {}
         for name in p["robot_names"]:
             robot = _Robot(name, PoseWatchdog(p["pose_timeout"], p["max_plausible_speed"]))
-            robot.cmd_pub = self.create_publisher(TwistStamped, f"/{name}/cmd_vel", 10)
-            robot.wheel_pub = self.create_publisher(WheelSpeeds, f"/{name}/wheel_speeds", 10)
-            robot.led_pub = self.create_publisher(ColorRGBA, f"/{name}/led", PLAN_QOS)
-            robot.status_pub = self.create_publisher(BridgeStatus, f"/{name}/bridge_status", 10)
+            robot.cmd_pub = self.create_publisher(TwistStamped, f"/{name}/cmd_vel", 10, **NO_EVENTS_PUB)
+            robot.wheel_pub = self.create_publisher(WheelSpeeds, f"/{name}/wheel_speeds", 10, **NO_EVENTS_PUB)
+            robot.led_pub = self.create_publisher(ColorRGBA, f"/{name}/led", PLAN_QOS, **NO_EVENTS_PUB)
+            robot.status_pub = self.create_publisher(BridgeStatus, f"/{name}/bridge_status", 10, **NO_EVENTS_PUB)
             self.create_subscription(PoseStamped, p["pose_topic"].format(name=name),
-                                     lambda msg, r=robot: self._on_pose(r, msg), qos_profile_sensor_data)
+                                     lambda msg, r=robot: self._on_pose(r, msg), qos_profile_sensor_data,
+                                     **NO_EVENTS_SUB)
             self.robots[name] = robot
         self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
         self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
