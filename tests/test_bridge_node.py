@@ -145,3 +145,22 @@ def test_refuses_to_start_without_robot_names(launch):
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert "robot_names is empty" in process.log()
+
+
+def test_a_restarted_bridge_rejoins_by_itself(ros, launch):
+    # The waypoints are sent once, before the restart: the new bridge gets them because
+    # they are transient-local, and drives again without anyone re-sending anything.
+    argv = [node_executable("herding_bridge", "mocap_bridge"), "--ros-args", "-r", "__ns:=/h0",
+            "-p", "robot_names:=[h0]"]
+    node = ros.node("bridge_restart_test")
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, HERDING, 4), PLAN_QOS)
+    waypoints = node.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
+    waypoints.publish(waypoints_msg(node, 4, {"h0": (1.0, 2.0)}))
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    first = launch(argv, name="bridge_first")
+    cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30)
+    assert first.stop() == 0
+    n = len(cmds.messages)
+    launch(argv, name="bridge_restarted")
+    cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30, since=n)

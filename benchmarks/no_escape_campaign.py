@@ -1,0 +1,149 @@
+"""The no-escape campaign: many full closed-loop missions, every escape counted from the logs.
+
+    scripts/run_benchmark.sh no_escape_campaign [--maps lab_small lab_empty lab_clutter]
+        [--sheep 1 2 3] [--modes wander escape] [--ratios 1 2 4 8] [--seeds 0 1 2]
+        [--herders 6] [--time-limit 900] [--output output/campaign]
+
+Each run is the demo command (every node a process over DDS, simulated time) on one cell
+of maps x sheep counts x sheep modes x t_R/t_H x seeds. From each run's mission log the
+caging core alone decides whether a sheep was ever outside every cage after the cage was
+acquired (mission_check.py): that is an *escape*, and it must be 0 in every run. Printed
+per cell (seeds pooled): runs, missions completed, escapes, re-plans, and P_max (median
+and largest of the monitor's 5 Hz samples). Drawn: the paper's Fig. 9, P_max by mode and
+t_R/t_H as box plots (``p_max_by_mode_and_ratio.png``). Every run keeps its folder
+(log, figures, node logs) under ``--output``; runs with an escape are listed with the
+command that replays them. A long job: the defaults are 72 missions, hours on 2 cores.
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import pathlib
+import shlex
+import subprocess
+import sys
+import time
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from herding_sheep_sim.mission_check import check_escapes  # noqa: E402
+from herding_sheep_sim.mission_log import read_mission_log  # noqa: E402
+
+
+def parse_args():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--maps", nargs="+", default=["lab_small", "lab_empty", "lab_clutter"])
+    parser.add_argument("--sheep", nargs="+", type=int, default=[1, 2, 3])
+    parser.add_argument("--modes", nargs="+", default=["wander", "escape"])
+    parser.add_argument("--ratios", nargs="+", type=float, default=[1.0, 2.0, 4.0, 8.0])
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0])
+    parser.add_argument("--herders", type=int, default=6)
+    parser.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds per mission")
+    parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/campaign"))
+    return parser.parse_args()
+
+
+def demo_command(args, herding_map, sheep, mode, ratio, seed, out) -> list[str]:
+    return ["herding_demo", "--map", herding_map, "--herders", str(args.herders), "--sheep", str(sheep),
+            "--modes", mode, "--ratio", f"{ratio:g}", "--seed", str(seed), "--time-limit", f"{args.time_limit:g}",
+            "--quiet", "--output", str(out)]
+
+
+def run_one(args, executable, herding_map, sheep, mode, ratio, seed) -> dict:
+    out = args.output / f"{herding_map}-{sheep}sheep-{mode}-ratio{ratio:g}-seed{seed}"
+    command = demo_command(args, herding_map, sheep, mode, ratio, seed, out)
+    started = time.monotonic()
+    done = subprocess.run([executable, *command[1:]], capture_output=True, text=True)
+    row = {"map": herding_map, "sheep": sheep, "mode": mode, "ratio": ratio, "seed": seed, "output": str(out),
+           "replay": shlex.join(["scripts/run_demo.sh", *command[1:]]), "wall": time.monotonic() - started,
+           "success": False, "escapes": None, "replans": None, "p_max": [], "error": ""}
+    try:
+        summary = json.loads((out / "summary.json").read_text())
+        log = read_mission_log(out / "mission.jsonl")
+    except (OSError, ValueError) as exc:
+        row["error"] = f"no summary or log ({exc}); exit {done.returncode}: {done.stderr.strip()[-300:]}"
+        return row
+    check = check_escapes(log)
+    row.update(success=bool(summary["success"]), escapes=check.escapes, replans=summary.get("replans"),
+               caged=check.caged_from is not None, reason=summary.get("reason", ""),
+               p_max=[c["p_max"] for c in log.cages if c.get("p_max") is not None])
+    return row
+
+
+def cell_table(rows) -> list[str]:
+    lines = [f"{'map':<20} {'sheep':>5} {'mode':<8} {'tR/tH':>5} {'runs':>4} {'done':>4} {'escapes':>7} "
+             f"{'re-plans':>8} {'P_max med':>9} {'P_max max':>9}"]
+    key = lambda r: (r["map"], r["sheep"], r["mode"], r["ratio"])  # noqa: E731
+    for cell, group in itertools.groupby(sorted(rows, key=key), key=key):
+        group = list(group)
+        values = np.concatenate([np.asarray(r["p_max"], dtype=float) for r in group] or [np.zeros(0)])
+        escapes = sum(r["escapes"] or 0 for r in group)
+        replans = [r["replans"] for r in group if r["replans"] is not None]
+        lines.append(f"{cell[0]:<20} {cell[1]:>5} {cell[2]:<8} {cell[3]:>5g} {len(group):>4} "
+                     f"{sum(r['success'] for r in group):>4} {escapes:>7} "
+                     f"{(np.mean(replans) if replans else float('nan')):>8.1f} "
+                     f"{(np.median(values) if len(values) else float('nan')):>9.3f} "
+                     f"{(values.max() if len(values) else float('nan')):>9.3f}")
+    return lines
+
+
+def fig9(rows, path: pathlib.Path) -> None:
+    modes = sorted({r["mode"] for r in rows})
+    ratios = sorted({r["ratio"] for r in rows})
+    fig, axes = plt.subplots(1, len(modes), figsize=(4.5 * len(modes), 3.8), sharey=True, squeeze=False)
+    for ax, mode in zip(axes[0], modes):
+        data = [np.concatenate([np.asarray(r["p_max"], dtype=float) for r in rows
+                                if r["mode"] == mode and r["ratio"] == ratio] or [np.zeros(0)])
+                for ratio in ratios]
+        ax.boxplot(data, labels=[f"{r:g}" for r in ratios], showfliers=False)
+        ax.set_title(f"{mode} sheep")
+        ax.set_xlabel("t_R / t_H")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("P_max (5 Hz samples, all runs)")
+    fig.suptitle("P_max by sheep mode and t_R/t_H (paper Fig. 9)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> int:
+    args = parse_args()
+    from ament_index_python.packages import get_package_prefix
+
+    executable = str(pathlib.Path(get_package_prefix("herding_sheep_sim"), "lib", "herding_sheep_sim",
+                                  "herding_demo"))
+    args.output.mkdir(parents=True, exist_ok=True)
+    cells = list(itertools.product(args.maps, args.sheep, args.modes, args.ratios, args.seeds))
+    print(f"no-escape campaign: {len(cells)} missions, {args.herders} herders each, output in {args.output}",
+          flush=True)
+    rows = []
+    for k, (herding_map, sheep, mode, ratio, seed) in enumerate(cells, 1):
+        row = run_one(args, executable, herding_map, sheep, mode, ratio, seed)
+        rows.append(row)
+        state = row["error"] or (f"{'done' if row['success'] else 'not done'}, escapes {row['escapes']}, "
+                                 f"re-plans {row['replans']}" + ("" if row["success"] else f" ({row['reason']})"))
+        print(f"[{k}/{len(cells)}] {herding_map} {sheep} sheep {mode} tR/tH {ratio:g} seed {seed}: "
+              f"{state} [{row['wall']:.0f} s]", flush=True)
+    (args.output / "campaign.json").write_text(json.dumps(rows, indent=1) + "\n")
+    print()
+    print("\n".join(cell_table(rows)))
+    fig9(rows, args.output / "p_max_by_mode_and_ratio.png")
+    escaped = [r for r in rows if r["escapes"]]
+    broken = [r for r in rows if r["error"]]
+    print(f"\nmissions completed: {sum(r['success'] for r in rows)} of {len(rows)}; "
+          f"runs with an escape: {len(escaped)}; runs without a log: {len(broken)}")
+    for r in escaped:
+        print(f"  ESCAPE: seed {r['seed']}, log {r['output']}/mission.jsonl; replay: {r['replay']}")
+    for r in broken:
+        print(f"  NO LOG: {r['output']}: {r['error']}")
+    print(f"figure: {args.output / 'p_max_by_mode_and_ratio.png'}; rows: {args.output / 'campaign.json'}")
+    return 1 if escaped or broken else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
