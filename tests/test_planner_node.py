@@ -132,3 +132,23 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
     planner.wait_for_log("failed herder 4 no longer stands where it failed", timeout=10)
     cage = status.wait_for(lambda s: s.sheep and "h4" not in s.sheep[0].chain, timeout=10)
     assert cage.all_caged and "h1" in cage.sheep[0].chain
+
+
+def test_a_restarted_planner_resumes_from_the_measured_state(ros, launch):
+    argv = [node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+            "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]"]
+    node = ros.node("planner_restart_test")
+    positions = dict(HERDERS, s0=(1.0, 1.5))
+    for name in positions:
+        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
+                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    first = launch(argv, name="planner_first")
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    first.popen.kill()                      # a crash: no goodbye
+    first.popen.wait(10)
+    n = len(phases.messages)
+    second = launch(argv, name="planner_restarted")
+    # It starts from what it measures: the flock is still caged, so it plans and herds on.
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
+    second.wait_for_log("already caged")
