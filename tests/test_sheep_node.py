@@ -55,3 +55,23 @@ def test_an_unknown_behaviour_is_refused_with_its_name(launch):
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert "unknown sheep mode 'no_such_mode'" in process.log()
+
+
+def test_a_restarted_sheep_node_rejoins_by_itself(ros, launch):
+    # The phase flag is sent once, before the restart: transient-local, the new node gets it.
+    argv = [node_executable("herding_sheep_sim", "sheep"), "--ros-args", "-p", "map:=lab_empty",
+            "-p", "sheep_names:=[s0]", "-p", f"herder_names:=[{','.join(HERDERS)}]"]
+    node = ros.node("sheep_restart_test")
+    for name, (x, y) in HERDERS.items():
+        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0, lambda x=x, y=y: pose_msg(node, x, y),
+                 qos_profile_sensor_data)
+    Streamer(node, PoseStamped, "/vicon/s0/s0", 50.0, lambda: pose_msg(node, *SHEEP), qos_profile_sensor_data)
+    node.create_publisher(Phase, "/herding/phase", PLAN_QOS).publish(phase_msg(node, REPULSION))
+    cmds = ros.collect(node, TwistStamped, "/s0/cmd_vel")
+    moving = lambda m: abs(m.twist.linear.x) + abs(m.twist.linear.y) > 0.1  # noqa: E731
+    first = launch(argv, name="sheep_first")
+    cmds.wait_for(moving, timeout=30)
+    assert first.stop() == 0
+    n = len(cmds.messages)
+    launch(argv, name="sheep_restarted")
+    cmds.wait_for(moving, timeout=30, since=n)
