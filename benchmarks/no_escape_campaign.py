@@ -45,6 +45,8 @@ def parse_args():
     parser.add_argument("--herders", type=int, default=6)
     parser.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds per mission")
     parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/campaign"))
+    parser.add_argument("--report", action="store_true",
+                        help="run nothing: print the table and draw the figure from --output/campaign.json")
     return parser.parse_args()
 
 
@@ -100,7 +102,7 @@ def fig9(rows, path: pathlib.Path) -> None:
         data = [np.concatenate([np.asarray(r["p_max"], dtype=float) for r in rows
                                 if r["mode"] == mode and r["ratio"] == ratio] or [np.zeros(0)])
                 for ratio in ratios]
-        ax.boxplot(data, labels=[f"{r:g}" for r in ratios], showfliers=False)
+        ax.boxplot(data, tick_labels=[f"{r:g}" for r in ratios], showfliers=False)
         ax.set_title(f"{mode} sheep")
         ax.set_xlabel("t_R / t_H")
         ax.grid(alpha=0.3)
@@ -118,6 +120,8 @@ def main() -> int:
     executable = str(pathlib.Path(get_package_prefix("herding_sheep_sim"), "lib", "herding_sheep_sim",
                                   "herding_demo"))
     args.output.mkdir(parents=True, exist_ok=True)
+    if args.report:
+        return report(json.loads((args.output / "campaign.json").read_text()), args.output)
     cells = list(itertools.product(args.maps, args.sheep, args.modes, args.ratios, args.seeds))
     print(f"no-escape campaign: {len(cells)} missions, {args.herders} herders each, output in {args.output}",
           flush=True)
@@ -130,9 +134,13 @@ def main() -> int:
         print(f"[{k}/{len(cells)}] {herding_map} {sheep} sheep {mode} tR/tH {ratio:g} seed {seed}: "
               f"{state} [{row['wall']:.0f} s]", flush=True)
     (args.output / "campaign.json").write_text(json.dumps(rows, indent=1) + "\n")
+    return report(rows, args.output)
+
+
+def report(rows, output: pathlib.Path) -> int:
     print()
     print("\n".join(cell_table(rows)))
-    fig9(rows, args.output / "p_max_by_mode_and_ratio.png")
+    fig9(rows, output / "p_max_by_mode_and_ratio.png")
     escaped = [r for r in rows if r["escapes"]]
     broken = [r for r in rows if r["error"]]
     print(f"\nmissions completed: {sum(r['success'] for r in rows)} of {len(rows)}; "
@@ -141,7 +149,7 @@ def main() -> int:
         print(f"  ESCAPE: seed {r['seed']}, log {r['output']}/mission.jsonl; replay: {r['replay']}")
     for r in broken:
         print(f"  NO LOG: {r['output']}: {r['error']}")
-    print(f"figure: {args.output / 'p_max_by_mode_and_ratio.png'}; rows: {args.output / 'campaign.json'}")
+    print(f"figure: {output / 'p_max_by_mode_and_ratio.png'}; rows: {output / 'campaign.json'}")
     return 1 if escaped or broken else 0
 
 

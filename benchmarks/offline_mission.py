@@ -1,0 +1,106 @@
+"""One mission in a single process, without ROS: for quick what-ifs on the mission logic.
+
+    scripts/run_benchmark.sh offline_mission [--map lab_narrow_passage] [--herders 6]
+        [--sheep 2] [--mode wander] [--seed 0] [--fail HERDER:TIME] [--time-limit 1500]
+
+The same modules the nodes run -- the phase scheduler, the RRT caging planner (in this
+process, one attempt at a time), the simulated world and the sheep models -- stepped
+together at 20 Hz of simulated time, with each herder driven straight to its waypoint at
+v_r (the bridge's proportional law, without its DDS round trip, mocap latency or clock).
+``--fail k:t`` declares herder k failed at t seconds (it stops where it is). Prints the
+mission's events and a summary; much faster than the demo, but not a replacement for it:
+nothing here goes over DDS, and timing is ideal.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+import numpy as np
+
+from herding_planner.maps import map_from_spec
+from herding_planner.phase_scheduler import ACQUIRING, HERDING, MissionConfig, MissionScheduler
+from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_sheep_sim.scenario import default_names, default_start
+from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
+from herding_sheep_sim.world import HERDER, SHEEP, Body, World
+
+DT = 0.05          # [s]
+GAIN = 5.0         # the bridge's default proportional gain [1/s]
+
+
+def parse_args():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--map", default="lab_narrow_passage")
+    parser.add_argument("--herders", type=int, default=6)
+    parser.add_argument("--sheep", type=int, default=2)
+    parser.add_argument("--mode", default="wander")
+    parser.add_argument("--ratio", type=float, default=1.0, help="t_R / t_H")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--min-cage-margin", type=float, default=0.12, help="[m], as the planner node's")
+    parser.add_argument("--fail", default="", metavar="HERDER:TIME", help="declare herder HERDER failed at TIME s")
+    parser.add_argument("--time-limit", type=float, default=1500.0, help="simulated seconds")
+    return parser.parse_args()
+
+
+def main() -> int:
+    args = parse_args()
+    herding_map = map_from_spec(args.map)
+    herder_names, sheep_names = default_names(args.herders, args.sheep)
+    herders0, sheep0 = default_start(herding_map, args.herders, args.sheep)
+    config = MissionConfig(repulsion_ratio=args.ratio)
+    world = World(herding_map.workspace,
+                  [Body(n, HERDER, *p, max_speed=config.herder_speed) for n, p in zip(herder_names, herders0)]
+                  + [Body(n, SHEEP, *p, max_speed=0.2) for n, p in zip(sheep_names, sheep0)])
+    flock = Flock(sheep_names, [args.mode], herding_map, FlockSettings(), seed=args.seed)
+    scheduler = MissionScheduler(herding_map, args.herders, config)
+    fail_herder, fail_time = (int(args.fail.split(":")[0]), float(args.fail.split(":")[1])) if args.fail else (-1, 0)
+    scheduler.start()
+    t, shown, smallest, uncaged = 0.0, 0, math.inf, 0
+    started = time.perf_counter()
+    while t < args.time_limit and not scheduler.state.finished:
+        herders, sheep = world.positions(herder_names), world.positions(sheep_names)
+        report = scheduler.monitor(herders, sheep)
+        if report.all_caged:
+            smallest = min(smallest, report.min_margin)
+        else:
+            uncaged += 1
+        if fail_herder >= 0 and t >= fail_time and fail_herder not in scheduler.failed:
+            scheduler.declare_failed(fail_herder, t, "--fail", herders[fail_herder])
+        scheduler.update(t, herders, sheep)
+        request = scheduler.take_plan_request()
+        if request is not None:
+            planner = CagingPlanner(herding_map, PlannerConfig(
+                herder_speed=config.herder_speed, sheep_speed=config.sheep_speed, time_limit=10.0,
+                seed=args.seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=args.min_cage_margin,
+                step_slack=config.step_slack))
+            scheduler.accept_plan(planner.plan(*request), t)
+        s = scheduler.state
+        for text in s.events[shown:]:
+            print(text)
+        shown = len(s.events)
+        for i, name in enumerate(herder_names):
+            v = np.zeros(2)
+            if s.phase in (HERDING, ACQUIRING) and s.targets is not None and i not in scheduler.failed \
+                    and np.isfinite(s.targets[i]).all():
+                v = GAIN * (s.targets[i] - herders[i])
+                speed = float(np.hypot(*v))
+                if speed > config.herder_speed:
+                    v *= config.herder_speed / speed
+            world.command(name, v[0], v[1], 0.0, "world")
+        for name, v in zip(sheep_names, flock.velocities(s.phase, sheep, herders, t, DT)):
+            world.command(name, v[0], v[1], 0.0, "world")
+        world.step(DT)
+        t += DT
+    s = scheduler.state
+    print(f"\n{'SUCCESS' if s.success else 'FAILED'}: {s.reason}")
+    print(f"  simulated time {t:.1f} s, {s.steps} herding steps, {s.replans} re-plans, "
+          f"smallest margin {smallest:.3f} m, instants with a sheep outside every cage: {uncaged}, "
+          f"wall time {time.perf_counter() - started:.0f} s")
+    return 0 if s.success and uncaged == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
