@@ -22,15 +22,16 @@
   herders and sends the mission back to acquisition.
 * DONE when every measured sheep is in the goal region.
 * A herder declared failed (its bridge fell silent, or a user said so) leaves the
-  team: the others stop, and the cage is re-formed from the measured state with the
-  remaining herders (acquisition, as at the start; paper section 10.5). A failed
-  herder that stands still where it failed (a stopped robot is still a robot the
-  sheep shy away from) stays in the cage as a fixed member: the planner moves the
-  others around it, and where acquisition is out of reach the team re-forms by
-  planning from the cage it has. Once it moves more than ``standing_tolerance`` or its
-  pose is lost it counts no more, and the cage is re-formed without it. With fewer
-  than three herders left the herders hold still (the sheep settle in repulsion) and
-  the mission ends with the reason.
+  team, and the others stop. A failed herder that stands still where it failed (a
+  stopped robot is still a robot the sheep shy away from) stays in the cage as a fixed
+  member, until it moves more than ``standing_tolerance`` or its pose is lost. The
+  team then re-forms from the measured state (paper section 10.5): if the cage's
+  members still cage the flock with a margin above ``step_slack``, by planning from
+  that cage (the planner moves the others, around any fixed member), since the
+  paper's re-acquisition would open the cage while the herders regroup; otherwise by
+  acquisition with the remaining herders, as at the start. With fewer than three
+  herders left the herders hold still (the sheep settle in repulsion) and the mission
+  ends with the reason.
 
 ``sequence`` numbers the phase commands: waypoints belong to the phase of the same
 number. Metres, seconds, metres per second.
