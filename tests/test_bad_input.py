@@ -35,13 +35,16 @@ def planner_argv(*params):
     (["map:=/nonexistent/map.yaml"], "cannot read"),
     (["map:={bowtie}"], "invalid polygon"),
     (["map:={walled}"], "goal is covered by obstacles"),
+    (["map:={broken}"], "not valid YAML"),
     (["goal_region:=[7.0, 7.0, 8.0, 8.0]"], "goal is not inside the map's bounds"),
     (["acquisition_mode:=biggest"], "acquisition must be one of"),
 ])
 def test_parameters_it_cannot_work_with_stop_it_with_the_reason(launch, tmp_path, params, problem):
     (tmp_path / "bowtie.yaml").write_text(BOWTIE)
     (tmp_path / "walled.yaml").write_text(GOAL_IN_WALL)
-    params = [p.format(bowtie=tmp_path / "bowtie.yaml", walled=tmp_path / "walled.yaml") for p in params]
+    (tmp_path / "broken.yaml").write_text("name: broken\nbounds: [0, 0, 4\n")
+    params = [p.format(bowtie=tmp_path / "bowtie.yaml", walled=tmp_path / "walled.yaml",
+                       broken=tmp_path / "broken.yaml") for p in params]
     process = launch(planner_argv(*params))
     process.popen.wait(30)
     assert process.popen.returncode == 2, process.log()
