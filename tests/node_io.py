@@ -5,7 +5,7 @@ import math
 
 from geometry_msgs.msg import Point, PoseStamped
 from herding_msgs.msg import Phase, TeamWaypoints
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -49,3 +49,11 @@ class Streamer:
         msg = self.make()
         if msg is not None:
             self.publisher.publish(msg)
+
+
+def stream_poses(node, positions: dict, rate: float = 50.0) -> list[Streamer]:
+    """A mocap pose stream per subject of ``positions`` (name -> (x, y) [m]), read at every
+    tick: change an entry and the stream follows."""
+    return [Streamer(node, PoseStamped, f"/vicon/{name}/{name}", rate,
+                     lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+            for name in positions]

@@ -3,13 +3,11 @@ herders held still. Parameters the node cannot work with stop it at start-up (ex
 the problem in its log); bad data while it runs gets a logged error, a status a user sees
 (the phase flag's reason, the action's result) and a HOLDING phase."""
 import pytest
-from geometry_msgs.msg import PoseStamped
 from herding_msgs.action import Herd
 from herding_msgs.msg import Phase
 from rclpy.action import ActionClient
-from rclpy.qos import qos_profile_sensor_data
 
-from node_io import PLAN_QOS, Streamer, pose_msg
+from node_io import PLAN_QOS, stream_poses
 from ros_harness import node_executable
 
 HERDERS = {"h0": (1.6, 1.5), "h1": (1.0, 2.1), "h2": (0.4, 1.5), "h3": (1.0, 0.9)}
@@ -55,9 +53,7 @@ def test_poses_outside_the_map_or_not_finite_hold_the_herders_with_the_reason(ro
     planner = launch(planner_argv())
     node = ros.node("bad_pose_test")
     positions = dict(HERDERS, s0=(1.0, 1.5))
-    for name in positions:
-        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
-                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    stream_poses(node, positions)
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
     phases.wait_for(lambda m: m.step > 0 and "planning" in m.reason or m.phase == 2, timeout=60)
     positions["s0"] = (12.0, 1.5)          # a subject mistaken for another, or a wrong frame
@@ -76,9 +72,7 @@ def test_an_unreachable_goal_ends_the_mission_at_once_and_says_why(ros, launch, 
     planner = launch(planner_argv(f"map:={walled}", "autostart:=false"))
     node = ros.node("unreachable_test")
     positions = dict(HERDERS, s0=(1.0, 1.5))
-    for name in positions:
-        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
-                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    stream_poses(node, positions)
     client = ActionClient(node, Herd, "/herding/herd")
     assert client.wait_for_server(timeout_sec=30)
     sent = client.send_goal_async(Herd.Goal())     # no region given: the map's goal

@@ -2,14 +2,13 @@
 status, and herding requests it must refuse."""
 import numpy as np
 import pytest
-from geometry_msgs.msg import Point32, PoseStamped
+from geometry_msgs.msg import Point32
 from herding_msgs.action import Herd
 from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
 from herding_msgs.srv import DeclareHerderFailed
 from rclpy.action import ActionClient
-from rclpy.qos import qos_profile_sensor_data
 
-from node_io import PLAN_QOS, Streamer, pose_msg
+from node_io import PLAN_QOS, Streamer, stream_poses
 from ros_harness import node_executable
 
 ACQUIRING, HERDING, REPULSION, HOLDING = 1, 2, 3, 4
@@ -27,9 +26,7 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch):
                       "-p", "autostart:=false", "-p", "repulsion_ratio:=2.0"])
     node = ros.node("planner_test")
     positions = dict(HERDERS, s0=(1.0, 1.5))
-    for name in positions:
-        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
-                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    stream_poses(node, positions)
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
     waypoints = ros.collect(node, TeamWaypoints, "/herding/waypoints", PLAN_QOS)
     status = ros.collect(node, CageStatus, "/herding/cage_status")
@@ -100,9 +97,7 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
                       "-p", "bridge_timeout:=0.5"])
     node = ros.node("planner_failure_test")
     positions = dict(herders, s0=(1.0, 1.5))
-    for name in positions:
-        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
-                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    stream_poses(node, positions)
     alive = {name: True for name in herders}
     for name in herders:
         Streamer(node, BridgeStatus, f"/{name}/bridge_status", 5.0,
@@ -139,9 +134,7 @@ def test_a_restarted_planner_resumes_from_the_measured_state(ros, launch):
             "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]"]
     node = ros.node("planner_restart_test")
     positions = dict(HERDERS, s0=(1.0, 1.5))
-    for name in positions:
-        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
-                 lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
+    stream_poses(node, positions)
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
     first = launch(argv, name="planner_first")
     phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
