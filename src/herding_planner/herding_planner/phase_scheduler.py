@@ -306,18 +306,12 @@ class MissionScheduler:
         if report.all_caged and self._reforming and report.min_margin > cfg.step_slack:
             # Re-forming after a failure: acquisition would open the cage while the herders
             # regroup; the planner reshapes the one that still holds instead.
-            s.team = tuple(available)
-            self._reforming = False
-            self._event(now, f"re-forming from the cage that still holds (margin {report.min_margin:.3f} m)")
-            self._stage = "plan"
-            self._set(HOLDING, 0.0, "re-forming the cage by planning", now)
+            self._plan_from_this_cage(now, f"re-forming from the cage that still holds "
+                                           f"(margin {report.min_margin:.3f} m)", "re-forming the cage by planning")
             return
         if report.all_caged and report.min_margin >= cfg.safety_margin:
-            s.team = tuple(available)
-            self._reforming = False
-            self._event(now, f"already caged (margin {report.min_margin:.3f} m >= d_CSM {cfg.safety_margin} m)")
-            self._stage = "plan"
-            self._set(HOLDING, 0.0, "cage acquired", now)
+            self._plan_from_this_cage(now, f"already caged (margin {report.min_margin:.3f} m >= d_CSM "
+                                           f"{cfg.safety_margin} m)", "cage acquired")
             return
         s.acquisitions += 1
         if s.acquisitions > cfg.max_acquisitions:
@@ -331,11 +325,9 @@ class MissionScheduler:
             if report.all_caged and report.min_margin > cfg.step_slack:
                 # No better cage in reach, but the flock is caged: herd with the margin it has
                 # (the planner reshapes the cage on the way).
-                s.team = tuple(available)
-                self._event(now, f"acquisition infeasible ({plan.reason}); the flock is caged "
-                                 f"(margin {report.min_margin:.3f} m): herding with this cage")
-                self._stage = "plan"
-                self._set(HOLDING, 0.0, "caged below d_CSM", now)
+                self._plan_from_this_cage(now, f"acquisition infeasible ({plan.reason}); the flock is caged "
+                                               f"(margin {report.min_margin:.3f} m): herding with this cage",
+                                          "caged below d_CSM")
                 return
             self._finish(now, False, f"cage acquisition infeasible: {plan.reason}")
             return
@@ -348,6 +340,14 @@ class MissionScheduler:
         self._stage = "acquiring"
         self._set(ACQUIRING, plan.arrival_time + cfg.settle_time + 1.0, "acquiring the cage", now,
                   targets, plan.arrival_time)
+
+    def _plan_from_this_cage(self, now, event: str, reason: str):
+        """Keep the measured cage: the available herders plan from where they stand."""
+        self.state.team = tuple(self.available)
+        self._reforming = False
+        self._event(now, event)
+        self._stage = "plan"
+        self._set(HOLDING, 0.0, reason, now)
 
     def _check_acquired(self, now, herders, sheep):
         report = verify_cage(herders[list(self.state.team)], sheep)
