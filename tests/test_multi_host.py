@@ -5,6 +5,7 @@ DDS discovers across the links (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET, inside the
 only; shared memory is off so that nothing bypasses the cables)."""
 import json
 import os
+import re
 import subprocess
 import time
 
@@ -91,6 +92,6 @@ def test_a_pi_cut_off_mid_mission_stops_and_the_others_re_form_the_cage(tmp_path
     assert "re-forming" in planner_log
     # ...and herder_2 stood still from shortly after the cut (its wheels at zero).
     log = read_mission_log(out / "mission.jsonl")
-    failed_at = next(e["t"] for e in log.phases if "re-forming" in e["reason"])
+    failed_at = float(re.search(r"t=([0-9.]+) s: herder 2 failed", planner_log).group(1))
     after = log.herders[log.times > failed_at, 2]
     assert np.ptp(after[~np.isnan(after[:, 0])], axis=0).max() < 0.02

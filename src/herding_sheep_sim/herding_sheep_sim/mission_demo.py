@@ -201,7 +201,10 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
     from rclpy.parameter import Parameter
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
-    plan_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    # The planner's QoS, with a deep reader queue: phase changes come in bursts (a failure,
+    # then re-forming) and the log must have every one of them.
+    plan_qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     rclpy.init()
     node = rclpy.create_node("mission_recorder", parameter_overrides=[Parameter("use_sim_time", value=True)])
     executor = SingleThreadedExecutor()
