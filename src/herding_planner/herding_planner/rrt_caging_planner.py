@@ -75,7 +75,9 @@ class PlannerConfig:
     shortcut: bool = True               # guided: shortcut the path (same checks)
     sheep_relaxation: float | None = None    # repulsion travel of the prediction [m]; default 10 % of the diameter
     sheep_spacing: float = 0.0          # predicted sheep keep this far apart [m]
-    min_margin: float = 0.0             # cages of the path keep this margin (or half the start's, if less) [m]
+    # Cages of the path keep this margin [m]; below it (a start near the fence) a cage
+    # never has less margin than its parent.
+    min_margin: float = 0.0
     # Every step must beat Proposition 2 by this much [m], as the running system demands
     # of a step before it executes it (phase_scheduler.MissionConfig.step_slack).
     step_slack: float = 0.0
