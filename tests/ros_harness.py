@@ -94,6 +94,11 @@ class MessageCollector:
             except queue.Empty:
                 return
 
+    def received(self) -> list:
+        """Every message received so far."""
+        self._drain()
+        return self.messages
+
     def wait_for(self, predicate: Callable[[Any], bool] = lambda m: True,
                  timeout: float = 10.0, since: int = 0):
         """The first message (received so far or within ``timeout`` s) that fits.
@@ -245,6 +250,9 @@ class NodeProcess:
                 self.popen.wait(self.stop_timeout)
             except subprocess.TimeoutExpired:
                 self.needed_kill = True
+                # Our nodes dump every thread's stack to their log on SIGUSR1: where it hangs.
+                self.popen.send_signal(signal.SIGUSR1)
+                time.sleep(1.0)
                 os.killpg(self.popen.pid, signal.SIGKILL)
                 self.popen.wait(5)
         self.returncode = self.popen.returncode

@@ -1,5 +1,6 @@
 """The mocap bridge node over DDS: kinematics, phases, the LED and the watchdog."""
 import math
+import signal
 import time
 
 import numpy as np
@@ -138,6 +139,27 @@ def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, la
     cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
     assert time.monotonic() - t0 < 0.2 + 0.3     # 200 ms, plus DDS and scheduling on a loaded machine
     bridge.wait_for_log("no pose has arrived")
+
+
+@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM])
+def test_a_stopped_bridge_leaves_its_wheels_at_zero(ros, bridge, stop_signal):
+    # SIGTERM is what systemd sends by default, SIGINT what Ctrl-C sends.
+    node = ros.node("bridge_stop_test")
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, HERDING, 5), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0, lambda: waypoints_msg(node, 5, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    wheels = ros.collect(node, WheelSpeeds, "/h0/wheel_speeds")
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    wheels.wait_for(lambda m: max(map(abs, m.speeds)) > 1.0, timeout=30)
+    n = len(wheels.messages)
+    bridge.popen.send_signal(stop_signal)
+    assert bridge.popen.wait(10) == 0
+    wheels.wait_for(lambda m: not any(m.speeds), timeout=5, since=n)
+    time.sleep(0.5)     # anything still in flight has arrived
+    assert not any(wheels.received()[-1].speeds)
+    last = cmds.received()[-1].twist
+    assert (last.linear.x, last.linear.y, last.angular.z) == (0.0, 0.0, 0.0)
+    assert "stopping: the bridge is shutting down" in bridge.log()
 
 
 def test_refuses_to_start_without_robot_names(launch):

@@ -1,5 +1,7 @@
 """The planner node over DDS: the phase sequence of a mission, its waypoints, the cage
 status, and herding requests it must refuse."""
+import signal
+
 import numpy as np
 import pytest
 from geometry_msgs.msg import Point32
@@ -145,3 +147,24 @@ def test_a_restarted_planner_resumes_from_the_measured_state(ros, launch):
     # It starts from what it measures: the flock is still caged, so it plans and herds on.
     phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
     second.wait_for_log("already caged")
+
+
+@pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM])
+def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, stop_signal):
+    planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+                      "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]",
+                      "-p", "autostart:=false"])
+    node = ros.node("planner_stop_test")
+    stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    client = ActionClient(node, Herd, "/herding/herd")
+    assert client.wait_for_server(timeout_sec=30)
+    assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted    # the map's own goal
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    n = len(phases.messages)
+    # The action's wait loop runs in the executor's thread pool while the signal comes.
+    planner.popen.send_signal(stop_signal)
+    assert planner.popen.wait(10) == 0
+    last = phases.wait_for(lambda m: m.phase == HOLDING, timeout=5, since=n)
+    assert "the planner shut down" in last.reason
+    planner.wait_for_log("mission failed: the planner shut down")

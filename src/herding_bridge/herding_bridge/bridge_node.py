@@ -26,6 +26,8 @@ packages and numpy are imported: the node runs on a herder's Raspberry Pi.
 from __future__ import annotations
 
 import math
+import faulthandler
+import signal
 import sys
 
 import rclpy
@@ -33,10 +35,12 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data)
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import ColorRGBA
 
 from .omni_kinematics import OmniBase
@@ -229,6 +233,15 @@ class MocapBridge(Node):
     def _stop(self, robot: _Robot, why: str):
         self._publish(robot, (0.0, 0.0, 0.0), why)
 
+    def stop_all(self, why: str, ack_timeout: float = 0.2):
+        """Zero to every robot's wheels, e.g. as the node's last act (then wait, up to
+        ``ack_timeout`` s, for the motor drivers to have it: reliable topics)."""
+        for robot in self.robots.values():
+            self._stop(robot, why)
+        for robot in self.robots.values():
+            for publisher in (robot.wheel_pub, robot.cmd_pub):
+                publisher.wait_for_all_acked(Duration(seconds=ack_timeout))
+
     def _publish(self, robot: _Robot, twist, fault: str):
         if fault != robot.stopped_because:
             if fault:
@@ -275,11 +288,28 @@ class MocapBridge(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
+    """Spin until SIGINT/SIGTERM (``KillSignal`` of a systemd unit) or shutdown, then
+    command zero to every wheel before leaving.
+
+    The signals only set a flag: rclpy's own handler would shut the context down before
+    the last zero could be published, and a KeyboardInterrupt raised mid-callback could
+    leave a lock held. (herding_planner.node_main does the same for the workstation
+    nodes; it is not imported here, so that the bridge installs without that package.)
+    """
+    faulthandler.register(signal.SIGUSR1, all_threads=True)   # `kill -USR1`: where is it stuck?
+    stop_requested = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda signum, frame: stop_requested.append(signum))
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         node = MocapBridge()
-        rclpy.spin(node)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop_requested and rclpy.ok():
+            # Without rclpy's handler a signal does not wake the wait; the watchdog
+            # timer (control_rate) and this timeout bound how long it takes to notice.
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:   # bad parameters: say so and exit non-zero
@@ -287,6 +317,8 @@ def main(args=None):
         return 2
     finally:
         if node is not None:
+            if rclpy.ok():
+                node.stop_all("the bridge is shutting down")
             node.destroy_node()
         rclpy.try_shutdown()
     return 0

@@ -31,6 +31,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -122,6 +123,7 @@ class PlannerNode(Node):
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
         self.poses = SubjectPoses(names, p["pose_timeout"], self.map.workspace.extent)
         self.lock = threading.RLock()
+        self._shutting_down = False
         self.planning = BackgroundPlanner()
         self._published_sequence = -1
         self._mission_started_at = 0.0
@@ -294,7 +296,15 @@ class PlannerNode(Node):
         self.planning.start(self.scheduler.map, config, herders, sheep, fixed)
 
     def destroy_node(self):
+        self._shutting_down = True     # ends a running action's wait loop
         self.planning.stop()
+        if self.context.ok():
+            # The bridges stop at once, not a plan_timeout later.
+            with self.lock:
+                self.scheduler.stop(self._now(), "the planner shut down")
+                self._log_events()
+                self._publish_phase()
+            self.phase_pub.wait_for_all_acked(Duration(seconds=0.5))
         super().destroy_node()
 
     def _report_finish(self, now):
@@ -418,6 +428,9 @@ class PlannerNode(Node):
             self._begin(self._now(), herding_map)
         while True:
             time.sleep(0.1)
+            if self._shutting_down:
+                result.success, result.reason = False, "the planner shut down"
+                return result
             with self.lock:
                 s = self.scheduler.state
                 monitor = self.scheduler.monitor_
