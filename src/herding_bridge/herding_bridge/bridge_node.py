@@ -287,6 +287,17 @@ class MocapBridge(Node):
         return ColorRGBA(r=r, g=g, b=b, a=1.0)
 
 
+def lightest_executor():
+    """rclpy's EventsExecutor where this rclpy has it (Jazzy: rclpy >= 7.1.4): it dispatches from
+    C++ instead of rebuilding a wait set in Python on every spin, which was most of a
+    bridge's CPU and its latency tail. Otherwise the SingleThreadedExecutor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
 def main(args=None):
     """Spin until SIGINT/SIGTERM (``KillSignal`` of a systemd unit) or shutdown, then
     command zero to every wheel before leaving.
@@ -304,7 +315,7 @@ def main(args=None):
     node = None
     try:
         node = MocapBridge()
-        executor = SingleThreadedExecutor()
+        executor = lightest_executor()
         executor.add_node(node)
         while not stop_requested and rclpy.ok():
             # Without rclpy's handler a signal does not wake the wait; the watchdog
