@@ -24,7 +24,21 @@ from .maps import MapError
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
+def lightest_executor():
+    """rclpy's EventsExecutor where this rclpy has it (Jazzy: rclpy >= 7.1.4): it dispatches
+    from C++ instead of rebuilding a wait set in Python on every spin, which is most of a
+    100 Hz node's CPU. Otherwise the SingleThreadedExecutor. (The bridge has its own copy:
+    it installs without this package.)"""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
 def run_node(factory, label: str, args=None, executor_factory=None) -> int:
+    """Run the node ``factory()`` makes on ``executor_factory()`` (default: the lightest
+    single-threaded executor there is) until it is stopped."""
     faulthandler.register(signal.SIGUSR1, all_threads=True)   # `kill -USR1`: where is it stuck?
     stop_requested = []
     for signum in STOP_SIGNALS:
@@ -33,7 +47,7 @@ def run_node(factory, label: str, args=None, executor_factory=None) -> int:
     node = executor = None
     try:
         node = factory()
-        executor = (executor_factory or SingleThreadedExecutor)()
+        executor = (executor_factory or lightest_executor)()
         executor.add_node(node)
         while not stop_requested and rclpy.ok():
             # A signal does not wake the wait: the timeout bounds how long it takes to notice.
