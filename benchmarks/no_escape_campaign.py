@@ -2,7 +2,7 @@
 
     scripts/run_benchmark.sh no_escape_campaign [--maps lab_small lab_empty lab_clutter]
         [--sheep 1 2 3] [--modes wander escape] [--ratios 1 2 4 8] [--seeds 0 1 2]
-        [--herders 6] [--time-limit 900] [--output output/campaign]
+        [--herders 6] [--time-limit 900] [--output output/campaign] [--resume]
 
 Each run is the demo command (every node a process over DDS, simulated time) on one cell
 of maps x sheep counts x sheep modes x t_R/t_H x seeds. From each run's mission log the
@@ -13,6 +13,11 @@ and largest of the monitor's 5 Hz samples). Drawn: the paper's Fig. 9, P_max by 
 t_R/t_H as box plots (``p_max_by_mode_and_ratio.png``). Every run keeps its folder
 (log, figures, node logs) under ``--output``; runs with an escape are listed with the
 command that replays them. A long job: the defaults are 72 missions, hours on 2 cores.
+``campaign.json`` is rewritten after every mission, and ``--resume`` skips the missions it
+already holds, so a campaign stopped half-way goes on where it stopped.
+
+A mission's time goes as t_H + t_R = (1 + t_R/t_H) t_H per step, so ``--time-limit`` is the
+limit at t_R/t_H = 1 and a mission at ratio r gets ``time_limit * (1 + r) / 2``.
 """
 from __future__ import annotations
 
@@ -43,8 +48,11 @@ def parse_args():
     parser.add_argument("--ratios", nargs="+", type=float, default=[1.0, 2.0, 4.0, 8.0])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0])
     parser.add_argument("--herders", type=int, default=6)
-    parser.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds per mission")
+    parser.add_argument("--time-limit", type=float, default=900.0,
+                        help="simulated seconds per mission at t_R/t_H = 1 (scaled by (1 + ratio) / 2)")
     parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/campaign"))
+    parser.add_argument("--resume", action="store_true",
+                        help="keep the missions already in --output/campaign.json and run only the others")
     parser.add_argument("--report", action="store_true",
                         help="run nothing: print the table and draw the figure from --output/campaign.json")
     return parser.parse_args()
@@ -52,8 +60,17 @@ def parse_args():
 
 def demo_command(args, herding_map, sheep, mode, ratio, seed, out) -> list[str]:
     return ["herding_demo", "--map", herding_map, "--herders", str(args.herders), "--sheep", str(sheep),
-            "--modes", mode, "--ratio", f"{ratio:g}", "--seed", str(seed), "--time-limit", f"{args.time_limit:g}",
+            "--modes", mode, "--ratio", f"{ratio:g}", "--seed", str(seed),
+            "--time-limit", f"{args.time_limit * (1.0 + ratio) / 2.0:g}",
             "--quiet", "--output", str(out)]
+
+
+def cell_of(row) -> tuple:
+    """(map, sheep, mode, ratio, seed) of a finished mission's row; a row without a log
+    counts as not run, so --resume runs it again."""
+    if row.get("error"):
+        return ()
+    return (row["map"], row["sheep"], row["mode"], float(row["ratio"]), row["seed"])
 
 
 def run_one(args, executable, herding_map, sheep, mode, ratio, seed) -> dict:
@@ -123,17 +140,21 @@ def main() -> int:
     if args.report:
         return report(json.loads((args.output / "campaign.json").read_text()), args.output)
     cells = list(itertools.product(args.maps, args.sheep, args.modes, args.ratios, args.seeds))
-    print(f"no-escape campaign: {len(cells)} missions, {args.herders} herders each, output in {args.output}",
-          flush=True)
-    rows = []
-    for k, (herding_map, sheep, mode, ratio, seed) in enumerate(cells, 1):
+    results = args.output / "campaign.json"
+    rows = json.loads(results.read_text()) if args.resume and results.exists() else []
+    rows = [r for r in rows if cell_of(r)]          # a mission without a log is run again
+    done = {cell_of(r) for r in rows}
+    todo = [c for c in cells if c not in done]
+    print(f"no-escape campaign: {len(cells)} missions ({len(cells) - len(todo)} already done), "
+          f"{args.herders} herders each, output in {args.output}", flush=True)
+    for k, (herding_map, sheep, mode, ratio, seed) in enumerate(todo, 1):
         row = run_one(args, executable, herding_map, sheep, mode, ratio, seed)
         rows.append(row)
+        results.write_text(json.dumps(rows, indent=1) + "\n")
         state = row["error"] or (f"{'done' if row['success'] else 'not done'}, escapes {row['escapes']}, "
                                  f"re-plans {row['replans']}" + ("" if row["success"] else f" ({row['reason']})"))
-        print(f"[{k}/{len(cells)}] {herding_map} {sheep} sheep {mode} tR/tH {ratio:g} seed {seed}: "
+        print(f"[{k}/{len(todo)}] {herding_map} {sheep} sheep {mode} tR/tH {ratio:g} seed {seed}: "
               f"{state} [{row['wall']:.0f} s]", flush=True)
-    (args.output / "campaign.json").write_text(json.dumps(rows, indent=1) + "\n")
     return report(rows, args.output)
 
 
