@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>herding_msgs</exec_depend>
+  <exec_depend>herding_bridge</exec_depend>  <!-- its pose watchdog (pure Python) -->
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>

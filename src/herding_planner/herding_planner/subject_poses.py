@@ -1,20 +1,27 @@
 """The latest valid motion-capture position of each subject, and which are missing (no ROS
 in the logic; ``offer_msg`` reads a geometry_msgs/PoseStamped by duck typing).
 
-A pose is kept only if it is finite, not exactly the origin (how VICON-style
-bridges report an occluded subject) and, given the map's ``extent``, no farther than
-``outside_tolerance`` outside it (a subject mistaken for another, a wrong frame);
-positions older than ``timeout`` seconds count as missing. Times are the poses' stamps [s]; positions metres.
+A pose is kept only if it is known, no farther than ``outside_tolerance`` outside the
+map's ``extent`` (a subject mistaken for another, a wrong frame) and passes the
+herders' own pose watchdog (herding_bridge.pose_watchdog): finite, a unit quaternion,
+not exactly the origin (how VICON-style bridges report an occluded subject), and not a
+jump faster than ``max_speed`` unless ``confirm`` poses in a row agree with it (25: a
+quarter second at 100 Hz; the bridge, steering one robot, confirms sooner, but the
+planner must not re-plan the cage around a glitch). While a jump is unconfirmed, and
+once the latest kept pose is older than ``timeout`` s, the subject counts as missing. A pose older than the latest kept one is ignored.
+Times are the poses' stamps [s]; positions metres.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
+from herding_bridge.pose_watchdog import PoseWatchdog
 
 
 class SubjectPoses:
-    def __init__(self, names: list[str], timeout: float, extent=None, outside_tolerance: float = 0.3):
+    def __init__(self, names: list[str], timeout: float, extent=None, outside_tolerance: float = 0.3,
+                 max_speed: float = 1.0, confirm: int = 25):
         if len(set(names)) != len(names):
             raise ValueError(f"subject names must be unique, got {names}")
         if not timeout > 0:
@@ -22,43 +29,44 @@ class SubjectPoses:
         self.timeout = timeout
         self.extent = None if extent is None else tuple(float(v) for v in extent)   # xmin, ymin, xmax, ymax [m]
         self.outside_tolerance = outside_tolerance
-        self.latest: dict[str, tuple[float, float, float, float]] = {}   # name -> (x, y, yaw, stamp)
         self.names = list(names)
+        self._watchdogs = {name: PoseWatchdog(pose_timeout=timeout, max_speed=max_speed, confirm=confirm)
+                           for name in names}
 
     def offer(self, name: str, x: float, y: float, z: float, q, stamp: float) -> str:
-        """'' if kept, else the problem."""
-        if name not in self.names:
+        """'' if kept (or an older pose, ignored), else the problem."""
+        watchdog = self._watchdogs.get(name)
+        if watchdog is None:
             return f"pose of unknown subject {name!r}"
-        if not all(math.isfinite(v) for v in (x, y, z, *q, stamp)):
-            return f"pose of {name} is not finite (occluded?): ignored"
-        if x == 0.0 and y == 0.0 and z == 0.0:
-            return f"pose of {name} is exactly the origin (occluded?): ignored"
-        if self.extent is not None:
+        if watchdog.last is not None and math.isfinite(stamp) and stamp < watchdog.last.stamp:
+            return ""
+        if self.extent is not None and math.isfinite(x) and math.isfinite(y):
             xmin, ymin, xmax, ymax = self.extent
             d = self.outside_tolerance
             if not (xmin - d <= x <= xmax + d and ymin - d <= y <= ymax + d):
                 return (f"pose of {name} at ({x:.2f}, {y:.2f}) m is outside the map "
                         f"[{xmin:g}, {ymin:g}, {xmax:g}, {ymax:g}]: ignored")
-        qx, qy, qz, qw = q
-        yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-        old = self.latest.get(name)
-        if old is None or stamp >= old[3]:
-            self.latest[name] = (x, y, yaw, stamp)
-        return ""
+        problem = watchdog.offer(x, y, z, *q, stamp)
+        return f"pose of {name} ignored: {problem}" if problem else ""
 
     def offer_msg(self, name: str, msg) -> str:
         p, o = msg.pose.position, msg.pose.orientation
         stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         return self.offer(name, p.x, p.y, p.z, (o.x, o.y, o.z, o.w), stamp)
 
+    def age(self, name: str, now: float) -> float:
+        """Seconds since the subject's latest kept pose (inf if it has never had one)."""
+        last = self._watchdogs[name].last
+        return math.inf if last is None else now - last.stamp
+
     def positions(self, names: list[str], now: float) -> tuple[np.ndarray, list[str]]:
         """(positions (k, 2) with NaN rows for missing subjects, names of the missing)."""
         out = np.full((len(names), 2), np.nan)
         missing = []
         for i, name in enumerate(names):
-            pose = self.latest.get(name)
-            if pose is None or now - pose[3] > self.timeout:
+            pose = self._watchdogs[name].fresh_pose(now)
+            if pose is None:
                 missing.append(name)
             else:
-                out[i] = pose[:2]
+                out[i] = pose.x, pose.y
         return out, missing
