@@ -4,13 +4,14 @@ import signal
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import Point32
+from geometry_msgs.msg import Point32, PoseStamped
 from herding_msgs.action import Herd
 from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
 from herding_msgs.srv import DeclareHerderFailed
 from rclpy.action import ActionClient
+from rclpy.qos import qos_profile_sensor_data
 
-from node_io import PLAN_QOS, Streamer, stream_poses
+from node_io import PLAN_QOS, Streamer, pose_msg, stream_poses
 from ros_harness import node_executable
 
 ACQUIRING, HERDING, REPULSION, HOLDING = 1, 2, 3, 4
@@ -168,3 +169,28 @@ def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, 
     last = phases.wait_for(lambda m: m.phase == HOLDING, timeout=5, since=n)
     assert "the planner shut down" in last.reason
     planner.wait_for_log("mission failed: the planner shut down")
+
+
+def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_seen(ros, launch):
+    herders = dict(HERDERS, h4=(1.45, 1.95))
+    planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+                      "-p", f"herder_names:=[{','.join(herders)}]", "-p", "sheep_names:=[s0]",
+                      "-p", "herder_lost_timeout:=2.0"])
+    node = ros.node("planner_lost_herder_test")
+    seen = {"h4": True}
+    stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
+    Streamer(node, PoseStamped, "/vicon/h4/h4", 50.0,
+             lambda: pose_msg(node, *herders["h4"]) if seen["h4"] else None, qos_profile_sensor_data)
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    n = len(phases.messages)
+    seen["h4"] = False
+    # A short loss only holds the mission; a long one takes h4 out of the team ...
+    phases.wait_for(lambda m: m.phase == HOLDING and "no fresh pose of h4" in m.reason, timeout=10, since=n)
+    planner.wait_for_log("herder h4 failed: no pose for", timeout=10)
+    phases.wait_for(lambda m: m.phase == HOLDING and "re-form" in m.reason, timeout=10, since=n)
+    # ... and the others go on herding without it.
+    n = len(phases.messages)
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
+    seen["h4"] = True
+    planner.wait_for_log("herder h4 is seen again", timeout=10)

@@ -22,3 +22,4 @@
     pose_timeout: 1.0                # [s]
     step_slack: 0.02                 # [m]
     bridge_timeout: 2.0              # [s] of wall time; 0: do not watch the bridges
+    herder_lost_timeout: 5.0         # [s] without a pose in a mission -> failed; 0: hold until seen

@@ -4,6 +4,7 @@ live cage monitor, over DDS. The logic is in phase_scheduler.py; this is the she
 subscribes  /vicon/<name>/<name>    geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
             /<herder>/bridge_status herding_msgs/BridgeStatus from each herder's bridge: its sign of
                                     life; silent for ``bridge_timeout`` (wall time) -> herder failed
+                                    (so is a herder without a pose for ``herder_lost_timeout``)
 publishes   /herding/phase          herding_msgs/Phase, on every change and at ``heartbeat_rate``
                                     (bridges stop when it goes stale); reliable, transient local
             /herding/waypoints      herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
@@ -68,6 +69,9 @@ PARAMETERS = (
     ("monitor_rate", 5.0, "live cage monitor rate [Hz]"),
     ("heartbeat_rate", 10.0, "phase flag rate [Hz]"),
     ("pose_timeout", 1.0, "a subject whose pose is older is missing [s]"),
+    ("herder_lost_timeout", 5.0, "a herder the mocap has not seen for this long in a mission, while it sees "
+                                 "the others, has failed and the cage is re-formed without it [s]; 0: hold until "
+                                 "it is seen again"),
     ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for pose and command latency [m]"),
     ("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) has "
                             "failed [s]; 0: do not watch the bridges"),
@@ -99,9 +103,11 @@ class PlannerNode(Node):
         for name in ("control_rate", "monitor_rate", "heartbeat_rate", "pose_timeout", "planning_time_limit"):
             if not (math.isfinite(p[name]) and p[name] > 0):
                 raise ValueError(f"{name} must be a positive number, got {p[name]}")
-        if not (math.isfinite(p["bridge_timeout"]) and p["bridge_timeout"] >= 0):
-            raise ValueError(f"bridge_timeout must be a number >= 0, got {p['bridge_timeout']}")
+        for name in ("bridge_timeout", "herder_lost_timeout"):
+            if not (math.isfinite(p[name]) and p[name] >= 0):
+                raise ValueError(f"{name} must be a number >= 0, got {p[name]}")
         self.bridge_timeout = float(p["bridge_timeout"])
+        self.herder_lost_timeout = float(p["herder_lost_timeout"])
         self.map = map_from_spec(p["map"])
         if list(p["goal_region"]) != [0.0]:
             self.map = with_goal(self.map, _polygon_from_flat(p["goal_region"]))
@@ -133,6 +139,7 @@ class PlannerNode(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._bridge_heard: dict[str, float] = {}     # herder -> steady time of its last status [s]
         self._declared_silent: dict[str, bool] = {}   # failed because its bridge went silent
+        self._declared_lost: dict[str, bool] = {}     # failed because the mocap lost it
 
         control = MutuallyExclusiveCallbackGroup()
         # Poses in a group of their own: a long control tick (an acquisition, a cage
@@ -220,6 +227,28 @@ class PlannerNode(Node):
                 self._declared_silent[name] = True
                 self.scheduler.declare_failed(i, self._now(), f"{name}: {why}", self._position_of(name))
 
+    def _check_lost_herders(self, now: float):
+        """A herder the mocap has lost for ``herder_lost_timeout`` in a mission has failed
+        (its bridge stopped it where it was last seen); shorter occlusions only hold the
+        mission. If no subject at all is seen, the mocap itself is down: nobody fails, the
+        cage holds. A lost herder seen again may rejoin at the next acquisition."""
+        if self.herder_lost_timeout <= 0:
+            return
+        ages = {name: self.poses.age(name, now) for name in self.poses.names}
+        if min(ages.values()) > self.poses.timeout:
+            return
+        for i, name in enumerate(self.herder_names):
+            if i in self.scheduler.failed:
+                if self._declared_lost.get(name) and ages[name] <= self.poses.timeout:
+                    self._declared_lost[name] = False
+                    self.get_logger().info(f"herder {name} is seen again")
+                    self.scheduler.declare_recovered(i, now)
+            elif self.scheduler.active and ages[name] > self.herder_lost_timeout:
+                why = "never seen" if math.isinf(ages[name]) else f"no pose for {ages[name]:.1f} s"
+                self.get_logger().error(f"herder {name} failed: {why}")
+                self._declared_lost[name] = True
+                self.scheduler.declare_failed(i, now, f"{name}: {why}")
+
     def _on_declare_failed(self, request, response):
         with self.lock:
             if request.herder_name not in self.herder_names:
@@ -248,6 +277,7 @@ class PlannerNode(Node):
         with self.lock:
             now = self._now()
             self._check_bridges()
+            self._check_lost_herders(now)
             herders, sheep, missing = self._measured(now)
             if self.autostart and not self.scheduler.active and not self.scheduler.state.finished and not missing:
                 self.autostart = False
