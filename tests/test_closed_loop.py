@@ -4,6 +4,8 @@ mission log with the caging core, independently of what the planner reports."""
 import json
 import subprocess
 
+import numpy as np
+
 from herding_sheep_sim.mission_check import check_escapes
 from herding_sheep_sim.mission_log import read_mission_log
 from ros_harness import node_executable
@@ -34,20 +36,46 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
 
 
 def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_path):
-    # While herding, the sheep is occluded for 2.5 s (reported at the origin), later a
-    # herder's pose turns NaN for 1.5 s; throughout, 10 % of the poses are lost and every
-    # pose is 20 ms late.
+    # While herding, herder_2 is reported 1 m off for 0.1 s (a jump), the sheep is occluded
+    # for 2.5 s (reported at the origin), later a herder's pose turns NaN for 1.5 s;
+    # throughout, 10 % of the poses are lost and every pose is 20 ms late.
     out = tmp_path / "mission"
     run = subprocess.run([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
                           "--herders", "4", "--sheep", "1", "--time-limit", "240", "--output", str(out),
                           "--mocap-dropout", "0.1", "--mocap-latency", "0.02",
+                          "--mocap-fault", "herder_2:jump:25:25.1",
                           "--mocap-fault", "sheep_0:origin:20:22.5", "--mocap-fault", "herder_1:nan:30:31.5"],
                          capture_output=True, text=True, timeout=280)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     planner = (out / "logs" / "planner.log").read_text()
     assert "holding: no fresh pose of sheep_0" in planner
     assert "holding: no fresh pose of herder_1" in planner
+    assert "pose of herder_2 ignored: pose jumped" in planner and "no fresh pose of herder_2" in planner
+    assert "herder_2: stopping: pose jumped" in (out / "logs" / "bridge_herder_2.log").read_text()
     bridge = (out / "logs" / "bridge_herder_1.log").read_text()
     assert "herder_1: stopping: pose has a NaN" in bridge
     check = check_escapes(read_mission_log(out / "mission.jsonl"))
     assert check.records_checked > 100 and check.escapes == 0, f"escape at t = {check.first_escape} s"
+
+
+def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_path):
+    # --fail-herder stops herder_2's bridge 15 s into the mission: its wheels stop, its bridge
+    # falls silent, the planner fails it after bridge_timeout and re-forms with the others.
+    out = tmp_path / "mission"
+    run = subprocess.run([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+                          "--herders", "5", "--sheep", "1", "--time-limit", "300", "--output", str(out),
+                          "--fail-herder", "herder_2:15"],
+                         capture_output=True, text=True, timeout=360)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    log = read_mission_log(out / "mission.jsonl")
+    assert [(f["subject"], f["what"]) for f in log.faults] == [("herder_2", "bridge stopped")]
+    assert "stopping: the bridge is shutting down" in (out / "logs" / "bridge_herder_2.log").read_text()
+    planner = (out / "logs" / "planner.log").read_text()
+    assert "herder herder_2 failed: its bridge has been silent" in planner and "re-forming" in planner
+    # From a second after the fault on, herder_2 stands where it stopped.
+    after = log.times >= log.faults[0]["t"] + 1.0
+    track = log.herders[after, 2]
+    assert after.sum() > 50 and np.ptp(track, axis=0).max() < 0.01
+    check = check_escapes(log)
+    assert check.escapes == 0, f"escape at t = {check.first_escape} s"
+    assert log.result["success"]

@@ -9,7 +9,9 @@ output folder: ``mission.jsonl`` (the log), ``trajectories.png`` (Figs. 10-13),
 DDS stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in a domain of
 its own, unless ``--discovery subnet``; with ``--bridges external`` the bridges run
 elsewhere (on the herders' Pis, or the multi-host test's namespaces) and the demo
-waits for every one of them.
+waits for every one of them. ``--fail-herder herder_3:60`` stops that herder's bridge 60 s
+(simulated) into the mission, as a robot that dies: its wheels stop, its bridge falls
+silent, and the planner must notice and re-form the cage (paper Fig. 15).
 """
 from __future__ import annotations
 
@@ -30,6 +32,7 @@ import time
 import numpy as np
 
 from herding_planner.maps import map_from_spec
+from herding_planner.subject_poses import SubjectPoses
 
 from .mission_check import check_escapes
 from .mission_figures import p_max_figure, trajectory_figure
@@ -60,8 +63,11 @@ def parse_args(argv=None):
     parser.add_argument("--mocap-latency", type=float, default=0.0, help="delay of every pose [s]")
     parser.add_argument("--mocap-dropout", type=float, default=0.0, help="probability that a pose is lost")
     parser.add_argument("--mocap-fault", action="append", default=[], metavar="SUBJECT:KIND:START:END",
-                        help="a scheduled mocap failure, KIND origin|nan|stop, times in simulated "
+                        help="a scheduled mocap failure, KIND origin|nan|stop|jump (1 m off), times in simulated "
                              "seconds (repeatable), e.g. sheep_0:origin:20:23")
+    parser.add_argument("--fail-herder", action="append", default=[], metavar="HERDER:T",
+                        help="stop HERDER's bridge T simulated seconds into the mission (repeatable; "
+                             "local bridges only), e.g. herder_3:60")
     parser.add_argument("--bridges", choices=("local", "external"), default="local",
                         help="start one mocap bridge per herder here, or use bridges running elsewhere")
     parser.add_argument("--discovery", choices=("localhost", "subnet"), default="localhost",
@@ -73,6 +79,20 @@ def parse_args(argv=None):
         parser.error("--sheep-spacing must be >= 0")
     if not (args.ratio > 0 and args.real_time_factor > 0 and args.pose_rate > 0 and args.time_limit > 0):
         parser.error("--ratio, --real-time-factor, --pose-rate and --time-limit must be > 0")
+    herder_names, _ = default_names(args.herders, args.sheep)
+    args.failures = []
+    for spec in args.fail_herder:
+        name, _, at = spec.rpartition(":")
+        try:
+            at = float(at)
+        except ValueError:
+            at = math.nan
+        if name not in herder_names or not at > 0:
+            parser.error(f"--fail-herder {spec!r}: want HERDER:T with HERDER one of {herder_names} and T > 0")
+        args.failures.append((at, name))
+    if args.failures and args.bridges != "local":
+        parser.error("--fail-herder stops a bridge this command started: it needs --bridges local")
+    args.failures.sort()
     if not (args.mocap_noise >= 0 and args.mocap_latency >= 0 and 0 <= args.mocap_dropout < 1):
         parser.error("--mocap-noise and --mocap-latency must be >= 0, --mocap-dropout in [0, 1)")
     return args
@@ -104,6 +124,7 @@ class Processes:
     def __init__(self, log_dir: pathlib.Path):
         self.log_dir = log_dir
         self.running: list[tuple[str, subprocess.Popen]] = []
+        self.retired: set[str] = set()
 
     def start(self, name: str, argv: list[str]) -> None:
         log = open(self.log_dir / f"{name}.log", "wb")
@@ -112,7 +133,16 @@ class Processes:
         self.running.append((name, popen))
 
     def dead(self) -> list[str]:
-        return [f"{name} (exit {p.returncode})" for name, p in self.running if p.poll() is not None]
+        """The processes that ended without being asked to."""
+        return [f"{name} (exit {p.returncode})" for name, p in self.running
+                if p.poll() is not None and name not in self.retired]
+
+    def retire(self, name: str) -> None:
+        """Stop one process (SIGINT, as Ctrl-C would) without waiting for it; not a death."""
+        self.retired.add(name)
+        for running_name, popen in self.running:
+            if running_name == name and popen.poll() is None:
+                popen.send_signal(signal.SIGINT)
 
     def stop(self) -> None:
         for _, popen in self.running:
@@ -214,10 +244,14 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
     now = lambda: node.get_clock().now().nanoseconds * 1e-9  # noqa: E731
     state = {"phase": 0, "reason": "", "feedback": None}
 
+    # The log keeps each subject's last pose that passes the planner's own validity rules
+    # (no NaN, no occlusion at the origin, no unconfirmed jump), so that a mocap glitch is
+    # not mistaken for an escape.
+    valid = SubjectPoses(names, timeout=1.0)
+
     def on_pose(name, msg):
-        p = msg.pose.position
-        if math.isfinite(p.x) and math.isfinite(p.y) and not (p.x == 0.0 and p.y == 0.0 and p.z == 0.0):
-            latest[name] = [p.x, p.y]
+        if not valid.offer_msg(name, msg):
+            latest[name] = [msg.pose.position.x, msg.pose.position.y]
 
     def on_phase(msg):
         if msg.step != state.get("step"):
@@ -277,8 +311,15 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
             raise RuntimeError("the planner refused the herding request")
         got = handle.get_result_async()
         t_start, last_print = now(), 0.0
+        failures = list(args.failures)
         while not got.done():
             executor.spin_once(timeout_sec=0.05)
+            while failures and now() - t_start >= failures[0][0]:
+                _, name = failures.pop(0)
+                procs.retire(f"bridge_{name}")
+                writer.write({"type": "fault", "t": now(), "subject": name, "what": "bridge stopped"})
+                if not args.quiet:
+                    print(f"[t={now() - t_start:6.1f} s] {name}: bridge stopped (--fail-herder)", flush=True)
             if procs.dead():
                 result["reason"] = f"node(s) died: {procs.dead()}"
                 break

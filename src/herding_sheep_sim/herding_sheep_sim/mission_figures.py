@@ -30,11 +30,18 @@ def trajectory_figure(log: MissionLog, herding_map: HerdingMap, path: pathlib.Pa
                 label="herders" if i == 0 else None)
     for j in range(sheep.shape[1]):
         ax.plot(sheep[:, j, 0], sheep[:, j, 1], color="tab:red", lw=1.2, label="sheep" if j == 0 else None)
-    centroid = herders.mean(axis=1)
+    # A herder that failed (an injected fault) leaves the team: not in the centroid or the
+    # cage snapshots after that.
+    names = list(log.meta["herders"])
+    in_team = np.ones(herders.shape[:2], dtype=bool)
+    for fault in log.faults:
+        if fault.get("subject") in names:
+            in_team[times >= fault["t"], names.index(fault["subject"])] = False
+    centroid = np.array([h[m].mean(axis=0) for h, m in zip(herders, in_team)]).reshape(-1, 2)
     ax.plot(centroid[:, 0], centroid[:, 1], "k--", lw=1.0, label="team centroid")
     if len(times):
         for k, index in enumerate(np.linspace(0, len(times) - 1, snapshots).astype(int)):
-            c = herders[index]
+            c = herders[index][in_team[index]]
             centre = c.mean(axis=0)
             order = np.argsort(np.arctan2(c[:, 1] - centre[1], c[:, 0] - centre[0]))
             ring = np.vstack([c[order], c[order[:1]]])
@@ -43,6 +50,13 @@ def trajectory_figure(log: MissionLog, herding_map: HerdingMap, path: pathlib.Pa
             ax.scatter(c[:, 0], c[:, 1], s=25, color="tab:blue", zorder=3)
             ax.scatter(sheep[index, :, 0], sheep[index, :, 1], s=25, color="tab:red", marker="s", zorder=3)
             ax.annotate(f"{times[index]:.0f} s", centre, fontsize=7, ha="center")
+    for k, fault in enumerate(f for f in log.faults if f.get("subject") in names):
+        i = names.index(fault["subject"])
+        at = herders[min(np.searchsorted(times, fault["t"]), len(times) - 1), i] if len(times) else None
+        if at is not None:
+            ax.scatter(*at, s=120, marker="x", color="black", zorder=4, label="failed herder" if k == 0 else None)
+            ax.annotate(f"{fault['subject']} fails, {fault['t']:.0f} s", at, fontsize=7,
+                        xytext=(4, -10), textcoords="offset points")
     ax.set_xlim(xmin - 0.1, xmax + 0.1)
     ax.set_ylim(ymin - 0.1, ymax + 0.1)
     ax.set_aspect("equal")

@@ -8,6 +8,7 @@ One JSON object per line, each with ``"type"`` and ``"t"`` (simulated time [s]):
     {"type": "waypoints", "t": 12.3, "step": 41, "targets": [[x, y], ...]}
     {"type": "cage", "t": 12.4, "all_caged": true, "min_margin": 0.21, "p_max": 0.08,
      "sheep": [{"name": ..., "caged": true, "chain": [names], "margin": 0.21}]}
+    {"type": "fault", "t": 60.0, "subject": "herder_3", "what": "bridge stopped"}  # an injected failure
     {"type": "result", "t": 80.0, "success": true, ...}
 
 Rows of "herders" and "sheep" follow the names in "meta"; a subject not seen yet is null.
@@ -58,6 +59,7 @@ class MissionLog:
     waypoints: list[dict] = field(default_factory=list)
     cages: list[dict] = field(default_factory=list)
     result: dict | None = None
+    faults: list[dict] = field(default_factory=list)    # injected failures ("fault" records)
 
     def phase_at(self, t: float) -> int | None:
         """The phase in force at time t (None before the first)."""
@@ -71,6 +73,7 @@ class MissionLog:
 
 def read_mission_log(path) -> MissionLog:
     meta, times, herders, sheep, phases, waypoints, cages, result = None, [], [], [], [], [], [], None
+    faults = []
     with open(path) as f:
         for number, line in enumerate(f, 1):
             try:
@@ -90,10 +93,12 @@ def read_mission_log(path) -> MissionLog:
                 waypoints.append(record)
             elif kind == "cage":
                 cages.append(record)
+            elif kind == "fault":
+                faults.append(record)
             elif kind == "result":
                 result = record
     if meta is None:
         raise ValueError(f"{path}: no meta record")
     n, m = len(meta["herders"]), len(meta["sheep"])
     return MissionLog(meta, np.array(times, dtype=float), np.array(herders, dtype=float).reshape(-1, n, 2),
-                      np.array(sheep, dtype=float).reshape(-1, m, 2), phases, waypoints, cages, result)
+                      np.array(sheep, dtype=float).reshape(-1, m, 2), phases, waypoints, cages, result, faults)

@@ -6,7 +6,9 @@ VICON-style bridges show:
 
 * ``origin``: an occluded subject reported at the origin with an identity orientation;
 * ``nan``:    an occluded subject reported with NaN position and orientation;
-* ``stop``:   the subject's stream stops (nothing is delivered).
+* ``stop``:   the subject's stream stops (nothing is delivered);
+* ``jump``:   the subject is reported ``JUMP_OFFSET`` (1 m) away along +x, as when the
+              system mistakes another marker set for it.
 
 A fault is written ``subject:kind:start:end`` (times in simulated seconds).
 Positions in metres; quaternions in ROS (x, y, z, w) order, z up.
@@ -19,7 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FAULT_KINDS = ("origin", "nan", "stop")
+FAULT_KINDS = ("origin", "nan", "stop", "jump")
+JUMP_OFFSET = 1.0    # [m] along world x
 
 
 @dataclass(frozen=True)
@@ -78,6 +81,8 @@ class MocapModel:
             elif fault == "nan":
                 sample = MocapSample(name, t, (math.nan,) * 3, (math.nan,) * 4)
             else:
+                if fault == "jump":
+                    x += JUMP_OFFSET
                 if self.noise:
                     x, y = x + self._rng.normal(0, self.noise), y + self._rng.normal(0, self.noise)
                 sample = MocapSample(name, t, (x, y, 0.0), (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)))

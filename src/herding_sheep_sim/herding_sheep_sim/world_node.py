@@ -63,7 +63,7 @@ class SimulatedWorld(Node):
             ("mocap_noise", 0.0, "standard deviation of the position noise [m]"),
             ("mocap_latency", 0.0, "delay of every pose [s]"),
             ("mocap_dropout", 0.0, "probability that a pose is lost"),
-            ("mocap_faults", [""], "subject:kind:start:end with kind origin|nan|stop"),
+            ("mocap_faults", [""], "subject:kind:start:end with kind origin|nan|stop|jump"),
             ("seed", 0, "seed of the mocap noise and dropout"),
         ):
             p[name] = self.declare_parameter(name, default, ParameterDescriptor(description=text)).value

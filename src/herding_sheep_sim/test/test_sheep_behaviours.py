@@ -82,12 +82,15 @@ def test_world_turns_body_commands_by_the_yaw_and_blocks_collisions():
 
 
 def test_mocap_latency_dropout_and_faults():
-    model = MocapModel(latency=0.05, faults=(MocapFault.parse("a:nan:0.1:0.2"), MocapFault.parse("b:stop:0:1")))
+    model = MocapModel(latency=0.05, faults=(MocapFault.parse("a:nan:0.1:0.2"), MocapFault.parse("b:stop:0:1"),
+                                             MocapFault.parse("a:jump:0.22:0.24")))
     for k in range(30):
         model.capture(k * 0.01, {"a": (1.0, 2.0, 0.0), "b": (3.0, 3.0, 0.0)})
     out = model.deliver(0.3)
     assert {s.subject for s in out} == {"a"}
     assert all(math.isnan(s.position[0]) == (0.1 <= s.stamp < 0.2) for s in out)
+    jumped = [s.stamp for s in out if s.position[0] == pytest.approx(2.0)]
+    assert jumped == pytest.approx([0.22, 0.23])
     assert max(s.stamp for s in out) == pytest.approx(0.25)     # 50 ms late
     with pytest.raises(ValueError, match="kind"):
         MocapFault.parse("a:smoke:0:1")
