@@ -40,12 +40,14 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
 from .background_planning import BackgroundPlanner
+from .bridge_watch import BridgeWatch
 from .maps import MapError, map_from_spec, with_goal
 from .node_main import run_node
 from .phase_scheduler import ACQUIRING, HERDING, PHASE_NAMES, MissionConfig, MissionScheduler
 from .rrt_caging_planner import PlannerConfig
 from .subject_poses import SubjectPoses
 
+SILENCE_CONFIRM = 0.5    # [s] a bridge's silence must last this much beyond bridge_timeout (bridge_watch.py)
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -137,7 +139,7 @@ class PlannerNode(Node):
         self._events_logged = 0
         self._last_problem = ""
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._bridge_heard: dict[str, float] = {}     # herder -> steady time of its last status [s]
+        self.bridges = BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
         self._declared_silent: dict[str, bool] = {}   # failed because its bridge went silent
         self._declared_lost: dict[str, bool] = {}     # failed because the mocap lost it
 
@@ -200,7 +202,7 @@ class PlannerNode(Node):
 
     def _on_bridge(self, name: str):
         with self.lock:
-            self._bridge_heard[name] = self._steady_now()
+            self.bridges.heard(name, self._steady_now())
             i = self.herder_names.index(name)
             if i in self.scheduler.failed and self._declared_silent.get(name):
                 self._declared_silent[name] = False
@@ -208,24 +210,17 @@ class PlannerNode(Node):
                 self.scheduler.declare_recovered(i, self._now())
 
     def _check_bridges(self):
-        """Herders whose bridge has fallen silent while others' still speak have failed.
-
-        If every bridge is silent at once, the fault is more likely here (this process
-        starved, or the workstation's own link is down): nobody is declared failed, the
-        bridges stop by their own watchdogs, and the cage holds.
-        """
-        if self.bridge_timeout <= 0 or not self._bridge_heard:
+        """Herders whose bridge has fallen silent while others' still speak have failed
+        (the rules: bridge_watch.py)."""
+        if self.bridges is None:
             return
-        now = self._steady_now()
-        if now - max(self._bridge_heard.values()) > 0.5 * self.bridge_timeout:
-            return
-        for name, heard in self._bridge_heard.items():
-            i = self.herder_names.index(name)
-            if i not in self.scheduler.failed and now - heard > self.bridge_timeout:
-                why = f"its bridge has been silent for {now - heard:.1f} s"
-                self.get_logger().error(f"herder {name} failed: {why}")
-                self._declared_silent[name] = True
-                self.scheduler.declare_failed(i, self._now(), f"{name}: {why}", self._position_of(name))
+        failed = {self.herder_names[i] for i in self.scheduler.failed}
+        for name, silence in self.bridges.check(self._steady_now(), failed):
+            why = f"its bridge has been silent for {silence:.1f} s"
+            self.get_logger().error(f"herder {name} failed: {why}")
+            self._declared_silent[name] = True
+            self.scheduler.declare_failed(self.herder_names.index(name), self._now(), f"{name}: {why}",
+                                          self._position_of(name))
 
     def _check_lost_herders(self, now: float):
         """A herder the mocap has lost for ``herder_lost_timeout`` in a mission has failed
