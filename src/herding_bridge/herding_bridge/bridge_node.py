@@ -25,8 +25,8 @@ packages and numpy are imported: the node runs on a herder's Raspberry Pi.
 """
 from __future__ import annotations
 
-import math
 import faulthandler
+import math
 import signal
 import sys
 

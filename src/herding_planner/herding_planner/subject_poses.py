@@ -54,6 +54,11 @@ class SubjectPoses:
         stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         return self.offer(name, p.x, p.y, p.z, (o.x, o.y, o.z, o.w), stamp)
 
+    def last_kept(self, name: str) -> tuple[float, float] | None:
+        """The subject's latest kept position [m], however old (None if it has none)."""
+        last = self._watchdogs[name].last
+        return None if last is None else (last.x, last.y)
+
     def age(self, name: str, now: float) -> float:
         """Seconds since the subject's latest kept pose (inf if it has never had one)."""
         last = self._watchdogs[name].last

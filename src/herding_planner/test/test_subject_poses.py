@@ -52,6 +52,7 @@ def test_unknown_subjects_and_older_stamps_change_nothing():
     poses.offer("a", 1.0, 1.0, 0.0, IDENTITY, 2.0)
     poses.offer("a", 3.0, 3.0, 0.0, IDENTITY, 1.5)         # arrived late: an older pose
     assert poses.positions(["a"], 2.0)[0][0].tolist() == [1.0, 1.0]
+    assert poses.last_kept("a") == (1.0, 1.0)
 
 
 def test_duplicate_names_or_a_bad_timeout_are_refused():

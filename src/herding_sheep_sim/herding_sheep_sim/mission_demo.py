@@ -250,8 +250,10 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
     valid = SubjectPoses(names, timeout=1.0)
 
     def on_pose(name, msg):
-        if not valid.offer_msg(name, msg):
-            latest[name] = [msg.pose.position.x, msg.pose.position.y]
+        valid.offer_msg(name, msg)
+        kept = valid.last_kept(name)
+        if kept is not None:
+            latest[name] = list(kept)
 
     def on_phase(msg):
         if msg.step != state.get("step"):
