@@ -20,10 +20,10 @@ def pose_msg(node, x: float, y: float, yaw: float = 0.0, stamp=None) -> PoseStam
     return msg
 
 
-def phase_msg(node, phase: int, step: int = 0) -> Phase:
+def phase_msg(node, phase: int, step: int = 0, duration: float = 0.0) -> Phase:
     msg = Phase()
     msg.header.stamp = node.get_clock().now().to_msg()
-    msg.phase, msg.step = phase, step
+    msg.phase, msg.step, msg.duration = phase, step, duration
     return msg
 
 

@@ -61,7 +61,7 @@ def test_poses_outside_the_map_or_not_finite_hold_the_herders_with_the_reason(ro
     planner.wait_for_log("pose of s0 at (12.00, 1.50) m is outside the map")
     phases.wait_for(lambda m: m.phase == HOLDING and "no fresh pose of s0" in m.reason, timeout=10)
     positions["s0"] = (float("nan"), 1.5)
-    planner.wait_for_log("pose of s0 is not finite")
+    planner.wait_for_log("pose of s0 ignored: pose has a NaN or infinite value")
     assert planner.running
 
 

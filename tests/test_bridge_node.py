@@ -100,6 +100,29 @@ def test_stale_plan_stops_the_robot(ros, bridge):
     bridge.wait_for_log("no phase flag has arrived")
 
 
+def test_a_herding_step_the_planner_fails_to_end_stops_after_its_duration(ros, bridge):
+    node = ros.node("bridge_expiry_test")
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
+    # Step 6, HERDING for 0.6 s, re-sent at 10 Hz by a planner that never moves on.
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, HERDING, 6, 0.6), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0, lambda: waypoints_msg(node, 6, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    leds = ros.collect(node, ColorRGBA, "/h0/led", PLAN_QOS)
+    first = cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
+    n = len(cmds.messages)
+    last = cmds.wait_for(lambda m: m.twist.linear.x == 0.0, timeout=5, since=n)
+    driven = stamp_of(last) - stamp_of(first)
+    assert 0.3 < driven < 0.6 + 0.1 + 0.3, driven       # duration + grace, plus DDS on a loaded machine
+    leds.wait_for(lambda m: (m.r, m.g, m.b) == (1.0, 0.0, 0.0), timeout=5)    # the repulsion colour
+    bridge.wait_for_log("herding step 6 has run its 0.60 s")
+    time.sleep(0.5)
+    assert all(m.twist.linear.x == 0.0 for m in cmds.received()[n:][-20:])   # and it stays still
+
+
+def stamp_of(msg) -> float:
+    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+
+
 def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, launch):
     # Under use_sim_time the bridge's clock is /clock: when the link to the mocap host is
     # cut, clock and poses stop together and no stamp ever looks old. The wall-time link

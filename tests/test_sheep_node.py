@@ -20,12 +20,13 @@ def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point
     launch([node_executable("herding_sheep_sim", "sheep"), "--ros-args", "-p", "map:=lab_empty",
             "-p", "sheep_names:=[s0]", "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "modes:=[escape]"])
     node = ros.node("sheep_test")
-    state = {"phase": REPULSION}
+    state = {"phase": REPULSION, "step": 0, "duration": 0.0}
     for name, (x, y) in HERDERS.items():
         Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0, lambda x=x, y=y: pose_msg(node, x, y),
                  qos_profile_sensor_data)
     Streamer(node, PoseStamped, "/vicon/s0/s0", 50.0, lambda: pose_msg(node, *SHEEP), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, state["phase"]), PLAN_QOS)
+    Streamer(node, Phase, "/herding/phase", 10.0,
+             lambda: phase_msg(node, state["phase"], state["step"], state["duration"]), PLAN_QOS)
     cmds = ros.collect(node, TwistStamped, "/s0/cmd_vel")
 
     herders = np.array(list(HERDERS.values()))
@@ -48,6 +49,15 @@ def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point
                         timeout=10, since=n)
     v = np.array([cmd.twist.linear.x, cmd.twist.linear.y])
     assert v / 0.08 == pytest.approx((target - y) / np.hypot(*(target - y)), abs=1e-6)
+
+    # A herding phase of 0.5 s that the planner fails to end (it goes on re-sending it):
+    # once it has run out the sheep are repelled again, as the herders' LEDs show.
+    state["phase"], state["step"], state["duration"] = HERDING, 9, 0.5
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: abs(np.hypot(m.twist.linear.x, m.twist.linear.y) - 0.08) < 1e-9, timeout=10, since=n)
+    cmd = cmds.wait_for(lambda m: np.hypot(m.twist.linear.x, m.twist.linear.y) > 0.1, timeout=5, since=n)
+    v = np.array([cmd.twist.linear.x, cmd.twist.linear.y])
+    assert v / np.hypot(*v) == pytest.approx(away, abs=1e-6)
 
 
 def test_an_unknown_behaviour_is_refused_with_its_name(launch):

@@ -10,6 +10,7 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>herding_msgs</exec_depend>
   <exec_depend>herding_planner</exec_depend>
+  <exec_depend>herding_bridge</exec_depend>  <!-- phase_expiry -->
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

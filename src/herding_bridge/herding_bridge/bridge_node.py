@@ -44,6 +44,7 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import ColorRGBA
 
 from .omni_kinematics import OmniBase
+from .phase_expiry import PhaseExpiry
 from .phase_lights import MOVING_PHASES, phase_colour
 from .pose_watchdog import PoseWatchdog
 from .waypoint_control import WaypointController
@@ -69,6 +70,7 @@ class _Robot:
         self.received = -math.inf     # steady-clock time of the last accepted pose [s]
         self.driving = False
         self.cmd_pub = self.wheel_pub = self.led_pub = self.status_pub = None
+        self.led_colour = None
 
 
 class MocapBridge(Node):
@@ -84,6 +86,8 @@ class MocapBridge(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.phase_received = -math.inf
         self.phase: Phase | None = None
+        self.expiry = PhaseExpiry()
+        self._expired_step_logged = None
         self.waypoints: TeamWaypoints | None = None
         self.robots: dict[str, _Robot] = {}
         for name in p["robot_names"]:
@@ -153,8 +157,9 @@ class MocapBridge(Node):
     def _on_phase(self, msg: Phase):
         self.phase = msg
         self.phase_received = self._steady_now()
+        self.expiry.update(msg.phase, msg.step, msg.duration, self.get_clock().now().nanoseconds * 1e-9)
         for robot in self.robots.values():
-            robot.led_pub.publish(self._led(robot))
+            self._show_phase(robot, always=True)
 
     def _on_waypoints(self, msg: TeamWaypoints):
         if len(msg.herder_names) != len(msg.targets):
@@ -218,6 +223,13 @@ class MocapBridge(Node):
             return f"plan is stale (phase flag {age:.2f} s old, timeout {self.plan_timeout} s)"
         if self.phase.phase not in MOVING_PHASES:
             return ""
+        if self.expiry.expired(now):
+            # The planner is late to end this herding step: hold, as in REPULSION.
+            if self._expired_step_logged != self.phase.step:
+                self._expired_step_logged = self.phase.step
+                self.get_logger().warning(f"herding step {self.phase.step} has run its {self.phase.duration:.2f} s "
+                                          f"and no new phase has come: holding still (repulsion)")
+            return ""
         if self.waypoints is None or self.waypoints.step != self.phase.step:
             return f"no waypoints for step {self.phase.step} yet"
         return None
@@ -249,7 +261,7 @@ class MocapBridge(Node):
             elif robot.stopped_because != "starting":
                 self.get_logger().info(f"{robot.name}: moving again")
             robot.stopped_because = fault
-            robot.led_pub.publish(self._led(robot))
+        self._show_phase(robot)
         vx, vy, wz = twist
         driving = any(v != 0.0 for v in twist)
         changed = driving != robot.driving
@@ -281,10 +293,15 @@ class MocapBridge(Node):
             status.fault = r.stopped_because if r.stopped_because != "starting" else ""
             r.status_pub.publish(status)
 
-    def _led(self, robot: _Robot) -> ColorRGBA:
+    def _show_phase(self, robot: _Robot, always: bool = False):
+        """The LED shows the phase being acted on (magenta: stopped by the watchdog); sent
+        when it changes, and (``always``) with every phase flag."""
         fault = bool(robot.stopped_because) and robot.stopped_because != "starting"
-        r, g, b = phase_colour(self.phase.phase if self.phase else 0, fault)
-        return ColorRGBA(r=r, g=g, b=b, a=1.0)
+        phase = self.expiry.phase(self.get_clock().now().nanoseconds * 1e-9) if self.phase else 0
+        colour = phase_colour(phase, fault)
+        if always or colour != robot.led_colour:
+            robot.led_colour = colour
+            robot.led_pub.publish(ColorRGBA(r=colour[0], g=colour[1], b=colour[2], a=1.0))
 
 
 def lightest_executor():

@@ -4,7 +4,9 @@ subscribes  /vicon/<name>/<name>   geometry_msgs/PoseStamped of every herder and
             /herding/phase         herding_msgs/Phase
 publishes   /<sheep>/cmd_vel       geometry_msgs/TwistStamped, frame ``world``
 
-The models are in sheep_behaviours.py. A sheep whose own pose is missing or invalid, or
+The models are in sheep_behaviours.py. The flock acts on the phase the herders show: a
+HERDING phase that has run its duration without a new phase counts as REPULSION
+(herding_bridge.phase_expiry, as the bridges do). A sheep whose own pose is missing or invalid, or
 that cannot see every herder, is commanded to stand still (and the reason logged).
 Run it with ``use_sim_time: true`` against the simulated world; on real sheep robots
 their own bridge would execute the commands.
@@ -20,6 +22,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
+from herding_bridge.phase_expiry import PhaseExpiry
 from herding_planner.maps import map_from_spec
 from herding_planner.node_main import run_node
 from herding_planner.subject_poses import SubjectPoses
@@ -59,6 +62,7 @@ class SheepNode(Node):
             self.create_subscription(PoseStamped, f"/vicon/{name}/{name}",
                                      lambda msg, n=name: self._on_pose(n, msg), qos_profile_sensor_data)
         self.phase: int | None = None
+        self.expiry = PhaseExpiry()
         self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
         self.cmd_pubs = [self.create_publisher(TwistStamped, f"/{n}/cmd_vel", 10) for n in self.sheep_names]
         self.dt = 1.0 / p["control_rate"]
@@ -74,11 +78,13 @@ class SheepNode(Node):
     def _on_phase(self, msg: Phase):
         changed = msg.phase != self.phase
         self.phase = msg.phase
+        self.expiry.update(msg.phase, msg.step, msg.duration, self.get_clock().now().nanoseconds * 1e-9)
         if changed:   # act on a new phase at once, not at the next tick
             self._tick()
 
     def _tick(self):
         now = self.get_clock().now().nanoseconds * 1e-9
+        phase = self.expiry.phase(now)
         herders, missing_h = self.poses.positions(self.herder_names, now)
         sheep, missing_s = self.poses.positions(self.sheep_names, now)
         velocities = np.zeros((len(self.sheep_names), 2))
@@ -88,9 +94,9 @@ class SheepNode(Node):
             self._report(f"no fresh pose of sheep {missing_s}: they stand still")
             ok = [i for i, n in enumerate(self.sheep_names) if n not in missing_s]
             if ok:
-                velocities[ok] = self.flock.velocities(self.phase, sheep[ok], herders, now, self.dt)
+                velocities[ok] = self.flock.velocities(phase, sheep[ok], herders, now, self.dt)
         else:
-            velocities = self.flock.velocities(self.phase, sheep, herders, now, self.dt)
+            velocities = self.flock.velocities(phase, sheep, herders, now, self.dt)
             self._last_problem = ""
         stamp = self.get_clock().now().to_msg()
         for pub, (vx, vy) in zip(self.cmd_pubs, velocities):
