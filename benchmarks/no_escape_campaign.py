@@ -26,6 +26,7 @@ import itertools
 import json
 import pathlib
 import shlex
+import signal
 import subprocess
 import sys
 import time
@@ -78,6 +79,8 @@ def run_one(args, executable, herding_map, sheep, mode, ratio, seed) -> dict:
     command = demo_command(args, herding_map, sheep, mode, ratio, seed, out)
     started = time.monotonic()
     done = subprocess.run([executable, *command[1:]], capture_output=True, text=True)
+    if done.returncode in (-signal.SIGINT, 128 + signal.SIGINT):
+        raise KeyboardInterrupt        # Ctrl-C reached the mission too: stop the campaign
     row = {"map": herding_map, "sheep": sheep, "mode": mode, "ratio": ratio, "seed": seed, "output": str(out),
            "replay": shlex.join(["scripts/run_demo.sh", *command[1:]]), "wall": time.monotonic() - started,
            "success": False, "escapes": None, "replans": None, "p_max": [], "error": ""}
@@ -148,7 +151,11 @@ def main() -> int:
     print(f"no-escape campaign: {len(cells)} missions ({len(cells) - len(todo)} already done), "
           f"{args.herders} herders each, output in {args.output}", flush=True)
     for k, (herding_map, sheep, mode, ratio, seed) in enumerate(todo, 1):
-        row = run_one(args, executable, herding_map, sheep, mode, ratio, seed)
+        try:
+            row = run_one(args, executable, herding_map, sheep, mode, ratio, seed)
+        except KeyboardInterrupt:
+            print(f"stopped after {k - 1} of {len(todo)} missions; --resume goes on from here", flush=True)
+            break
         rows.append(row)
         results.write_text(json.dumps(rows, indent=1) + "\n")
         state = row["error"] or (f"{'done' if row['success'] else 'not done'}, escapes {row['escapes']}, "
