@@ -8,10 +8,11 @@ only if
 * some other bridge was heard within ``timeout / 2``: when every bridge is silent at
   once, the fault is more likely here (this process starved, or the workstation's own
   link is down), so nobody fails and the bridges stop by their own watchdogs;
-* the silence has lasted ``confirm`` s more with the checks running on time: after a
-  stall of this process (a gap between checks over ``timeout / 2``) its queued status
-  messages arrive after the check that first finds them missing. (Seen on a 2-core
-  machine under load: five bridges "silent" at once, all heard again 0.1 s later.)
+* the silence has lasted ``confirm`` s more, and this check is not the first after a
+  stall of this process (a gap between checks longer than ``timeout``): after a stall
+  the queued status messages arrive after the check that first finds them missing.
+  (Seen on a 2-core machine under load: five bridges "silent" at once, all heard again
+  0.1 s later.)
 """
 from __future__ import annotations
 
@@ -35,9 +36,11 @@ class BridgeWatch:
     def check(self, now: float, out_of_team=frozenset()) -> list[tuple[str, float]]:
         """The herders whose bridge has failed since the last check (each once until it is
         heard again; none of ``out_of_team``), with how long each has been silent [s]."""
-        stalled = self._last_check is not None and now - self._last_check > 0.5 * self.timeout
+        stalled = self._last_check is not None and now - self._last_check > self.timeout
         self._last_check = now
-        if not self.last_heard or stalled or now - max(self.last_heard.values()) > 0.5 * self.timeout:
+        if stalled:                # let the statuses queued meanwhile come in first
+            return []
+        if not self.last_heard or now - max(self.last_heard.values()) > 0.5 * self.timeout:
             self._silent_since.clear()
             return []
         failed = []
