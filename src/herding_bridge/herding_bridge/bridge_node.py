@@ -25,24 +25,20 @@ packages and numpy are imported: the node runs on a herder's Raspberry Pi.
 """
 from __future__ import annotations
 
-import faulthandler
 import math
-import signal
 import sys
 
-import rclpy
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data)
-from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import ColorRGBA
 
+from .node_spin import run_node
 from .omni_kinematics import OmniBase
 from .phase_expiry import PhaseExpiry
 from .phase_lights import MOVING_PHASES, phase_colour
@@ -245,6 +241,11 @@ class MocapBridge(Node):
     def _stop(self, robot: _Robot, why: str):
         self._publish(robot, (0.0, 0.0, 0.0), why)
 
+    def destroy_node(self):
+        if self.context.ok():       # its last act: the wheels at zero
+            self.stop_all("the bridge is shutting down")
+        super().destroy_node()
+
     def stop_all(self, why: str, ack_timeout: float = 0.2):
         """Zero to every robot's wheels, e.g. as the node's last act (then wait, up to
         ``ack_timeout`` s, for the motor drivers to have it: reliable topics)."""
@@ -304,52 +305,8 @@ class MocapBridge(Node):
             robot.led_pub.publish(ColorRGBA(r=colour[0], g=colour[1], b=colour[2], a=1.0))
 
 
-def lightest_executor():
-    """rclpy's EventsExecutor where this rclpy has it (Jazzy: rclpy >= 7.1.4): it dispatches from
-    C++ instead of rebuilding a wait set in Python on every spin, which was most of a
-    bridge's CPU and its latency tail. Otherwise the SingleThreadedExecutor."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        return SingleThreadedExecutor()
-    return EventsExecutor()
-
-
 def main(args=None):
-    """Spin until SIGINT/SIGTERM (``KillSignal`` of a systemd unit) or shutdown, then
-    command zero to every wheel before leaving.
-
-    The signals only set a flag: rclpy's own handler would shut the context down before
-    the last zero could be published, and a KeyboardInterrupt raised mid-callback could
-    leave a lock held. (herding_planner.node_main does the same for the workstation
-    nodes; it is not imported here, so that the bridge installs without that package.)
-    """
-    faulthandler.register(signal.SIGUSR1, all_threads=True)   # `kill -USR1`: where is it stuck?
-    stop_requested = []
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda signum, frame: stop_requested.append(signum))
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = None
-    try:
-        node = MocapBridge()
-        executor = lightest_executor()
-        executor.add_node(node)
-        while not stop_requested and rclpy.ok():
-            # Without rclpy's handler a signal does not wake the wait; the watchdog
-            # timer (control_rate) and this timeout bound how long it takes to notice.
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:   # bad parameters: say so and exit non-zero
-        print(f"mocap_bridge: invalid parameters: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            if rclpy.ok():
-                node.stop_all("the bridge is shutting down")
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(MocapBridge, "mocap_bridge", args)
 
 
 if __name__ == "__main__":

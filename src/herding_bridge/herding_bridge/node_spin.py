@@ -1,0 +1,78 @@
+"""How our node processes run (the ros2/demos pattern): on the lightest executor there is,
+until SIGINT or SIGTERM (a systemd unit's stop), with a stack dump on SIGUSR1; a node whose
+parameters are unusable ends with a one-line message and exit code 2. Shared by the bridge
+and, through herding_planner.node_main, by the workstation nodes. A node's last words (the
+bridge's zero to the wheels, the planner's HOLDING) go in its ``destroy_node``, which
+runs while the context is still up.
+
+The signals only set a flag that the spin loop reads, and rclpy installs no handler of
+its own (call :func:`catch_stop_signals` before ``rclpy.init(...,
+signal_handler_options=SignalHandlerOptions.NO)``, as :func:`run_node` does). Python's default SIGINT handler
+raises KeyboardInterrupt wherever the main thread happens to be: inside a lock of the
+MultiThreadedExecutor's thread pool the lock stays held and the process hangs at exit.
+rclpy's handler shuts the context down at once, so a node could not send its last
+message (the bridge's zero to the wheels, the planner's HOLDING).
+"""
+from __future__ import annotations
+
+import faulthandler
+import signal
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def lightest_executor():
+    """rclpy's EventsExecutor where this rclpy has it (Jazzy: rclpy >= 7.1.4): it dispatches
+    from C++ instead of rebuilding a wait set in Python on every spin, which was most of a
+    100 Hz node's CPU and its latency tail. Otherwise the SingleThreadedExecutor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
+def catch_stop_signals() -> list:
+    """Install the flag-setting handlers; the returned list gets the signals received."""
+    faulthandler.register(signal.SIGUSR1, all_threads=True)   # `kill -USR1`: where is it stuck?
+    received: list = []
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, lambda signum, frame: received.append(signum))
+    return received
+
+
+def spin_until_stopped(executor, stop_requested: list) -> None:
+    while not stop_requested and rclpy.ok():
+        # A signal does not wake the wait: the timeout bounds how long it takes to notice.
+        executor.spin_once(timeout_sec=0.1)
+
+
+def run_node(factory, label: str, args=None, executor_factory=None, refused=(ValueError,)) -> int:
+    """Run the node ``factory()`` makes on ``executor_factory()`` (default:
+    :func:`lightest_executor`) until it is stopped; 0, or 2 if ``factory`` raised one of
+    ``refused`` (bad parameters: the message names the problem)."""
+    stop_requested = catch_stop_signals()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = executor = None
+    try:
+        node = factory()
+        executor = (executor_factory or lightest_executor)()
+        executor.add_node(node)
+        spin_until_stopped(executor, stop_requested)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except refused as exc:
+        print(f"{label}: cannot start: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
