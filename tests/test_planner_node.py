@@ -1,6 +1,7 @@
 """The planner node over DDS: the phase sequence of a mission, its waypoints, the cage
 status, and herding requests it must refuse."""
 import signal
+import time
 
 import numpy as np
 import pytest
@@ -175,14 +176,23 @@ def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_s
     herders = dict(HERDERS, h4=(1.45, 1.95))
     planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
                       "-p", f"herder_names:=[{','.join(herders)}]", "-p", "sheep_names:=[s0]",
-                      "-p", "herder_lost_timeout:=2.0"])
+                      "-p", "herder_lost_timeout:=2.0", "-p", "autostart:=false"])
     node = ros.node("planner_lost_herder_test")
-    seen = {"h4": True}
+    seen = {"h4": False}
     stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
     Streamer(node, PoseStamped, "/vicon/h4/h4", 50.0,
              lambda: pose_msg(node, *herders["h4"]) if seen["h4"] else None, qos_profile_sensor_data)
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    client = ActionClient(node, Herd, "/herding/herd")
+    assert client.wait_for_server(timeout_sec=30)
+    # A mission that starts before the planner has had h4's pose waits for it: that is no
+    # lost herder (its time counts from the mission's start).
+    assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted
+    phases.wait_for(lambda m: m.phase == HOLDING and "no fresh pose of h4" in m.reason, timeout=10)
+    time.sleep(1.0)
+    seen["h4"] = True
     phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    assert "herder h4 failed" not in planner.log()
     n = len(phases.messages)
     seen["h4"] = False
     # A short loss only holds the mission; a long one takes h4 out of the team ...

@@ -238,8 +238,11 @@ class PlannerNode(Node):
                     self._declared_lost[name] = False
                     self.get_logger().info(f"herder {name} is seen again")
                     self.scheduler.declare_recovered(i, now)
-            elif self.scheduler.active and ages[name] > self.herder_lost_timeout:
-                why = "never seen" if math.isinf(ages[name]) else f"no pose for {ages[name]:.1f} s"
+            # Lost time counts from the mission's start at the earliest: a pose the
+            # planner has not had yet (discovery still going on) is no failure.
+            elif self.scheduler.active and min(ages[name], now - self._mission_started_at) > self.herder_lost_timeout:
+                why = (f"never seen in {now - self._mission_started_at:.1f} s of mission" if math.isinf(ages[name])
+                       else f"no pose for {ages[name]:.1f} s")
                 self.get_logger().error(f"herder {name} failed: {why}")
                 self._declared_lost[name] = True
                 self.scheduler.declare_failed(i, now, f"{name}: {why}")
