@@ -39,9 +39,16 @@ def demo(lab, env, out, *args) -> subprocess.Popen:
     return subprocess.Popen(lab.run("ws", argv, env), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
+def planner_errors(out) -> str:
+    """The planner's errors, for a failure message (its log is the demo's, not the harness's)."""
+    log = out / "logs" / "planner.log"
+    lines = log.read_text().splitlines() if log.exists() else ["(no planner log)"]
+    return "\nplanner errors:\n" + "\n".join([line for line in lines if "[ERROR]" in line][-20:])
+
+
 def check_mission(out, output: str):
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["success"], output[-3000:]
+    assert summary["success"], output[-3000:] + planner_errors(out)
     check = check_escapes(read_mission_log(out / "mission.jsonl"))
     assert check.records_checked > 100 and check.escapes == 0, f"escape at t = {check.first_escape} s"
     return summary
@@ -54,7 +61,7 @@ def test_bridges_on_their_own_hosts_herd_the_flock_home(tmp_path, launch):
         bridges = start_bridges(lab, launch, env, 4)
         run = demo(lab, env, out, "--herders", "4", "--sheep", "1", "--time-limit", "240", "--quiet")
         output, _ = run.communicate(timeout=400)
-        assert run.returncode == 0, output[-3000:]
+        assert run.returncode == 0, output[-3000:] + planner_errors(out)
         check_mission(out, output)
         assert all(bridge.running for bridge in bridges)
     # Every herder moved, and only its bridge, on its own host, could have driven it.
@@ -81,8 +88,8 @@ def test_a_pi_cut_off_mid_mission_stops_and_the_others_re_form_the_cage(tmp_path
             assert time.monotonic() < deadline, "".join(run_output)[-3000:]
         run.wait(30)
         output = "".join(run_output)
-        assert cut_at is not None, output[-3000:]
-        assert run.returncode == 0, output[-3000:]
+        assert cut_at is not None, output[-3000:] + planner_errors(out)
+        assert run.returncode == 0, output[-3000:] + planner_errors(out)
         check_mission(out, output)
     # The cut-off bridge stopped its wheels by its own watchdog...
     assert "herder_2: stopping: no pose has arrived" in bridges[2].log()

@@ -5,12 +5,14 @@ import time
 
 import numpy as np
 import pytest
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point32, PoseStamped
 from herding_msgs.action import Herd
 from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
 from herding_msgs.srv import DeclareHerderFailed
 from rclpy.action import ActionClient
 from rclpy.qos import qos_profile_sensor_data
+from rosgraph_msgs.msg import Clock
 
 from node_io import PLAN_QOS, Streamer, pose_msg, stream_poses
 from ros_harness import node_executable
@@ -204,3 +206,42 @@ def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_s
     phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
     seen["h4"] = True
     planner.wait_for_log("herder h4 is seen again", timeout=10)
+
+
+def test_a_mission_begun_before_the_simulated_clock_runs_loses_no_herder_when_it_starts(ros, launch):
+    # Under use_sim_time the planner's clock reads 0 until the first /clock, which then
+    # jumps to wherever the simulation is (seconds on). The mission's time, from which a
+    # herder not yet seen counts as lost, begins with the clock, not at 0. (In the
+    # multi-host test under load the first poses came just after that first /clock, and
+    # three herders were "never seen in 7.0 s of mission".)
+    planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+                      "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]",
+                      "-p", "use_sim_time:=true", "-p", "herder_lost_timeout:=2.0", "-p", "autostart:=false"])
+    node = ros.node("planner_sim_clock_test")
+    sim = {"t": None, "poses": False}
+
+    def stamp():
+        return Time(sec=int(sim["t"]), nanosec=int(sim["t"] % 1 * 1e9))
+
+    def clock():
+        if sim["t"] is None:
+            return None
+        sim["t"] += 0.01
+        return Clock(clock=stamp())
+
+    Streamer(node, Clock, "/clock", 100.0, clock)
+    for name, (x, y) in dict(HERDERS, s0=(1.0, 1.5)).items():
+        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0,
+                 lambda x=x, y=y: pose_msg(node, x, y, 0.0, stamp()) if sim["poses"] else None,
+                 qos_profile_sensor_data)
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    client = ActionClient(node, Herd, "/herding/herd")
+    assert client.wait_for_server(timeout_sec=30)
+    assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted
+    phases.wait_for(lambda m: m.phase == HOLDING, timeout=10)
+    time.sleep(0.5)
+    sim["t"] = 30.0                 # the clock starts far beyond herder_lost_timeout ...
+    time.sleep(1.0)
+    sim["poses"] = True             # ... and the mocap's poses come a second later
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    assert "failed" not in planner.log()

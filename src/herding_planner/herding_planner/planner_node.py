@@ -134,7 +134,9 @@ class PlannerNode(Node):
         self._shutting_down = False
         self.planning = BackgroundPlanner()
         self._published_sequence = -1
-        self._mission_started_at = 0.0
+        # On the node's clock; None while it has no time yet (use_sim_time before the first
+        # /clock reads 0), so that a mission begun then does not look seconds old at once.
+        self._mission_started_at: float | None = None
         self._reported_finish = False
         self._events_logged = 0
         self._last_problem = ""
@@ -192,6 +194,11 @@ class PlannerNode(Node):
 
     # ------------------------------------------------------------------ failed herders
 
+    def _mission_time(self, now: float) -> float:
+        """Seconds of the running (or last) mission on the node's clock, counted from the
+        first tick of the mission at which the clock had a time."""
+        return 0.0 if self._mission_started_at is None else now - self._mission_started_at
+
     def _steady_now(self) -> float:
         return self.steady.now().nanoseconds * 1e-9
 
@@ -240,8 +247,8 @@ class PlannerNode(Node):
                     self.scheduler.declare_recovered(i, now)
             # Lost time counts from the mission's start at the earliest: a pose the
             # planner has not had yet (discovery still going on) is no failure.
-            elif self.scheduler.active and min(ages[name], now - self._mission_started_at) > self.herder_lost_timeout:
-                why = (f"never seen in {now - self._mission_started_at:.1f} s of mission" if math.isinf(ages[name])
+            elif self.scheduler.active and min(ages[name], self._mission_time(now)) > self.herder_lost_timeout:
+                why = (f"never seen in {self._mission_time(now):.1f} s of mission" if math.isinf(ages[name])
                        else f"no pose for {ages[name]:.1f} s")
                 self.get_logger().error(f"herder {name} failed: {why}")
                 self._declared_lost[name] = True
@@ -274,6 +281,8 @@ class PlannerNode(Node):
     def _control_tick(self):
         with self.lock:
             now = self._now()
+            if self._mission_started_at is None and self.scheduler.active and now > 0:
+                self._mission_started_at = now
             self._check_bridges()
             self._check_lost_herders(now)
             herders, sheep, missing = self._measured(now)
@@ -310,7 +319,7 @@ class PlannerNode(Node):
         self.planning.stop()
         self.scheduler.start(herding_map)
         self._events_logged = 0
-        self._mission_started_at = now
+        self._mission_started_at = now if now > 0 else None
         self._reported_finish = False
         self.get_logger().info(f"mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started")
 
@@ -342,7 +351,7 @@ class PlannerNode(Node):
             m = self.scheduler.monitor_
             text = (f"{'SUCCESS' if s.success else 'FAILED'}: {s.reason}; {s.steps} herding steps, "
                     f"{s.replans} re-plans, smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
-                    f"escapes {m.escapes}, mission time {now - self._mission_started_at:.1f} s")
+                    f"escapes {m.escapes}, mission time {self._mission_time(now):.1f} s")
             (self.get_logger().info if s.success else self.get_logger().error)(text)
 
     # ------------------------------------------------------------------ outputs
@@ -470,7 +479,7 @@ class PlannerNode(Node):
                     result.steps, result.replans = s.steps, s.replans
                     result.min_margin = float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
                     result.p_max = float(monitor.max_p)
-                    result.elapsed = self._now() - self._mission_started_at
+                    result.elapsed = self._mission_time(self._now())
                     if goal_handle.is_cancel_requested:
                         goal_handle.canceled()
                     elif s.success:
