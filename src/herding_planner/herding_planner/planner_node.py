@@ -60,8 +60,8 @@ PARAMETERS = (
     ("sheep_speed", 0.08, "v_s: bound on the sheep's speed while herders move [m/s]"),
     ("repulsion_ratio", 1.0, "t_R / t_H: repulsion phase length per herding phase length"),
     ("safety_margin", 0.15, "d_CSM: cage margin the acquisition aims for [m]"),
-    ("min_cage_margin", 0.12, "planned cages keep at least this margin (below it, never less than the cage "
-                              "before) [m]; > step_slack"),
+    ("min_cage_margin", 0.12, "planned cages keep at least this margin (or the measured start's, if that "
+                              "is lower) [m]; > step_slack"),
     ("sheep_spacing", 0.3, "how far apart the sheep keep (the planner's sheep prediction uses it) [m]"),
     ("acquisition_mode", "smallest_cage", "smallest_cage (Algorithm 1) or fewest_herders (Algorithm 2)"),
     ("planning_time_limit", 10.0, "wall-clock limit of one planning attempt [s]"),

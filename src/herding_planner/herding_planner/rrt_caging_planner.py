@@ -75,8 +75,8 @@ class PlannerConfig:
     shortcut: bool = True               # guided: shortcut the path (same checks)
     sheep_relaxation: float | None = None    # repulsion travel of the prediction [m]; default 10 % of the diameter
     sheep_spacing: float = 0.0          # predicted sheep keep this far apart [m]
-    # Cages of the path keep this margin [m]; below it (a start near the fence) a cage
-    # never has less margin than its parent.
+    # Cages of the path keep this margin [m], or the start's margin if that is lower
+    # (a start near the fence).
     min_margin: float = 0.0
     # Every step must beat Proposition 2 by this much [m], as the running system demands
     # of a step before it executes it (phase_scheduler.MissionConfig.step_slack).
@@ -207,7 +207,7 @@ class CagingPlanner:
             return None
         f1 = predict_sheep(f0, c0, c1, self._relaxation, self.config.sheep_spacing)
         report = verify_cage(c1, f1, self.config.potential)
-        if not report.all_caged or report.min_margin < min(self.config.min_margin, margin0):
+        if not report.all_caged or report.min_margin < self._floor:
             return None
         return f1, report.min_margin
 
@@ -337,6 +337,10 @@ class CagingPlanner:
         if report.min_margin <= cfg.step_slack:
             return self._failure(f"the start's cage margin {report.min_margin:.3f} m leaves no step above the "
                                  f"step slack {cfg.step_slack} m", started)
+        # The floor is min_margin, or the start's margin if that is lower: a start near the
+        # fence may use any margin above its own (a floor that rose with every node's own
+        # margin would lock a cage that gained some in a passage out of trading it back).
+        self._floor = min(cfg.min_margin, report.min_margin)
         self._diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
         # Small: a node of small margin may only take steps of a fraction of its margin.
         self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter

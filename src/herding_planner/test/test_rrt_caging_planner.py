@@ -101,9 +101,26 @@ def test_every_planned_step_beats_proposition_2_by_the_step_slack():
     assert result.success, result.reason
     need = result.step_displacement * (2.0 + 0.08 / 0.2) + 0.03
     assert np.all(result.margins[:-1] > need)
-    # Below the margin floor a cage's margin never shrinks from its parent's.
-    low = result.margins[:-1] < 0.08
-    assert np.all(result.margins[1:][low] >= result.margins[:-1][low])
+    assert np.all(result.margins >= min(0.08, result.margins[0]))
+
+
+def test_a_start_below_the_margin_floor_may_use_any_margin_above_its_own():
+    # The closed-loop demo's state after 36 steps in the opening of lab_narrow_passage:
+    # the flock settled (each sheep where every move nears a herder or the other sheep)
+    # at 4.4 cm of margin, below the node's floor of 12 cm. With a floor that rose to
+    # each node's own margin, 21 attempts of 10 s (and one of 60 s) found no path.
+    herding_map = shipped_map("lab_narrow_passage")
+    herders = np.array([[3.816, 2.6], [3.391, 3.025], [2.658, 3.057], [2.344, 2.383], [2.757, 1.9], [3.509, 1.968]])
+    sheep = np.array([[3.0106261106028396, 2.4978411131789], [2.7617078348424657, 2.3218841478202745]])
+    # A node budget, not a time limit, so the outcome does not depend on the machine:
+    # with the rising floor the tree had no path at 13 000 nodes; now one comes at 2 447.
+    config = PlannerConfig(herder_speed=0.2, sheep_speed=0.08, time_limit=300.0, max_nodes=8000, seed=0,
+                           sheep_spacing=0.3, min_margin=0.12, step_slack=0.02)
+    result = CagingPlanner(herding_map, config).plan(herders, sheep)
+    assert result.success, result.reason
+    assert result.margins[0] < 0.05
+    assert np.all(result.margins >= result.margins[0])
+    assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08) == []
 
 
 def test_a_start_margin_below_the_step_slack_fails_at_once_and_says_why():
