@@ -13,7 +13,8 @@
     sheep_spacing: 0.3               # [m]
     min_cage_margin: 0.12            # [m]
     acquisition_mode: smallest_cage  # or fewest_herders
-    planning_time_limit: 10.0        # [s] wall clock per attempt
+    planning_time_limit: 10.0        # [s] of CPU per attempt (the planning process's own)
+    planning_wall_limit: 60.0        # [s] wall-clock cap per attempt
     seed: 0
     autostart: true
     control_rate: 20.0               # [Hz]

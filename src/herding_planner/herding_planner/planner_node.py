@@ -64,7 +64,9 @@ PARAMETERS = (
                               "is lower) [m]; > step_slack"),
     ("sheep_spacing", 0.3, "how far apart the sheep keep (the planner's sheep prediction uses it) [m]"),
     ("acquisition_mode", "smallest_cage", "smallest_cage (Algorithm 1) or fewest_herders (Algorithm 2)"),
-    ("planning_time_limit", 10.0, "wall-clock limit of one planning attempt [s]"),
+    ("planning_time_limit", 10.0, "CPU time of one planning attempt [s] (the planning process's own, so that a "
+                                  "busy machine does not cut the search short)"),
+    ("planning_wall_limit", 60.0, "wall-clock cap of one planning attempt [s] (at least planning_time_limit)"),
     ("seed", 0, "seed of the RRT caging planner"),
     ("autostart", True, "start a mission to the goal as soon as every subject is seen"),
     ("control_rate", 20.0, "scheduler rate [Hz]"),
@@ -102,7 +104,8 @@ class PlannerNode(Node):
             raise ValueError("sheep_names is empty")
         if len(set(names)) != len(names) or "" in names:
             raise ValueError(f"subject names must be unique and not empty: {names}")
-        for name in ("control_rate", "monitor_rate", "heartbeat_rate", "pose_timeout", "planning_time_limit"):
+        for name in ("control_rate", "monitor_rate", "heartbeat_rate", "pose_timeout", "planning_time_limit",
+                     "planning_wall_limit"):
             if not (math.isfinite(p[name]) and p[name] > 0):
                 raise ValueError(f"{name} must be a positive number, got {p[name]}")
         for name in ("bridge_timeout", "herder_lost_timeout"):
@@ -120,6 +123,7 @@ class PlannerNode(Node):
         if p["safety_margin"] >= diameter:
             raise ValueError(f"safety_margin {p['safety_margin']} m is larger than the map ({diameter:.2f} m)")
         self.planning_time_limit = p["planning_time_limit"]
+        self.planning_wall_limit = p["planning_wall_limit"]
         self.seed = int(p["seed"])
         self.sheep_spacing = float(p["sheep_spacing"])
         self.min_cage_margin = float(p["min_cage_margin"])
@@ -327,7 +331,9 @@ class PlannerNode(Node):
         attempt = self.scheduler.state.replans
         config = PlannerConfig(herder_speed=self.mission_config.herder_speed,
                                sheep_speed=self.mission_config.sheep_speed,
-                               time_limit=self.planning_time_limit, seed=self.seed + attempt,
+                               time_limit=self.planning_time_limit, time_clock="cpu",
+                               wall_time_cap=max(self.planning_wall_limit, self.planning_time_limit),
+                               seed=self.seed + attempt,
                                sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
                                step_slack=self.mission_config.step_slack)
         self.planning.start(self.scheduler.map, config, herders, sheep, fixed)

@@ -54,6 +54,7 @@ from .team_motion import closest_approach, last_free_configuration, motion_is_fr
 
 VARIANTS = ("paper", "guided")
 GOAL_TESTS = ("sheep", "sheep_and_herders")
+TIME_CLOCKS = ("wall", "cpu")
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,11 @@ class PlannerConfig:
     sheep_speed: float = 0.08           # v_s: the sheep's speed bound while herding [m/s]
     variant: str = "guided"
     goal_test: str = "sheep"            # "sheep_and_herders": the authors' code's test
-    time_limit: float = 30.0            # [s] of planning (wall clock)
+    time_limit: float = 30.0            # [s] of planning (wall clock, or CPU: time_clock)
+    # "wall", or "cpu": the planning process's own CPU time, so that a machine busy with
+    # other work does not cut the search short; then wall_time_cap bounds the wait.
+    time_clock: str = "wall"
+    wall_time_cap: float | None = None  # [s] of wall clock at most, whatever time_clock says
     seed: int | None = 0
     rho: float = 0.05                   # probability of a random action (Proposition 3)
     directions: int = 16                # action directions: delta_phi = 2 pi / directions
@@ -90,6 +95,10 @@ class PlannerConfig:
         non_negative(self.min_margin, "min_margin")
         non_negative(self.step_slack, "step_slack")
         positive(self.time_limit, "time_limit")
+        if self.time_clock not in TIME_CLOCKS:
+            raise ValueError(f"time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}")
+        if self.wall_time_cap is not None:
+            positive(self.wall_time_cap, "wall_time_cap")
         if self.variant not in VARIANTS:
             raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
         if self.goal_test not in GOAL_TESTS:
@@ -313,6 +322,7 @@ class CagingPlanner:
         cfg = self.config
         started = time.perf_counter()
         limit = cfg.time_limit if time_limit is None else time_limit
+        out_of_time = _Deadline(limit, cfg.time_clock, cfg.wall_time_cap)
         herders = as_points(herders, "herders")
         sheep = as_points(sheep, "sheep")
         self._fixed = np.zeros(len(herders), dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
@@ -364,7 +374,7 @@ class CagingPlanner:
         connect = cfg.connect_steps if cfg.variant == "guided" else 1
         iterations = 0
         best_progress, improved_at = 0.0, 0
-        while time.perf_counter() - started < limit and tree.size < cfg.max_nodes:
+        while not out_of_time() and tree.size < cfg.max_nodes:
             iterations += 1
             # While the flock makes no headway, explore more (the paper's samplers) and
             # from a wider band of the tree.
@@ -394,8 +404,8 @@ class CagingPlanner:
                     best_progress, improved_at = float(tree.progress[near]), iterations
                 if self._in_goal(c_new, f_new):
                     return self._result(tree, near, started, iterations)
-        return self._failure(f"time out after {time.perf_counter() - started:.1f} s "
-                             f"({iterations} iterations, {tree.size} nodes)", started, iterations, tree.size)
+        return self._failure(f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)",
+                             started, iterations, tree.size)
 
     # ------------------------------------------------------------------ results
 
@@ -447,3 +457,24 @@ class CagingPlanner:
         if not motion_is_free(self.workspace, c0, c1, self.grid):
             return None
         return self._safe_and_caging(c0, f0, margin0, c1)
+
+
+class _Deadline:
+    """Whether a planning attempt has used up its time (the planner's time_clock)."""
+
+    def __init__(self, limit: float, clock: str, wall_cap: float | None):
+        self.limit, self.clock, self.wall_cap = limit, clock, wall_cap
+        self.wall0, self.cpu0 = time.perf_counter(), time.process_time()
+
+    def __call__(self) -> bool:
+        wall = time.perf_counter() - self.wall0
+        if self.wall_cap is not None and wall >= self.wall_cap:
+            return True
+        return (time.process_time() - self.cpu0 if self.clock == "cpu" else wall) >= self.limit
+
+    def spent(self) -> str:
+        wall = time.perf_counter() - self.wall0
+        if self.clock == "cpu":
+            return f"{time.process_time() - self.cpu0:.1f} s of CPU ({wall:.1f} s wall)"
+        return f"{wall:.1f} s"
+

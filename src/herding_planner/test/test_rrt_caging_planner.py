@@ -1,11 +1,13 @@
 """The RRT caging planner: paths on the lab maps, every step re-verified independently."""
+import time
+
 import numpy as np
 import pytest
 from shapely.geometry import box
 
 from herding_planner.maps import build_map, shipped_map
 from herding_planner.path_verification import path_problems
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig, _Deadline
 from herding_planner.sheep_prediction import predict_sheep
 
 LAB = dict(herder_speed=0.2, sheep_speed=0.08, time_limit=60.0)
@@ -75,9 +77,29 @@ def test_failures_say_why():
     assert not result.success and result.reason.startswith("goal unreachable")
 
 
+def test_a_cpu_time_limit_counts_the_search_not_the_wait():
+    # The planner node plans on CPU time: on a machine busy with other processes the
+    # search gets its budget all the same, and the wall-clock cap bounds the wait.
+    cpu = _Deadline(0.2, "cpu", wall_cap=None)
+    time.sleep(0.3)                       # waiting uses no CPU
+    assert not cpu()
+    busy = time.process_time() + 0.25
+    while time.process_time() < busy:
+        pass
+    assert cpu() and "s of CPU" in cpu.spent()
+    capped = _Deadline(10.0, "cpu", wall_cap=0.2)
+    time.sleep(0.3)
+    assert capped()
+    herding_map = shipped_map("lab_empty")
+    planner = CagingPlanner(herding_map, PlannerConfig(**{**LAB, "time_clock": "cpu", "time_limit": 0.05}))
+    result = planner.plan(herding_map.start_herders, herding_map.start_sheep)
+    assert not result.success and "s of CPU" in result.reason
+
+
 @pytest.mark.parametrize("kwargs, problem", [
     (dict(variant="fast"), "variant"), (dict(rho=0.0), "rho"), (dict(herder_speed=0), "herder_speed"),
     (dict(goal_test="herders"), "goal_test"), (dict(step_fraction=1.5), "step_fraction"),
+    (dict(time_clock="monotonic"), "time_clock"), (dict(wall_time_cap=0.0), "wall_time_cap"),
 ])
 def test_bad_configuration_is_refused(kwargs, problem):
     with pytest.raises(ValueError, match=problem):
