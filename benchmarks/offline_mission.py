@@ -72,11 +72,11 @@ def main() -> int:
         scheduler.update(t, herders, sheep)
         request = scheduler.take_plan_request()
         if request is not None:
-            planner = CagingPlanner(herding_map, PlannerConfig(
+            planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
                 herder_speed=config.herder_speed, sheep_speed=config.sheep_speed, time_limit=10.0,
                 seed=args.seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=args.min_cage_margin,
                 step_slack=config.step_slack))
-            scheduler.accept_plan(planner.plan(*request), t)
+            scheduler.accept_plan(planner.plan(*request, release_fixed=True), t)
         s = scheduler.state
         for text in s.events[shown:]:
             print(text)

@@ -29,7 +29,8 @@ def _plan(connection, herding_map, config, herders, sheep, fixed) -> None:
     # Control (bridges, world, the node itself) comes first on a busy machine.
     os.nice(PLANNING_NICENESS)
     try:
-        result = CagingPlanner(herding_map, config).plan(herders, sheep, fixed)
+        # Failed herders standing in the cage: first close it without them.
+        result = CagingPlanner(herding_map, config).plan(herders, sheep, fixed, release_fixed=True)
     except ValueError as exc:    # a measured state the planner refuses: a failed attempt
         result = PlanResult(False, f"planner refused the measured state: {exc}")
     connection.send(result)

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 import yaml
-from shapely.geometry import Polygon, box
+from shapely.geometry import Point, Polygon, box
 
 from .workspace import Workspace
 
@@ -222,3 +222,20 @@ def with_goal(herding_map: HerdingMap, goal) -> HerdingMap:
     if polygon.intersection(herding_map.workspace.free).area <= 0:
         raise MapError("goal is covered by obstacles (no free space for a herder in it)")
     return replace(herding_map, goal=polygon)
+
+
+def with_robot_obstacles(herding_map: HerdingMap, positions) -> HerdingMap:
+    """The map with a disc of the robot radius at each position (n, 2) [m] as an
+    obstacle: robots that stand still and are not part of the team (a failed herder
+    left behind), so the planner keeps the others clear of them."""
+    from dataclasses import replace
+
+    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    if not len(positions):
+        return herding_map
+    ws = herding_map.workspace
+    # A little under the radius: robots that touch (the world keeps them 2 radii apart)
+    # must not count as a start in collision.
+    discs = tuple(Point(x, y).buffer(0.95 * ws.robot_radius, 16) for x, y in positions)
+    return replace(herding_map, workspace=Workspace(ws.bounds, ws.obstacles + discs, ws.robot_radius))
+

@@ -46,9 +46,9 @@ import numpy as np
 from .cage_acquisition import AcquisitionProblem, acquire_fewest_herders, acquire_smallest_cage
 from .cage_monitor import CageMonitor
 from .cage_verification import CageReport, verify_cage
-from .maps import HerdingMap
+from .maps import HerdingMap, with_robot_obstacles
 from .points import non_negative, positive
-from .rrt_caging_planner import PlanResult
+from .rrt_caging_planner import PlanResult, fixed_herders_released
 from .safe_moves import check_move
 
 IDLE, ACQUIRING, HERDING, REPULSION, HOLDING, DONE = range(6)
@@ -125,6 +125,7 @@ class MissionScheduler:
         self._held_positions: np.ndarray | None = None
         self.failed: set[int] = set()
         self.standing: dict[int, np.ndarray] = {}    # failed herders still in the cage -> where they stand
+        self.left_behind: dict[int, np.ndarray] = {}  # failed herders the cage no longer needs -> where
         self._members: list[int] = []                 # the herders (rows) of the current plan
         self._reforming = False                       # after a failure: keep any cage that still holds
 
@@ -193,6 +194,9 @@ class MissionScheduler:
         """The herders that make the cage: the available ones and the failed ones still
         standing where they failed (``herders``: measured, NaN rows where missing)."""
         herders = np.asarray(herders, dtype=float)
+        for i, where in list(self.left_behind.items()):
+            if not np.all(np.isfinite(herders[i])) or np.hypot(*(herders[i] - where)) > self.config.standing_tolerance:
+                del self.left_behind[i]    # no longer known where it is: no obstacle for the planner
         for i, where in list(self.standing.items()):
             if not np.all(np.isfinite(herders[i])) or np.hypot(*(herders[i] - where)) > self.config.standing_tolerance:
                 del self.standing[i]
@@ -203,6 +207,11 @@ class MissionScheduler:
                     self._stage = "acquire"
                     self._set(HOLDING, 0.0, f"failed herder {i} moved or was lost: re-forming", self.state.phase_start)
         return sorted(set(self.available) | set(self.standing))
+
+    @property
+    def planning_map(self) -> HerdingMap:
+        """The map to plan on: failed herders left behind are obstacles."""
+        return with_robot_obstacles(self.map, list(self.left_behind.values()))
 
     def monitor(self, herders, sheep) -> CageReport:
         """The live monitor: verify with the measured positions of the cage's members
@@ -240,6 +249,7 @@ class MissionScheduler:
         if herder in self.failed:
             self.failed.discard(herder)
             self.standing.pop(herder, None)
+            self.left_behind.pop(herder, None)
             self._event(now, f"herder {herder} is back: it may join at the next acquisition")
 
     def hold_for_poses(self, now: float, why: str) -> None:
@@ -273,6 +283,7 @@ class MissionScheduler:
         elif self._stage == "acquiring":
             self._check_acquired(now, herders, sheep)
         elif self._stage == "plan":
+            self._leave_behind(now, herders, sheep)
             self._members = members = self.members(herders)
             fixed = np.array([i in self.standing for i in members])
             self._plan_request = (herders[members].copy(), sheep.copy(), fixed)
@@ -341,6 +352,18 @@ class MissionScheduler:
         self._set(ACQUIRING, plan.arrival_time + cfg.settle_time + 1.0, "acquiring the cage", now,
                   targets, plan.arrival_time)
 
+    def _leave_behind(self, now, herders, sheep):
+        """Failed herders standing in the cage leave it once the others cage the flock
+        alone (rrt_caging_planner.fixed_herders_released); they stay obstacles."""
+        if not self.standing:
+            return
+        members = self.members(herders)
+        fixed = np.array([i in self.standing for i in members])
+        if fixed.any() and fixed_herders_released(herders[members], sheep, fixed, self.config.step_slack):
+            for i in sorted(self.standing):
+                self.left_behind[i] = self.standing.pop(i)
+                self._event(now, f"the cage no longer needs failed herder {i}: it is left behind")
+
     def _plan_from_this_cage(self, now, event: str, reason: str):
         """Keep the measured cage: the available herders plan from where they stand."""
         self.state.team = tuple(self.available)
@@ -370,7 +393,8 @@ class MissionScheduler:
         team = self._members
         c0 = herders[team]
         if s.path_index >= self._plan.steps:
-            self._replan(now, "the path ended before the flock reached the goal")
+            self._replan(now, "the cage has closed in front of the failed herders" if self._plan.releases_fixed
+                         else "the path ended before the flock reached the goal")
             return
         target = self._plan.configurations[s.path_index + 1]
         for fraction in (1.0, 0.5, 0.25):

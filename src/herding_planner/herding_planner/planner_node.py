@@ -336,7 +336,7 @@ class PlannerNode(Node):
                                seed=self.seed + attempt,
                                sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
                                step_slack=self.mission_config.step_slack)
-        self.planning.start(self.scheduler.map, config, herders, sheep, fixed)
+        self.planning.start(self.scheduler.planning_map, config, herders, sheep, fixed)
 
     def destroy_node(self):
         self._shutting_down = True     # ends a running action's wait loop

@@ -128,6 +128,9 @@ class PlanResult:
     tree_size: int = 0
     variant: str = ""
     unreachable: bool = False   # no free path for the flock to the goal at all: trying again will not help
+    # The path ends where the free herders cage the flock without the fixed ones (not in
+    # the goal): plan(release_fixed=True)'s goal; the fixed herders may then be left behind.
+    releases_fixed: bool = False
 
     @property
     def steps(self) -> int:
@@ -187,6 +190,8 @@ class CagingPlanner:
     # ------------------------------------------------------------------ the shared checks
 
     def _in_goal(self, config: np.ndarray, sheep: np.ndarray) -> bool:
+        if self._releasing:
+            return fixed_herders_released(config, sheep, self._fixed, self._floor, self.config.potential)
         if not self.map.contains_goal(sheep).all():
             return False
         return self.config.goal_test == "sheep" or bool(self.map.contains_goal(config).all())
@@ -278,12 +283,14 @@ class CagingPlanner:
         full = tree.configs[k]
         c = full[free]
         flock = tree.sheep[k].mean(axis=0)
-        if rng.random() < 0.3:   # reshape where the flock is (a wider cage takes longer steps)
+        if self._releasing:      # close the cage about the flock, inside the fixed herders
+            centre = flock
+        elif rng.random() < 0.3:   # reshape where the flock is (a wider cage takes longer steps)
             centre = flock
         else:                    # or move on along the path
             centre, _, _ = path.at(tree.progress[k] + rng.uniform(0.2, 1.0) * self._diameter)
         n = len(c)
-        if rng.random() < 0.6:
+        if self._releasing or rng.random() < 0.6:
             # The widest cage that fits here: a regular polygon about the flock (for a
             # given nearest-herder distance the round cage has the shortest chain), as
             # large as the start formation where there is room, smaller in a passage,
@@ -293,7 +300,13 @@ class CagingPlanner:
             slots[np.argsort(angles)] = 2 * np.pi * np.arange(n) / n
             phase = np.angle(np.mean(np.exp(1j * (angles - slots)))) + rng.normal(0.0, 0.15)
             smallest = self._smallest_cage_radius(tree.sheep[k], n)
-            radius = float(np.clip(0.9 * float(self.grid.clearance_at(centre)[0]), smallest, 0.5 * self._diameter))
+            room = 0.9 * float(self.grid.clearance_at(centre)[0])
+            if self._fixed.any():
+                # A standing (failed) herder inside the ring would stand between the
+                # others and the flock: draw the ring inside it, so the cage can close
+                # in front of it and leave it behind.
+                room = min(room, 0.9 * float(np.linalg.norm(full[self._fixed] - centre, axis=1).min()))
+            radius = float(np.clip(room, smallest, 0.5 * self._diameter))
             rel = radius * np.c_[np.cos(slots + phase), np.sin(slots + phase)]
         else:  # or the node's own shape, carried along
             rel = c - flock
@@ -312,12 +325,15 @@ class CagingPlanner:
     # ------------------------------------------------------------------ planning
 
     def plan(self, herders, sheep, fixed=None, time_limit: float | None = None,
-             seed: int | None = None) -> PlanResult:
+             seed: int | None = None, release_fixed: bool = False) -> PlanResult:
         """A caging path from ``herders`` (n, 2) around ``sheep`` (m, 2) to the goal.
 
         ``fixed``: (n,) booleans, herders that cannot move (a failed herder standing in
         the cage); they keep their positions on the whole path and still count for
-        the cage and for collisions.
+        the cage and for collisions. ``release_fixed``: if the others do not cage the
+        flock without the fixed herders, plan only until they do (the result says
+        ``releases_fixed``; see :func:`fixed_herders_released`); the guided sampler then
+        draws rings about the flock inside the fixed herders.
         """
         cfg = self.config
         started = time.perf_counter()
@@ -351,6 +367,9 @@ class CagingPlanner:
         # fence may use any margin above its own (a floor that rose with every node's own
         # margin would lock a cage that gained some in a passage out of trading it back).
         self._floor = min(cfg.min_margin, report.min_margin)
+        self._releasing = bool(release_fixed and self._fixed.any() and cfg.variant == "guided"
+                               and not fixed_herders_released(herders, sheep, self._fixed, self._floor,
+                                                              cfg.potential))
         self._diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
         # Small: a node of small margin may only take steps of a fraction of its margin.
         self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter
@@ -366,8 +385,13 @@ class CagingPlanner:
                                              started), unreachable=True)
 
         tree = _Tree(len(herders), len(sheep))
-        progress = (lambda s: float(path.progress(s.mean(axis=0))[0])) if path else (lambda s: 0.0)
-        tree.add(herders, sheep, -1, report.min_margin, progress(sheep))
+        if self._releasing:     # "progress": how near the free herders are to caging alone
+            progress = lambda c, s: _free_cage_score(c, s, self._fixed, cfg.potential)  # noqa: E731
+        elif path is not None:
+            progress = lambda c, s: float(path.progress(s.mean(axis=0))[0])  # noqa: E731
+        else:
+            progress = lambda c, s: 0.0  # noqa: E731
+        tree.add(herders, sheep, -1, report.min_margin, progress(herders, sheep))
         if self._in_goal(herders, sheep):
             return self._result(tree, 0, started, 0)
 
@@ -399,7 +423,7 @@ class CagingPlanner:
                 if vertex is None:
                     break
                 c_new, f_new, m_new = vertex
-                near = tree.add(c_new, f_new, near, m_new, progress(f_new))
+                near = tree.add(c_new, f_new, near, m_new, progress(c_new, f_new))
                 if tree.progress[near] > best_progress + 1e-9:
                     best_progress, improved_at = float(tree.progress[near]), iterations
                 if self._in_goal(c_new, f_new):
@@ -425,7 +449,8 @@ class CagingPlanner:
                            (margins[:-1] - 2 * eps_r) / self.config.sheep_speed
                            if self.config.sheep_speed > 0 else np.inf, 0.0)
         return PlanResult(True, "", configs, sheep, margins, eps_r, eps_r / self.config.herder_speed,
-                          longest, time.perf_counter() - started, iterations, tree.size, self.config.variant)
+                          longest, time.perf_counter() - started, iterations, tree.size, self.config.variant,
+                          releases_fixed=self._releasing)
 
     def _shortcut(self, configs, sheep, margins):
         """Greedy shortcuts, every edge of the result re-checked like a tree edge.
@@ -477,4 +502,34 @@ class _Deadline:
         if self.clock == "cpu":
             return f"{time.process_time() - self.cpu0:.1f} s of CPU ({wall:.1f} s wall)"
         return f"{wall:.1f} s"
+
+
+def fixed_herders_released(herders, sheep, fixed, min_margin: float = 0.0,
+                           potential: DistancePotential = DEFAULT_POTENTIAL) -> bool:
+    """Whether the herders not ``fixed`` cage every sheep by themselves, with margin
+    >= ``min_margin``, and every sheep is nearer to one of them than to any fixed one.
+
+    Then the fixed herders can be left out of the cage: its fence is the free herders'
+    chain, and a sheep, whose repulsion keeps it from nearing its nearest herder, is
+    not pushed onto that fence by a fixed herder nearer than the fence.
+    """
+    herders, sheep = np.asarray(herders, dtype=float), np.asarray(sheep, dtype=float)
+    fixed = np.asarray(fixed, dtype=bool)
+    if not fixed.any():
+        return True
+    if np.count_nonzero(~fixed) < 3:
+        return False
+    report = verify_cage(herders[~fixed], sheep, potential)
+    if not report.all_caged or report.min_margin < min_margin:
+        return False
+    to_fixed = np.linalg.norm(sheep[:, None] - herders[fixed][None], axis=-1).min(axis=1)
+    return bool(np.all(to_fixed > np.array([c.distance for c in report.sheep])))
+
+
+def _free_cage_score(herders, sheep, fixed, potential) -> float:
+    """How near the free herders are to caging the flock alone: their cage's smallest
+    margin over the sheep (a sheep they do not cage scores its margin if it sits in a
+    hole, else -1)."""
+    report = verify_cage(herders[~fixed], sheep, potential)
+    return min((c.margin if math.isfinite(c.margin) else -1.0) for c in report.sheep)
 

@@ -146,6 +146,24 @@ def test_a_failed_herder_that_is_gone_leaves_the_others_to_re_form_the_cage():
     assert report.all_caged and set(report.sheep[0].chain) <= {0, 1, 3, 4}
 
 
+def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle():
+    # Four herders round the flock cage it alone; herder 4 failed farther out.
+    sheep = MAP.start_sheep
+    a = 2 * np.pi * np.arange(4) / 4 + np.pi / 4
+    herders = np.vstack([sheep[0] + 0.6 * np.c_[np.cos(a), np.sin(a)], sheep[0] + [0.0, 0.95]])
+    scheduler = _herding_with(herders, sheep)
+    scheduler.declare_failed(4, 0.3, "declared failed", position=herders[4])
+    assert scheduler.members(herders) == [0, 1, 2, 3, 4]
+    scheduler.update(0.35, herders, sheep)
+    scheduler.update(0.4, herders, sheep)
+    assert any("the cage no longer needs failed herder 4" in e for e in scheduler.state.events)
+    members, flock, fixed = scheduler.take_plan_request()
+    assert np.allclose(members, herders[:4]) and not fixed.any()
+    # The planner keeps the others clear of it.
+    assert not scheduler.planning_map.workspace.points_free(herders[4:5] + [0.0, 0.1]).any()
+    assert MAP.workspace.points_free(herders[4:5] + [0.0, 0.1]).all()
+
+
 def test_with_fewer_than_three_herders_left_the_mission_holds_and_says_why():
     herders, sheep = MAP.start_herders, MAP.start_sheep     # four herders
     scheduler = _herding_with(herders, sheep)

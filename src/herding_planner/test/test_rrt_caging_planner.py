@@ -7,7 +7,7 @@ from shapely.geometry import box
 
 from herding_planner.maps import build_map, shipped_map
 from herding_planner.path_verification import path_problems
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig, _Deadline
+from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig, _Deadline, fixed_herders_released
 from herding_planner.sheep_prediction import predict_sheep
 
 LAB = dict(herder_speed=0.2, sheep_speed=0.08, time_limit=60.0)
@@ -143,6 +143,38 @@ def test_a_start_below_the_margin_floor_may_use_any_margin_above_its_own():
     assert result.margins[0] < 0.05
     assert np.all(result.margins >= result.margins[0])
     assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08) == []
+
+
+def test_fixed_herders_are_released_once_the_others_cage_alone_and_are_nearer():
+    sheep = np.array([[2.0, 1.5]])
+    a = 2 * np.pi * np.arange(4) / 4
+    ring = sheep[0] + 0.5 * np.c_[np.cos(a), np.sin(a)]
+    fixed = np.array([False] * 4 + [True])
+    assert fixed_herders_released(np.vstack([ring, [[0.9, 1.5]]]), sheep, fixed, 0.05)
+    # The fixed herder nearer to the sheep than any free one: it pushes the sheep.
+    assert not fixed_herders_released(np.vstack([ring, [[1.7, 1.5]]]), sheep, fixed, 0.05)
+    # Without herder 0 the free ones no longer close the ring.
+    fixed = np.array([True, False, False, False, False])
+    assert not fixed_herders_released(np.vstack([ring, [[0.9, 1.5]]]), sheep, fixed, 0.05)
+
+
+def test_a_cage_with_a_standing_failed_herder_is_first_closed_without_it():
+    # The closed-loop demo with 7 herders (paper Fig. 15): herder 3 failed behind the
+    # flock and stands there; the cage still runs through it.
+    herding_map = shipped_map("lab_narrow_passage")
+    herders = np.array([[3.391, 2.415], [3.201, 3.113], [2.644, 3.271], [2.009, 2.794], [1.991, 2.128],
+                        [2.627, 1.770], [3.202, 1.869]])
+    sheep = np.array([[2.527, 2.743], [2.666, 2.483]])
+    fixed = np.array([False, False, False, True, False, False, False])
+    config = PlannerConfig(herder_speed=0.2, sheep_speed=0.08, time_limit=300.0, max_nodes=20000, seed=0,
+                           sheep_spacing=0.3, min_margin=0.12, step_slack=0.02)
+    assert not fixed_herders_released(herders, sheep, fixed)
+    result = CagingPlanner(herding_map, config).plan(herders, sheep, fixed, release_fixed=True)
+    assert result.success and result.releases_fixed, result.reason
+    assert fixed_herders_released(result.configurations[-1], result.sheep[-1], fixed)
+    assert np.all(result.configurations[:, 3] == herders[3])
+    problems = path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08)
+    assert problems == ["the path ends with sheep outside the goal"]     # it ends where the cage closed
 
 
 def test_a_start_margin_below_the_step_slack_fails_at_once_and_says_why():
