@@ -27,8 +27,10 @@
   member, until it moves more than ``standing_tolerance`` or its pose is lost. The
   team then re-forms from the measured state (paper section 10.5): if the cage's
   members still cage the flock with a margin above ``step_slack``, by planning from
-  that cage (the planner moves the others, around any fixed member), since the
-  paper's re-acquisition would open the cage while the herders regroup; otherwise by
+  that cage (the planner moves the others, around any fixed member, first only until
+  they cage the flock without it: then it is left behind, out of the cage and an
+  obstacle in :attr:`planning_map`), since the paper's re-acquisition would open the
+  cage while the herders regroup; otherwise by
   acquisition with the remaining herders, as at the start. With fewer than three
   herders left the herders hold still (the sheep settle in repulsion) and the mission
   ends with the reason.
@@ -172,7 +174,9 @@ class MissionScheduler:
             self._event(now, f"plan: {result.steps} steps in {result.planning_time:.2f} s")
             self._stage = "step"
             self._set(REPULSION, 0.0, "plan ready", now)   # ends at once: the next update starts step 1
-        elif result.success:
+        elif result.success:        # no step needed (in the goal, or a release already done)
+            self._plan = result
+            self.state.path_index, self.state.path_length = 0, 0
             self._stage = "step"
         else:
             self.state.replans += 1
@@ -353,9 +357,10 @@ class MissionScheduler:
                   targets, plan.arrival_time)
 
     def _leave_behind(self, now, herders, sheep):
-        """Failed herders standing in the cage leave it once the others cage the flock
-        alone (rrt_caging_planner.fixed_herders_released); they stay obstacles."""
-        if not self.standing:
+        """Failed herders standing in the cage leave it after a path that closed the cage
+        without them, if the others still cage the measured flock alone
+        (rrt_caging_planner.fixed_herders_released); they stay obstacles."""
+        if not self.standing or self._plan is None or not self._plan.releases_fixed:
             return
         members = self.members(herders)
         fixed = np.array([i in self.standing for i in members])

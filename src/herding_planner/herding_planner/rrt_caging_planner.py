@@ -27,6 +27,10 @@ same checks. They differ only in where they sample and how far they extend:
   style), herders blocked by a wall sliding along it; explore more widely while the
   flock makes no headway; shortcut the found path with the same checks.
 
+Fixed herders (a failed robot standing in the cage) keep their places. With
+``release_fixed`` the search first only closes the cage without them
+(:func:`fixed_herders_released`), so that they can be left behind.
+
 Sheep prediction: sheep_prediction.py (the sheep move with the cage, then settle away
 from the nearest herder). It is only used to *plan*: safety never rests on it, as
 each step is checked against the sheep's worst case (Proposition 2) and the running
@@ -330,10 +334,11 @@ class CagingPlanner:
 
         ``fixed``: (n,) booleans, herders that cannot move (a failed herder standing in
         the cage); they keep their positions on the whole path and still count for
-        the cage and for collisions. ``release_fixed``: if the others do not cage the
-        flock without the fixed herders, plan only until they do (the result says
-        ``releases_fixed``; see :func:`fixed_herders_released`); the guided sampler then
-        draws rings about the flock inside the fixed herders.
+        the cage and for collisions. ``release_fixed`` (guided): plan only until the
+        others cage the flock without the fixed herders, with at least the margin floor
+        (:func:`fixed_herders_released`; no steps if they already do); the result says
+        ``releases_fixed``. The guided sampler then draws rings about the flock inside
+        the fixed herders.
         """
         cfg = self.config
         started = time.perf_counter()
@@ -367,9 +372,8 @@ class CagingPlanner:
         # fence may use any margin above its own (a floor that rose with every node's own
         # margin would lock a cage that gained some in a passage out of trading it back).
         self._floor = min(cfg.min_margin, report.min_margin)
-        self._releasing = bool(release_fixed and self._fixed.any() and cfg.variant == "guided"
-                               and not fixed_herders_released(herders, sheep, self._fixed, self._floor,
-                                                              cfg.potential))
+        # (A start the others already cage alone gives a path of no steps that releases.)
+        self._releasing = bool(release_fixed and self._fixed.any() and cfg.variant == "guided")
         self._diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
         # Small: a node of small margin may only take steps of a fraction of its margin.
         self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter

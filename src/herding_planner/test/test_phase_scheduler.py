@@ -156,6 +156,16 @@ def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle(
     assert scheduler.members(herders) == [0, 1, 2, 3, 4]
     scheduler.update(0.35, herders, sheep)
     scheduler.update(0.4, herders, sheep)
+    members, flock, fixed = scheduler.take_plan_request()
+    assert fixed.tolist() == [False] * 4 + [True]
+    # The others cage alone already: the planner's release path has no steps ...
+    planner = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=0.02))
+    release = planner.plan(members, flock, fixed, release_fixed=True)
+    assert release.success and release.releases_fixed and release.steps == 0
+    scheduler.accept_plan(release, 0.45)
+    scheduler.update(0.5, herders, sheep)
+    scheduler.update(0.55, herders, sheep)
+    # ... and herder 4 leaves the cage.
     assert any("the cage no longer needs failed herder 4" in e for e in scheduler.state.events)
     members, flock, fixed = scheduler.take_plan_request()
     assert np.allclose(members, herders[:4]) and not fixed.any()
