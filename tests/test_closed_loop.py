@@ -2,6 +2,7 @@
 herds a sheep into the goal on a small map, and no sheep escapes -- checked here from the
 mission log with the caging core, independently of what the planner reports."""
 import json
+import signal
 import subprocess
 
 import numpy as np
@@ -79,3 +80,28 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
     check = check_escapes(log)
     assert check.escapes == 0, f"escape at t = {check.first_escape} s"
     assert log.result["success"]
+
+
+def test_ctrl_c_stops_the_demo_with_its_log_figures_and_summary(tmp_path):
+    out = tmp_path / "mission"
+    run = subprocess.Popen([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+                            "--herders", "4", "--sheep", "1", "--output", str(out)],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines = []
+    try:
+        for line in run.stdout:            # progress lines: "[t=  8.1 s] HERDING ..."
+            lines.append(line)
+            if line.startswith("[t=") and "HERDING" in line:
+                run.send_signal(signal.SIGINT)
+                break
+        output = "".join(lines) + run.communicate(timeout=60)[0]
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert run.returncode == 128 + signal.SIGINT, output[-3000:]
+    assert "STOPPED: stopped by SIGINT" in output and "Traceback" not in output, output[-3000:]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["stopped_by_signal"] == signal.SIGINT and not summary["success"] and summary["steps"] > 0
+    log = read_mission_log(out / "mission.jsonl")
+    assert check_escapes(log).escapes == 0
+    assert (out / "trajectories.png").stat().st_size > 10_000

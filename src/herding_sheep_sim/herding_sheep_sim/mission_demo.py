@@ -31,6 +31,7 @@ import time
 
 import numpy as np
 
+from herding_bridge.node_spin import catch_stop_signals
 from herding_planner.maps import map_from_spec
 from herding_planner.subject_poses import SubjectPoses
 
@@ -158,6 +159,9 @@ class Processes:
 
 
 def run(args) -> dict:
+    # Ctrl-C (or SIGTERM) ends the mission like the time limit does: the nodes stop, and
+    # the log, the figures and the summary of what was done are still written.
+    stop_requested = catch_stop_signals()
     herding_map = map_from_spec(args.map)
     herder_names, sheep_names = default_names(args.herders, args.sheep)
     herders0, sheep0 = default_start(herding_map, args.herders, args.sheep)
@@ -202,7 +206,7 @@ def run(args) -> dict:
                   "seed": args.seed, "goal": list(herding_map.goal.exterior.coords)})
     started = time.monotonic()
     try:
-        result = _mission(args, herder_names, sheep_names, writer, procs, herding_map)
+        result = _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_requested)
     finally:
         writer.close()
         procs.stop()
@@ -216,13 +220,14 @@ def run(args) -> dict:
     summary = dict(result, wall_time=round(wall, 1), escapes=check.escapes, escape_instants=check.escape_instants,
                    escaped_sheep=list(check.escaped_sheep), checked_records=check.records_checked,
                    logged_min_margin=finite_or_none(check.min_margin), logged_max_p=check.max_p,
-                   output=str(out))
+                   output=str(out), stopped_by_signal=stop_requested[0] if stop_requested else None)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
 
-def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dict:
+def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_requested) -> dict:
     import rclpy
+    from rclpy.signals import SignalHandlerOptions
     from geometry_msgs.msg import Point32, PoseStamped
     from herding_msgs.action import Herd
     from herding_msgs.msg import CageStatus, Phase, TeamWaypoints
@@ -235,7 +240,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
     # then re-forming) and the log must have every one of them.
     plan_qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
-    rclpy.init()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)    # the demo's own handlers stay
     node = rclpy.create_node("mission_recorder", parameter_overrides=[Parameter("use_sim_time", value=True)])
     executor = SingleThreadedExecutor()
     executor.add_node(node)
@@ -285,21 +290,26 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
     node.create_timer(0.1, record)
     client = ActionClient(node, Herd, "/herding/herd")
     result: dict = {"success": False, "reason": ""}
+    def spin_starting():
+        executor.spin_once(timeout_sec=0.05)
+        if stop_requested:
+            raise RuntimeError(f"stopped by {signal.Signals(stop_requested[0]).name} while starting")
+
     try:
         deadline = time.monotonic() + 120
         while not client.wait_for_server(timeout_sec=0.5):
-            executor.spin_once(timeout_sec=0.05)
+            spin_starting()
             if procs.dead():
                 raise RuntimeError(f"node(s) exited during start-up: {procs.dead()}; see their logs")
             if time.monotonic() > deadline:
                 raise RuntimeError("the planner's herding action did not appear within 120 s")
         while len(latest) < len(names):     # every subject seen: the world runs
-            executor.spin_once(timeout_sec=0.05)
+            spin_starting()
             if time.monotonic() > deadline:
                 raise RuntimeError(f"no poses of {sorted(set(names) - set(latest))} within 120 s")
         missing = herder_names
         while missing:                        # every herder's bridge is up
-            executor.spin_once(timeout_sec=0.05)
+            spin_starting()
             missing = [n for n in herder_names if node.count_publishers(f"/{n}/cmd_vel") == 0]
             if time.monotonic() > deadline:
                 raise RuntimeError(f"no mocap bridge for {missing} within 120 s")
@@ -307,7 +317,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
         goal.goal_region.points = [Point32(x=float(x), y=float(y)) for x, y in herding_map.goal.exterior.coords[:-1]]
         sent = client.send_goal_async(goal, feedback_callback=lambda fb: state.update(feedback=fb.feedback))
         while not sent.done():
-            executor.spin_once(timeout_sec=0.05)
+            spin_starting()
         handle = sent.result()
         if not handle.accepted:
             raise RuntimeError("the planner refused the herding request")
@@ -325,8 +335,11 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
             if procs.dead():
                 result["reason"] = f"node(s) died: {procs.dead()}"
                 break
-            if now() - t_start > args.time_limit:
-                result["reason"] = f"time limit of {args.time_limit} s of simulated time reached"
+            stop = (f"time limit of {args.time_limit} s of simulated time reached"
+                    if now() - t_start > args.time_limit else
+                    f"stopped by {signal.Signals(stop_requested[0]).name}" if stop_requested else "")
+            if stop:
+                result["reason"] = stop
                 handle.cancel_goal_async()
                 end = time.monotonic() + 10
                 while not got.done() and time.monotonic() < end:
@@ -345,6 +358,8 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map) -> dic
             result = {"success": bool(r.success), "reason": r.reason, "steps": int(r.steps),
                       "replans": int(r.replans), "min_margin": r.min_margin, "p_max": r.p_max,
                       "simulated_time": round(r.elapsed, 2)}
+            if stop_requested:
+                result["reason"] = f"stopped by {signal.Signals(stop_requested[0]).name}"
         record()
         writer.write(dict({"type": "result", "t": now()}, **result))
     finally:
@@ -361,7 +376,8 @@ def main(argv=None) -> int:
         print(f"herding_demo: {exc}", file=sys.stderr)
         return 1
     print()
-    print(f"{'SUCCESS' if summary['success'] and summary['escapes'] == 0 else 'FAILED'}"
+    verdict = "SUCCESS" if summary["success"] and summary["escapes"] == 0 else "FAILED"
+    print(f"{'STOPPED' if summary['stopped_by_signal'] else verdict}"
           f"{': ' + summary['reason'] if summary.get('reason') else ''}")
     rows = [("simulated time", f"{summary.get('simulated_time', float('nan'))} s"),
             ("wall time", f"{summary['wall_time']} s"), ("herding steps", summary.get("steps")),
@@ -371,7 +387,9 @@ def main(argv=None) -> int:
             ("escapes (checked from the log)", summary["escapes"]), ("output", summary["output"])]
     for label, value in rows:
         print(f"  {label:<32} {value}")
-    return 0 if summary["success"] and summary["escapes"] == 0 else 1
+    if summary["stopped_by_signal"]:
+        return 128 + summary["stopped_by_signal"]     # as the shell reports a process stopped by it
+    return 0 if verdict == "SUCCESS" else 1
 
 
 if __name__ == "__main__":
