@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import json
 import pathlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import shapely
@@ -214,8 +214,6 @@ def with_goal(herding_map: HerdingMap, goal) -> HerdingMap:
     The same rules as in a map file: a simple polygon inside the bounds, not covered by
     obstacles. Raises :class:`MapError` naming the problem.
     """
-    from dataclasses import replace
-
     polygon = _polygon(goal, "goal")
     if not herding_map.workspace.bounds.contains(polygon):
         raise MapError("goal is not inside the map's bounds")
@@ -228,8 +226,6 @@ def with_robot_obstacles(herding_map: HerdingMap, positions) -> HerdingMap:
     """The map with a disc of the robot radius at each position (n, 2) [m] as an
     obstacle: robots that stand still and are not part of the team (a failed herder
     left behind), so the planner keeps the others clear of them."""
-    from dataclasses import replace
-
     positions = np.asarray(positions, dtype=float).reshape(-1, 2)
     if not len(positions):
         return herding_map
@@ -238,4 +234,3 @@ def with_robot_obstacles(herding_map: HerdingMap, positions) -> HerdingMap:
     # must not count as a start in collision.
     discs = tuple(Point(x, y).buffer(0.95 * ws.robot_radius, 16) for x, y in positions)
     return replace(herding_map, workspace=Workspace(ws.bounds, ws.obstacles + discs, ws.robot_radius))
-

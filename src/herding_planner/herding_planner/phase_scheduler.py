@@ -199,10 +199,10 @@ class MissionScheduler:
         standing where they failed (``herders``: measured, NaN rows where missing)."""
         herders = np.asarray(herders, dtype=float)
         for i, where in list(self.left_behind.items()):
-            if not np.all(np.isfinite(herders[i])) or np.hypot(*(herders[i] - where)) > self.config.standing_tolerance:
+            if not self._stands_at(herders[i], where):
                 del self.left_behind[i]    # no longer known where it is: no obstacle for the planner
         for i, where in list(self.standing.items()):
-            if not np.all(np.isfinite(herders[i])) or np.hypot(*(herders[i] - where)) > self.config.standing_tolerance:
+            if not self._stands_at(herders[i], where):
                 del self.standing[i]
                 self._event(self.state.phase_start, f"failed herder {i} no longer stands where it failed: "
                                                     f"the cage no longer counts on it")
@@ -211,6 +211,10 @@ class MissionScheduler:
                     self._stage = "acquire"
                     self._set(HOLDING, 0.0, f"failed herder {i} moved or was lost: re-forming", self.state.phase_start)
         return sorted(set(self.available) | set(self.standing))
+
+    def _stands_at(self, measured, where) -> bool:
+        """A failed herder is still seen where it stopped."""
+        return bool(np.all(np.isfinite(measured)) and np.hypot(*(measured - where)) <= self.config.standing_tolerance)
 
     @property
     def planning_map(self) -> HerdingMap:
