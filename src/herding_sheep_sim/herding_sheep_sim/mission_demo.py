@@ -290,10 +290,14 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
     node.create_timer(0.1, record)
     client = ActionClient(node, Herd, "/herding/herd")
     result: dict = {"success": False, "reason": ""}
+
+    def stopped_by() -> str:
+        return f"stopped by {signal.Signals(stop_requested[0]).name}" if stop_requested else ""
+
     def spin_starting():
         executor.spin_once(timeout_sec=0.05)
         if stop_requested:
-            raise RuntimeError(f"stopped by {signal.Signals(stop_requested[0]).name} while starting")
+            raise RuntimeError(f"{stopped_by()} while starting")
 
     try:
         deadline = time.monotonic() + 120
@@ -336,8 +340,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
                 result["reason"] = f"node(s) died: {procs.dead()}"
                 break
             stop = (f"time limit of {args.time_limit} s of simulated time reached"
-                    if now() - t_start > args.time_limit else
-                    f"stopped by {signal.Signals(stop_requested[0]).name}" if stop_requested else "")
+                    if now() - t_start > args.time_limit else stopped_by())
             if stop:
                 result["reason"] = stop
                 handle.cancel_goal_async()
@@ -359,7 +362,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
                       "replans": int(r.replans), "min_margin": r.min_margin, "p_max": r.p_max,
                       "simulated_time": round(r.elapsed, 2)}
             if stop_requested:
-                result["reason"] = f"stopped by {signal.Signals(stop_requested[0]).name}"
+                result["reason"] = stopped_by()
         record()
         writer.write(dict({"type": "result", "t": now()}, **result))
     finally:
