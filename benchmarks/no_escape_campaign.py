@@ -14,7 +14,8 @@ t_R/t_H as box plots (``p_max_by_mode_and_ratio.png``). Every run keeps its fold
 (log, figures, node logs) under ``--output``; runs with an escape are listed with the
 command that replays them. A long job: the defaults are 72 missions, hours on 2 cores.
 ``campaign.json`` is rewritten after every mission, and ``--resume`` skips the missions it
-already holds, so a campaign stopped half-way goes on where it stopped.
+already holds, so a campaign stopped half-way goes on where it stopped. Missions run one
+seed and sheep count at a time over every map, mode and ratio.
 
 A mission's time goes as t_H + t_R = (1 + t_R/t_H) t_H per step, so ``--time-limit`` is the
 limit at t_R/t_H = 1 and a mission at ratio r gets ``time_limit * (1 + r) / 2``.
@@ -142,7 +143,10 @@ def main() -> int:
     args.output.mkdir(parents=True, exist_ok=True)
     if args.report:
         return report(json.loads((args.output / "campaign.json").read_text()), args.output)
-    cells = list(itertools.product(args.maps, args.sheep, args.modes, args.ratios, args.seeds))
+    # Seeds outermost, then sheep counts, then t_R/t_H, mode and map: a campaign stopped
+    # half-way has covered whole sheep counts on every map, not one map on everything.
+    cells = [(herding_map, sheep, mode, ratio, seed) for seed, sheep, ratio, mode, herding_map
+             in itertools.product(args.seeds, args.sheep, args.ratios, args.modes, args.maps)]
     results = args.output / "campaign.json"
     rows = json.loads(results.read_text()) if args.resume and results.exists() else []
     rows = [r for r in rows if cell_of(r)]          # a mission without a log is run again
