@@ -1,5 +1,7 @@
 """The planner node over DDS: the phase sequence of a mission, its waypoints, the cage
 status, and herding requests it must refuse."""
+import json
+import os
 import signal
 import time
 
@@ -17,7 +19,7 @@ from rosgraph_msgs.msg import Clock
 from node_io import PLAN_QOS, Streamer, pose_msg, stream_poses
 from ros_harness import node_executable
 
-ACQUIRING, HERDING, REPULSION, HOLDING = 1, 2, 3, 4
+IDLE, ACQUIRING, HERDING, REPULSION, HOLDING = 0, 1, 2, 3, 4
 HERDERS = {"h0": (1.6, 1.5), "h1": (1.0, 2.1), "h2": (0.4, 1.5), "h3": (1.0, 0.9)}
 
 
@@ -26,10 +28,11 @@ def _wait(ros, future, timeout=30):
     return future.result()
 
 
-def test_phase_sequence_waypoints_and_refused_requests(ros, launch):
+def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
+    record = tmp_path / "mission.json"
     planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
                       "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]",
-                      "-p", "autostart:=false", "-p", "repulsion_ratio:=2.0"])
+                      "-p", "autostart:=false", "-p", "repulsion_ratio:=2.0", "-p", f"mission_record:={record}"])
     node = ros.node("planner_test")
     positions = dict(HERDERS, s0=(1.0, 1.5))
     stream_poses(node, positions)
@@ -86,6 +89,7 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch):
     result = _wait(ros, handle.get_result_async()).result
     assert not result.success and "cancelled" in result.reason
     planner.wait_for_log("mission failed: cancelled by the client")
+    ros.wait_until(lambda: not record.exists(), 5, "the ended mission's record deleted")
 
 
 def test_planner_refuses_too_few_herders(launch):
@@ -151,6 +155,57 @@ def test_a_restarted_planner_resumes_from_the_measured_state(ros, launch):
     # It starts from what it measures: the flock is still caged, so it plans and herds on.
     phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
     second.wait_for_log("already caged")
+
+
+def test_a_restarted_planner_resumes_an_action_clients_mission_from_its_record(ros, launch, tmp_path):
+    record = tmp_path / "mission.json"
+    argv = [node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+            "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]",
+            "-p", "autostart:=false", "-p", f"mission_record:={record}"]
+    node = ros.node("planner_record_test")
+    stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    first = launch(argv, name="planner_first")
+    client = ActionClient(node, Herd, "/herding/herd")
+    assert client.wait_for_server(timeout_sec=30)
+    goal = Herd.Goal()      # not the map's goal: only the record knows it after the crash
+    corners = [(2.7, 0.9), (3.8, 0.9), (3.8, 2.1), (2.7, 2.1)]
+    goal.goal_region.points = [Point32(x=x, y=y) for x, y in corners]
+    goal.planning_time_limit = 4.0
+    assert _wait(ros, client.send_goal_async(goal)).accepted
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    recorded = json.loads(record.read_text())
+    assert np.allclose(recorded["goal"], corners, atol=1e-6) and recorded["planning_time_limit"] == 4.0
+    first.popen.kill()                      # a crash: the action goal dies with its server
+    first.popen.wait(10)
+
+    n = len(phases.messages)
+    second = launch(argv, name="planner_restarted")
+    second.wait_for_log("resuming the mission begun")
+    phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
+    assert json.loads(record.read_text())["goal"] == recorded["goal"]
+    # Stopped by a signal, it keeps the record (a service manager's restart is a stop and a start).
+    second.popen.send_signal(signal.SIGINT)
+    assert second.popen.wait(10) == 0
+    assert record.exists()
+
+
+def test_a_stale_mission_record_is_not_resumed(ros, launch, tmp_path):
+    record = tmp_path / "mission.json"
+    record.write_text(json.dumps({"format": "herding_mission/1", "map": "lab_small", "begun": 0.0,
+                                  "goal": [[2.7, 0.9], [3.8, 0.9], [3.8, 2.1]], "planning_time_limit": 4.0}))
+    os.utime(record, (time.time() - 3600, time.time() - 3600))
+    planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
+                      "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]",
+                      "-p", "autostart:=false", "-p", f"mission_record:={record}"])
+    node = ros.node("planner_stale_record_test")
+    stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    planner.wait_for_log("not resumed")
+    assert "(more than 120 s)" in planner.log()
+    phases.wait_for(timeout=10)
+    time.sleep(3.0)        # every subject seen for a while: a resumed mission would have begun
+    assert all(m.phase == IDLE for m in phases.received())
 
 
 @pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM])

@@ -24,3 +24,5 @@
     step_slack: 0.02                 # [m]
     bridge_timeout: 2.0              # [s] of wall time; 0: do not watch the bridges
     herder_lost_timeout: 5.0         # [s] without a pose in a mission -> failed; 0: hold until seen
+    mission_record: "~/.ros/herding_mission.json"  # a planner restarted mid-mission resumes it; "" = none
+    mission_record_max_age: 120.0    # [s] of wall time; an older record is not resumed

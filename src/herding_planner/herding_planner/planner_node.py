@@ -14,7 +14,9 @@ serves      /herding/herd           herding_msgs/action/Herd: a mission to a goa
             /herding/declare_herder_failed  herding_msgs/srv/DeclareHerderFailed
 
 With ``autostart`` the mission to the map's (or ``goal_region``'s) goal starts once every
-subject has been seen. Run with ``use_sim_time: true`` against the simulated world.
+subject has been seen. With ``mission_record`` (a file) a planner restarted mid-mission
+resumes the mission it was running, the action's goal region included (mission_record.py).
+Run with ``use_sim_time: true`` against the simulated world.
 """
 from __future__ import annotations
 
@@ -42,6 +44,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .background_planning import BackgroundPlanner
 from .bridge_watch import BridgeWatch
 from .maps import MapError, map_from_spec, with_goal
+from .mission_record import MissionRecord, MissionRecordError, RecordedMission
 from .node_main import run_node
 from .phase_scheduler import ACQUIRING, HERDING, PHASE_NAMES, MissionConfig, MissionScheduler
 from .rrt_caging_planner import PlannerConfig
@@ -79,7 +82,12 @@ PARAMETERS = (
     ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for pose and command latency [m]"),
     ("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) has "
                             "failed [s]; 0: do not watch the bridges"),
+    ("mission_record", "", "file that holds the running mission until it ends, so that a restarted planner "
+                           "resumes it ('' = none)"),
+    ("mission_record_max_age", 120.0, "a mission record last touched longer ago than this (wall time) is not "
+                                      "resumed [s]"),
 )
+RECORD_TOUCH_PERIOD = 1.0    # [s] of wall time between touches of the running mission's record
 
 
 def _polygon_from_flat(values):
@@ -105,7 +113,7 @@ class PlannerNode(Node):
         if len(set(names)) != len(names) or "" in names:
             raise ValueError(f"subject names must be unique and not empty: {names}")
         for name in ("control_rate", "monitor_rate", "heartbeat_rate", "pose_timeout", "planning_time_limit",
-                     "planning_wall_limit"):
+                     "planning_wall_limit", "mission_record_max_age"):
             if not (math.isfinite(p[name]) and p[name] > 0):
                 raise ValueError(f"{name} must be a positive number, got {p[name]}")
         for name in ("bridge_timeout", "herder_lost_timeout"):
@@ -132,6 +140,10 @@ class PlannerNode(Node):
         if not (math.isfinite(self.sheep_spacing) and self.sheep_spacing >= 0):
             raise ValueError(f"sheep_spacing must be a number >= 0, got {self.sheep_spacing}")
         self.autostart = bool(p["autostart"])
+        self.record = MissionRecord(p["mission_record"], p["mission_record_max_age"])
+        self._record_touched = -math.inf
+        self._record_failed = False
+        self._resume = self._recorded_mission()
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
         self.poses = SubjectPoses(names, p["pose_timeout"], self.map.workspace.extent)
         self.lock = threading.RLock()
@@ -178,6 +190,47 @@ class PlannerNode(Node):
         self.get_logger().info(f"map '{self.map.name}', herders {self.herder_names}, sheep {self.sheep_names}, "
                                f"v_r {p['herder_speed']} m/s, v_s {p['sheep_speed']} m/s, "
                                f"t_R/t_H {p['repulsion_ratio']}, autostart {self.autostart}")
+
+    # ------------------------------------------------------------------ the mission record
+
+    def _recorded_mission(self):
+        """(map with the recorded goal, record) of a mission to resume, or None."""
+        try:
+            mission = self.record.pending()
+        except MissionRecordError as exc:
+            self.get_logger().error(str(exc))
+            return None
+        if mission is None:
+            return None
+        if mission.map_name != self.map.name:
+            self.get_logger().error(f"the mission in {self.record.path} was on map '{mission.map_name}', this "
+                                    f"planner runs '{self.map.name}': not resumed")
+            return None
+        try:
+            herding_map = with_goal(self.map, mission.goal)
+        except MapError as exc:
+            self.get_logger().error(f"the mission in {self.record.path} is not resumed: {exc}")
+            return None
+        begun = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(mission.begun))
+        self.get_logger().warning(f"resuming the mission begun {begun} (recorded in {self.record.path}): "
+                                  f"the planner was restarted mid-mission; it starts once every subject is seen")
+        return herding_map, mission
+
+    def _keep_record(self, action, what: str):
+        """Run a record operation; a full disk or a read-only path is logged, not fatal."""
+        try:
+            action()
+            self._record_failed = False
+        except OSError as exc:
+            if not self._record_failed:
+                self.get_logger().error(f"mission record {self.record.path}: cannot {what}: {exc}")
+            self._record_failed = True
+
+    def _touch_record(self):
+        now = self._steady_now()
+        if self.record.enabled and self.scheduler.active and now - self._record_touched >= RECORD_TOUCH_PERIOD:
+            self._record_touched = now
+            self._keep_record(self.record.touch, "touch it")
 
     # ------------------------------------------------------------------ time and poses
 
@@ -290,9 +343,16 @@ class PlannerNode(Node):
             self._check_bridges()
             self._check_lost_herders(now)
             herders, sheep, missing = self._measured(now)
-            if self.autostart and not self.scheduler.active and not self.scheduler.state.finished and not missing:
-                self.autostart = False
-                self._begin(now)
+            if not self.scheduler.active and not self.scheduler.state.finished and not missing:
+                if self._resume is not None:
+                    herding_map, mission = self._resume
+                    self._resume, self.autostart = None, False
+                    self.planning_time_limit = mission.planning_time_limit
+                    self._begin(now, herding_map, begun=mission.begun)
+                elif self.autostart:
+                    self.autostart = False
+                    self._begin(now)
+            self._touch_record()
             if missing:
                 self.scheduler.hold_for_poses(now, f"no fresh pose of {', '.join(missing)}")
             else:
@@ -319,9 +379,14 @@ class PlannerNode(Node):
             self.get_logger().info(text)
         self._events_logged = len(events)
 
-    def _begin(self, now, herding_map=None):
+    def _begin(self, now, herding_map=None, begun=None):
         self.planning.stop()
         self.scheduler.start(herding_map)
+        goal = [[float(x), float(y)] for x, y in list(self.scheduler.map.goal.exterior.coords)[:-1]]
+        mission = RecordedMission(self.map.name, goal, float(self.planning_time_limit),
+                                  time.time() if begun is None else begun)
+        self._keep_record(lambda: self.record.save(mission), "write it")
+        self._record_touched = self._steady_now()
         self._events_logged = 0
         self._mission_started_at = now if now > 0 else None
         self._reported_finish = False
@@ -354,6 +419,8 @@ class PlannerNode(Node):
         s = self.scheduler.state
         if s.finished and not self._reported_finish:
             self._reported_finish = True
+            if not self._shutting_down:     # a stopped planner keeps it: see mission_record.py
+                self._keep_record(self.record.clear, "delete it")
             m = self.scheduler.monitor_
             text = (f"{'SUCCESS' if s.success else 'FAILED'}: {s.reason}; {s.steps} herding steps, "
                     f"{s.replans} re-plans, smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
@@ -467,7 +534,7 @@ class PlannerNode(Node):
                 return result
             if request.planning_time_limit > 0:
                 self.planning_time_limit = float(request.planning_time_limit)
-            self.autostart = False
+            self.autostart, self._resume = False, None
             self._begin(self._now(), herding_map)
         while True:
             time.sleep(0.1)

@@ -5,7 +5,8 @@ import sys
 MODULES = ["points", "potential", "cage_verification", "safe_moves", "enclosing_circle",
            "assignment", "workspace", "cage_acquisition", "maps", "team_motion", "guidance",
            "sheep_prediction", "rrt_caging_planner", "path_verification", "statistics_mode",
-           "phase_scheduler", "cage_monitor", "subject_poses", "bridge_watch", "background_planning"]
+           "phase_scheduler", "cage_monitor", "subject_poses", "bridge_watch", "background_planning",
+           "mission_record"]
 
 
 def test_caging_core_does_not_import_rclpy():
