@@ -37,6 +37,7 @@ def planner_argv(*params):
     (["goal_region:=[7.0, 7.0, 8.0, 8.0]"], "goal is not inside the map's bounds"),
     (["acquisition_mode:=biggest"], "acquisition must be one of"),
     (["herder_lost_timeout:=-1.0"], "herder_lost_timeout must be a number >= 0"),
+    (["mission_record_max_age:=0.0"], "mission_record_max_age must be a positive number"),
 ])
 def test_parameters_it_cannot_work_with_stop_it_with_the_reason(launch, tmp_path, params, problem):
     (tmp_path / "bowtie.yaml").write_text(BOWTIE)
