@@ -60,8 +60,8 @@ def main() -> int:
     import rclpy
     from ament_index_python.packages import get_package_prefix
     from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+    from herding_bridge.node_spin import lightest_executor
     from herding_msgs.msg import Phase, TeamWaypoints
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
     names = [f"herder_{i}" for i in range(args.herders)]
@@ -74,7 +74,9 @@ def main() -> int:
     plan_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     rclpy.init()
     node = rclpy.create_node("bridge_latency")
-    executor = SingleThreadedExecutor()
+    # The bridges' own executor here too: this process stands in for the mocap system (its
+    # own machine in the lab), and its Python must not take the cores the bridges are timed on.
+    executor = lightest_executor()
     executor.add_node(node)
     sent: dict[tuple[int, int], float] = {}
     latencies: list[float] = []     # pose stamp -> cmd_vel stamp [s]
@@ -130,6 +132,7 @@ def main() -> int:
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
         cpu0 = [cpu_seconds(b.pid) for b in bridges]
+        own0 = cpu_seconds(os.getpid())
         t0 = time.monotonic()
         state["measure"] = True
         while time.monotonic() < t0 + args.seconds:
@@ -137,6 +140,7 @@ def main() -> int:
         state["measure"] = False
         window = time.monotonic() - t0
         cpu = [(cpu_seconds(b.pid) - c) / window for b, c in zip(bridges, cpu0)]
+        own = (cpu_seconds(os.getpid()) - own0) / window
     finally:
         for b in bridges:
             b.send_signal(signal.SIGINT)
@@ -160,6 +164,7 @@ def main() -> int:
           f"max {rt.max():.2f} ms")
     print(f"  CPU per bridge     {100 * np.mean(cpu):.1f} % of one core (min {100 * min(cpu):.1f}, "
           f"max {100 * max(cpu):.1f})")
+    print(f"  CPU of this process (poses out, commands in) {100 * own:.1f} % of one core")
     return 0
 
 
