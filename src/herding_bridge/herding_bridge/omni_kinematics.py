@@ -40,6 +40,9 @@ class OmniBase:
                 raise ValueError(f"{name} must be a positive number, got {value!r}")
         if abs(np.linalg.det(self.matrix)) < 1e-9:
             raise ValueError(f"wheel_angles {angles} do not span the plane (two wheels parallel?)")
+        # The rows of J as plain floats: numpy's per-call overhead on three-vectors was
+        # most of a command's kinematics time (tens of microseconds; more on a Pi).
+        object.__setattr__(self, "_rows", tuple(tuple(float(v) for v in row) for row in self.matrix))
 
     @property
     def matrix(self) -> np.ndarray:
@@ -47,19 +50,19 @@ class OmniBase:
         a = np.asarray(self.wheel_angles)
         return np.c_[-np.sin(a), np.cos(a), np.full(3, self.base_radius)] / self.wheel_radius
 
-    def wheel_speeds(self, vx: float, vy: float, wz: float) -> tuple[np.ndarray, float]:
-        """(wheel speeds (3,) [rad/s], scale applied) for a body twist.
+    def wheel_speeds(self, vx: float, vy: float, wz: float) -> tuple[tuple[float, float, float], float]:
+        """(the three wheel speeds [rad/s], scale applied) for a body twist.
 
         If a wheel would exceed ``max_wheel_speed``, all three are scaled by the same
         factor (< 1, returned), so the base still moves in the commanded direction.
         """
-        twist = np.array([vx, vy, wz], dtype=float)
-        if not np.isfinite(twist).all():
-            raise ValueError(f"twist must be finite, got {twist.tolist()}")
-        speeds = self.matrix @ twist
-        peak = float(np.max(np.abs(speeds)))
+        vx, vy, wz = float(vx), float(vy), float(wz)
+        if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(wz)):
+            raise ValueError(f"twist must be finite, got {[vx, vy, wz]}")
+        speeds = [a * vx + b * vy + c * wz for a, b, c in self._rows]
+        peak = max(abs(w) for w in speeds)
         scale = 1.0 if peak <= self.max_wheel_speed else self.max_wheel_speed / peak
-        return speeds * scale, scale
+        return (speeds[0] * scale, speeds[1] * scale, speeds[2] * scale), scale
 
     def body_twist(self, wheel_speeds) -> np.ndarray:
         """Forward kinematics: (vx, vy, wz) [m/s, m/s, rad/s] from three wheel speeds [rad/s]."""

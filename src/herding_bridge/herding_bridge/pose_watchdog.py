@@ -12,7 +12,7 @@ stops. A pose is rejected when
 
 and the robot is *stale* when the last accepted pose is older than ``pose_timeout``.
 Times are seconds on one clock (the stamps'); positions metres. Only the standard
-library (and numpy, through waypoint_control): this runs on the herders' Raspberry Pis.
+library: this runs on the herders' Raspberry Pis.
 """
 from __future__ import annotations
 

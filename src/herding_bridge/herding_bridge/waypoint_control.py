@@ -4,15 +4,14 @@ World frame: the motion-capture frame, z up; the herder's yaw is its body x axis
 measured counter-clockwise from world x. The translational command is proportional
 to the position error, capped at ``max_speed`` (the planner's v_r: the caging
 guarantee assumes no herder moves faster), and rotated into the body frame; the
-heading is held at ``heading`` by a proportional yaw-rate command. Only numpy.
-Units: metres, seconds, radians.
+heading is held at ``heading`` by a proportional yaw-rate command. Plain Python floats:
+it runs on every pose on a Raspberry Pi. Units: metres, seconds, radians.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
-import numpy as np
 
 
 def wrap_angle(angle: float) -> float:
@@ -48,15 +47,15 @@ class WaypointController:
         if not (math.isfinite(self.tolerance) and self.tolerance >= 0):
             raise ValueError(f"tolerance must be a number >= 0, got {self.tolerance!r}")
 
-    def world_velocity(self, position, waypoint, speed_limit: float | None = None) -> np.ndarray:
+    def world_velocity(self, position, waypoint, speed_limit: float | None = None) -> tuple[float, float]:
         """Proportional velocity toward the waypoint [m/s], capped at the speed limit."""
-        error = np.asarray(waypoint, dtype=float) - np.asarray(position, dtype=float)
-        distance = float(np.hypot(*error))
+        ex, ey = float(waypoint[0]) - float(position[0]), float(waypoint[1]) - float(position[1])
+        distance = math.hypot(ex, ey)
         if distance <= self.tolerance:
-            return np.zeros(2)
+            return 0.0, 0.0
         cap = self.max_speed if speed_limit is None or speed_limit <= 0 else min(self.max_speed, speed_limit)
         speed = min(self.gain * distance, cap)
-        return error * (speed / distance)
+        return ex * (speed / distance), ey * (speed / distance)
 
     def body_twist(self, position, yaw: float, waypoint, speed_limit: float | None = None) -> tuple[float, float, float]:
         """(vx, vy, wz) in the body frame [m/s, m/s, rad/s]."""
