@@ -98,6 +98,9 @@ def test_stale_plan_stops_the_robot(ros, bridge):
     n = len(cmds.messages)
     cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
     bridge.wait_for_log("no phase flag has arrived")
+    # A hundred more poses while it is stopped, the fault's age ticking up: one fault, one line.
+    time.sleep(1.0)
+    assert bridge.log().count("stopping: no phase flag has arrived") == 1, bridge.log()[-2000:]
 
 
 def test_a_herding_step_the_planner_fails_to_end_stops_after_its_duration(ros, bridge):

@@ -26,6 +26,7 @@ packages and numpy are imported: the node runs on a herder's Raspberry Pi.
 from __future__ import annotations
 
 import math
+import re
 import sys
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
@@ -58,11 +59,21 @@ def stamp_seconds(stamp) -> float:
     return stamp.sec + 1e-9 * stamp.nanosec
 
 
+_NUMBER = re.compile(r"\d+(\.\d+)?")
+
+
+def fault_kind(fault: str) -> str:
+    """A fault without its measured numbers: "pose is stale (0.12 s old)" and "(0.13 s
+    old)" are one fault, logged once, not once per pose while the age ticks up."""
+    return _NUMBER.sub("#", fault)
+
+
 class _Robot:
     def __init__(self, name: str, watchdog: PoseWatchdog):
         self.name = name
         self.watchdog = watchdog
         self.stopped_because = "starting"
+        self.logged_fault = "starting"   # fault_kind of the fault last logged
         self.received = -math.inf     # steady-clock time of the last accepted pose [s]
         self.driving = False
         self.cmd_pub = self.wheel_pub = self.led_pub = self.status_pub = None
@@ -257,10 +268,13 @@ class MocapBridge(Node):
 
     def _publish(self, robot: _Robot, twist, fault: str):
         if fault != robot.stopped_because:
-            if fault:
-                self.get_logger().error(f"{robot.name}: stopping: {fault}")
-            elif robot.stopped_because != "starting":
-                self.get_logger().info(f"{robot.name}: moving again")
+            kind = fault_kind(fault)
+            if kind != robot.logged_fault:
+                if fault:
+                    self.get_logger().error(f"{robot.name}: stopping: {fault}")
+                elif robot.logged_fault != "starting":
+                    self.get_logger().info(f"{robot.name}: moving again")
+                robot.logged_fault = kind
             robot.stopped_because = fault
         self._show_phase(robot)
         vx, vy, wz = twist
