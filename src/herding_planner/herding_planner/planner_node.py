@@ -150,6 +150,8 @@ class PlannerNode(Node):
         self._shutting_down = False
         self.planning = BackgroundPlanner()
         self._published_sequence = -1
+        self._phase_msg: Phase | None = None      # the last phase flag sent
+        self._phase_send_lock = threading.Lock()  # keeps flags in order: a re-send never follows a newer flag
         # On the node's clock; None while it has no time yet (use_sim_time before the first
         # /clock reads 0), so that a mission begun then does not look seconds old at once.
         self._mission_started_at: float | None = None
@@ -181,8 +183,10 @@ class PlannerNode(Node):
         self.create_timer(1.0 / p["control_rate"], self._control_tick, callback_group=control)
         self.create_timer(1.0 / p["monitor_rate"], self._monitor_tick, callback_group=control)
         # The phase flag is the bridges' sign of a live link: sent on wall time, so it keeps
-        # coming however slowly simulated time runs.
-        self.create_timer(1.0 / p["heartbeat_rate"], self._publish_phase, callback_group=control,
+        # coming however slowly simulated time runs, and in a group of its own, without the
+        # scheduler's lock, so that a long control tick (an acquisition) does not hold it
+        # back past the bridges' link_timeout (0.2 s) and stop every herder.
+        self.create_timer(1.0 / p["heartbeat_rate"], self._heartbeat, callback_group=MutuallyExclusiveCallbackGroup(),
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.action_server = ActionServer(self, Herd, "/herding/herd", self._execute,
                                           goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
@@ -449,7 +453,27 @@ class PlannerNode(Node):
                     self.waypoint_pub.publish(wp)
                 self.get_logger().info(f"[{s.sequence}] {PHASE_NAMES[s.phase]} "
                                        f"{s.phase_duration:.2f} s: {s.reason}")
-            self.phase_pub.publish(msg)
+            with self._phase_send_lock:
+                self._phase_msg = msg
+                self.phase_pub.publish(msg)
+
+    def _heartbeat(self):
+        """The current phase flag; while the control tick holds the scheduler, the last
+        one again, freshly stamped (the bridges' expiry clock starts only with a new
+        step, so a re-sent flag does not lengthen a herding phase)."""
+        if self.lock.acquire(blocking=False):
+            try:
+                self._publish_phase()
+            finally:
+                self.lock.release()
+            return
+        with self._phase_send_lock:
+            last = self._phase_msg
+            if last is not None:
+                beat = Phase(phase=last.phase, step=last.step, duration=last.duration, reason=last.reason)
+                beat.header.frame_id = last.header.frame_id
+                beat.header.stamp = self.get_clock().now().to_msg()
+                self.phase_pub.publish(beat)
 
     def _monitor_tick(self):
         with self.lock:
