@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import re
 import sys
+import time
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
@@ -78,6 +79,12 @@ class _Robot:
         self.driving = False
         self.cmd_pub = self.wheel_pub = self.led_pub = self.status_pub = None
         self.led_colour = None
+        # One message of each kind per robot, refilled for every command: building a
+        # message (its header, its stamp) cost more than publishing it.
+        self.cmd = TwistStamped()
+        self.cmd.header.frame_id = f"{name}/base_link"
+        self.wheels = WheelSpeeds()
+        self.wheels.header.frame_id = self.cmd.header.frame_id
 
 
 class MocapBridge(Node):
@@ -99,6 +106,7 @@ class MocapBridge(Node):
         self.robots: dict[str, _Robot] = {}
         for name in p["robot_names"]:
             robot = _Robot(name, PoseWatchdog(p["pose_timeout"], p["max_plausible_speed"]))
+            robot.wheels.wheel_angles = list(self.base.wheel_angles)
             robot.cmd_pub = self.create_publisher(TwistStamped, f"/{name}/cmd_vel", 10, **NO_EVENTS_PUB)
             robot.wheel_pub = self.create_publisher(WheelSpeeds, f"/{name}/wheel_speeds", 10, **NO_EVENTS_PUB)
             robot.led_pub = self.create_publisher(ColorRGBA, f"/{name}/led", PLAN_QOS, **NO_EVENTS_PUB)
@@ -158,13 +166,19 @@ class MocapBridge(Node):
 
     # ------------------------------------------------------------------ inputs
 
-    def _steady_now(self) -> float:
-        return self.steady.now().nanoseconds * 1e-9
+    @staticmethod
+    def _steady_now() -> float:
+        """[s] on CLOCK_MONOTONIC, the steady clock the timers run on (read directly:
+        rclpy's Clock.now() costs microseconds, and this runs several times per pose)."""
+        return time.monotonic()
+
+    def _ros_now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_phase(self, msg: Phase):
         self.phase = msg
         self.phase_received = self._steady_now()
-        self.expiry.update(msg.phase, msg.step, msg.duration, self.get_clock().now().nanoseconds * 1e-9)
+        self.expiry.update(msg.phase, msg.step, msg.duration, self._ros_now())
         for robot in self.robots.values():
             self._show_phase(robot, always=True)
 
@@ -185,7 +199,7 @@ class MocapBridge(Node):
         self._command(robot)
 
     def _watchdog_tick(self):
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now = self._ros_now()
         for robot in self.robots.values():
             if robot.watchdog.fresh_pose(now) is None:
                 self._stop(robot, robot.watchdog.last_problem)
@@ -195,7 +209,7 @@ class MocapBridge(Node):
     # ------------------------------------------------------------------ outputs
 
     def _command(self, robot: _Robot):
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now = self._ros_now()
         pose = robot.watchdog.fresh_pose(now)
         if pose is None:
             self._stop(robot, robot.watchdog.last_problem)
@@ -206,10 +220,10 @@ class MocapBridge(Node):
             if target is None:
                 why = f"no waypoint for {robot.name} in step {self.phase.step}"
         if why is not None:
-            self._publish(robot, (0.0, 0.0, 0.0), why)
+            self._publish(robot, (0.0, 0.0, 0.0), why, now)
             return
         limit = self.waypoints.max_speed if self.waypoints.max_speed > 0 else None
-        self._publish(robot, self.controller.body_twist((pose.x, pose.y), pose.yaw, target, limit), "")
+        self._publish(robot, self.controller.body_twist((pose.x, pose.y), pose.yaw, target, limit), "", now)
 
     def _link_problem(self, robot: _Robot) -> str | None:
         """A fault if poses or phase flags have stopped arriving (wall time)."""
@@ -266,7 +280,9 @@ class MocapBridge(Node):
             for publisher in (robot.wheel_pub, robot.cmd_pub):
                 publisher.wait_for_all_acked(Duration(seconds=ack_timeout))
 
-    def _publish(self, robot: _Robot, twist, fault: str):
+    def _publish(self, robot: _Robot, twist, fault: str, now: float | None = None):
+        """Command ``twist`` (body frame), or zero with the ``fault`` that stops it;
+        ``now`` [s, node clock] if the caller has read it already."""
         if fault != robot.stopped_because:
             kind = fault_kind(fault)
             if kind != robot.logged_fault:
@@ -276,23 +292,18 @@ class MocapBridge(Node):
                     self.get_logger().info(f"{robot.name}: moving again")
                 robot.logged_fault = kind
             robot.stopped_because = fault
-        self._show_phase(robot)
+        self._show_phase(robot, now=now)
         vx, vy, wz = twist
         driving = any(v != 0.0 for v in twist)
         changed = driving != robot.driving
         robot.driving = driving
         wheels, scale = self.base.wheel_speeds(vx, vy, wz)
         vx, vy, wz = vx * scale, vy * scale, wz * scale
-        stamp = self.get_clock().now().to_msg()
-        cmd = TwistStamped()
-        cmd.header.stamp = stamp
-        cmd.header.frame_id = f"{robot.name}/base_link"
+        cmd, out = robot.cmd, robot.wheels
+        cmd.header.stamp = out.header.stamp = self.get_clock().now().to_msg()    # as it goes out
         cmd.twist.linear.x, cmd.twist.linear.y, cmd.twist.angular.z = float(vx), float(vy), float(wz)
         robot.cmd_pub.publish(cmd)
-        out = WheelSpeeds()
-        out.header = cmd.header
         out.speeds = [float(w) for w in wheels]
-        out.wheel_angles = list(self.base.wheel_angles)
         robot.wheel_pub.publish(out)
         if changed:
             self._publish_status(robot)
@@ -308,11 +319,11 @@ class MocapBridge(Node):
             status.fault = r.stopped_because if r.stopped_because != "starting" else ""
             r.status_pub.publish(status)
 
-    def _show_phase(self, robot: _Robot, always: bool = False):
+    def _show_phase(self, robot: _Robot, always: bool = False, now: float | None = None):
         """The LED shows the phase being acted on (magenta: stopped by the watchdog); sent
         when it changes, and (``always``) with every phase flag."""
         fault = bool(robot.stopped_because) and robot.stopped_because != "starting"
-        phase = self.expiry.phase(self.get_clock().now().nanoseconds * 1e-9) if self.phase else 0
+        phase = self.expiry.phase(self._ros_now() if now is None else now) if self.phase else 0
         colour = phase_colour(phase, fault)
         if always or colour != robot.led_colour:
             robot.led_colour = colour
