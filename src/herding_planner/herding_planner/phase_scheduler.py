@@ -12,8 +12,10 @@
   Proposition 2 (safe_moves.check_move). If safe, HERDING lasts
   T = min(eps_r / v_r + settle, eps_r / v_r + 0.9 (T_max - eps_r / v_r)), strictly
   inside the safe window, then REPULSION lasts t_R = ratio * T with the herders still.
-  A step must beat the bound by ``step_slack`` (pose and command latency): T_max is
-  the longest T with margin - 2 eps_r - v_s T > step_slack.
+  A step must beat the bound by ``step_slack`` (command latency): T_max is the longest
+  T with margin - 2 eps_r - v_s (age + T) > step_slack, where ``age`` is how old the
+  oldest sheep pose is: a sheep may have wandered since it was measured, so on a
+  loaded machine, where poses reach the planner late, the steps get shorter.
   If not, a shorter move toward the same cage is tried (half, quarter); if none is
   safe the herders hold for a repulsion phase (the flock settles away from them), and
   after ``max_holds`` holds in a row the path is re-planned from the measured state.
@@ -130,6 +132,7 @@ class MissionScheduler:
         self.left_behind: dict[int, np.ndarray] = {}  # failed herders the cage no longer needs -> where
         self._members: list[int] = []                 # the herders (rows) of the current plan
         self._reforming = False                       # after a failure: keep any cage that still holds
+        self._sheep_age = 0.0                         # [s] of the sheep poses of the last update
 
     # ------------------------------------------------------------------ control
 
@@ -269,10 +272,12 @@ class MissionScheduler:
         # (a lost cage sends the mission back to acquisition, an unsafe step to a re-plan).
         self._set(HOLDING, 0.0, why, now)
 
-    def update(self, now: float, herders: np.ndarray, sheep: np.ndarray) -> None:
-        """Advance with fresh measured positions (every herder and sheep, no NaN)."""
+    def update(self, now: float, herders: np.ndarray, sheep: np.ndarray, sheep_age: float = 0.0) -> None:
+        """Advance with fresh measured positions (every herder and sheep, no NaN);
+        ``sheep_age``: seconds since the oldest of the sheep poses was taken."""
         if not self.active:
             return
+        self._sheep_age = max(0.0, float(sheep_age))
         s = self.state
         if s.phase in (HERDING, ACQUIRING, REPULSION):
             report = self.monitor_.last if self.monitor_.last is not None else self.monitor(herders, sheep)
@@ -438,13 +443,15 @@ class MissionScheduler:
     def _herding_duration(self, move) -> float | None:
         """T of a herding phase for a safe move, or None if no T keeps ``step_slack``.
 
-        Proposition 2 with the slack: margin - 2 eps_r - v_s T > step_slack, for the
-        phase as it is commanded (the herders' settling time included), not only for
-        the move at full speed.
+        Proposition 2 with the slack: margin - 2 eps_r - v_s (age + T) > step_slack, for
+        the phase as it is commanded (the herders' settling time included), not only for
+        the move at full speed; ``age`` is the measured sheep poses' (they may have
+        wandered since).
         """
         cfg = self.config
         shortest = move.shortest_phase
-        longest = (move.min_margin - 2.0 * move.max_displacement - cfg.step_slack) / cfg.sheep_speed
+        longest = ((move.min_margin - 2.0 * move.max_displacement - cfg.step_slack) / cfg.sheep_speed
+                   - self._sheep_age)
         if longest <= shortest:
             return None
         return min(shortest + cfg.settle_time, shortest + 0.9 * (longest - shortest))

@@ -366,7 +366,8 @@ class PlannerNode(Node):
                                            f"({result.reason or f'{result.steps} steps'}) "
                                            f"in {result.planning_time:.2f} s")
                     self.scheduler.accept_plan(result, now)
-                self.scheduler.update(now, herders, sheep)
+                sheep_age = max(self.poses.age(name, now) for name in self.sheep_names)
+                self.scheduler.update(now, herders, sheep, sheep_age)
                 request = self.scheduler.take_plan_request()
                 if request is not None:
                     self._start_planning(*request)

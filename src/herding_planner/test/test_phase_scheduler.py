@@ -88,6 +88,33 @@ def test_a_step_unsafe_for_the_measured_sheep_is_not_taken():
     assert scheduler.state.replans >= 1 or scheduler.state.phase == HOLDING
 
 
+def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
+    # The sheep may have wandered since they were measured: Proposition 2's time budget
+    # counts from the poses' stamps. Same state, same step; only the poses' age differs.
+    herders, sheep = MAP.start_herders, MAP.start_sheep
+    durations = {}
+    for age in (0.0, 0.3, 30.0):
+        scheduler = MissionScheduler(MAP, len(herders), MissionConfig())
+        scheduler.start()
+        scheduler.update(0.0, herders, sheep)
+        scheduler.update(0.05, herders, sheep)
+        plan = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=0.02, seed=3)).plan(
+            *scheduler.take_plan_request())
+        assert plan.success
+        scheduler.accept_plan(plan, 0.1)
+        scheduler.update(0.2, herders, sheep, sheep_age=age)
+        s = scheduler.state
+        durations[age] = s.phase_duration if s.phase == HERDING else None
+        if s.phase == HERDING:
+            margin = scheduler.monitor(herders, sheep).min_margin
+            eps_r = np.hypot(*(s.targets - herders).T).max()
+            v_s, slack = scheduler.config.sheep_speed, scheduler.config.step_slack
+            assert margin - 2 * eps_r - v_s * (age + s.phase_duration) > slack
+    assert durations[0.0] is not None
+    assert durations[0.3] is None or durations[0.3] < durations[0.0]
+    assert durations[30.0] is None       # a half-minute-old flock: no step at all
+
+
 def _herding_with(herders, sheep, config=MissionConfig()):
     scheduler = MissionScheduler(MAP, len(herders), config)
     scheduler.start()
