@@ -1,0 +1,71 @@
+"""The no-escape campaign's bookkeeping (benchmarks/no_escape_campaign.py): a mission's
+row comes from its log, an escape is found by the caging core and reported by seed with
+the command that replays it, and a campaign with one fails. The missions themselves are
+the demo's; here their output folders are written by hand, and the "demo" is /bin/true."""
+import importlib.util
+import json
+import pathlib
+import types
+
+import numpy as np
+
+SCRIPT = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "no_escape_campaign.py"
+spec = importlib.util.spec_from_file_location("no_escape_campaign", SCRIPT)
+campaign = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(campaign)
+
+RING = [[1.5 + 0.6 * np.cos(a), 1.5 + 0.6 * np.sin(a)] for a in np.linspace(0, 2 * np.pi, 6, endpoint=False)]
+
+
+def _mission(folder: pathlib.Path, sheep_track, success=True):
+    folder.mkdir(parents=True)
+    lines = [{"type": "meta", "t": 0.0, "map": "lab_small", "herders": [f"herder_{i}" for i in range(6)],
+              "sheep": ["sheep_0"]}]
+    lines += [{"type": "poses", "t": 0.1 * k, "herders": [list(map(float, p)) for p in RING], "sheep": [s]}
+              for k, s in enumerate(sheep_track)]
+    lines += [{"type": "cage", "t": 0.1 * k, "all_caged": True, "min_margin": 0.2, "p_max": 0.3 + 0.01 * k,
+               "sheep": []} for k in range(len(sheep_track))]
+    (folder / "mission.jsonl").write_text("".join(json.dumps(line) + "\n" for line in lines))
+    (folder / "summary.json").write_text(json.dumps({"success": success, "replans": 2, "reason": "x"}))
+
+
+def _args(tmp_path):
+    return types.SimpleNamespace(output=tmp_path, herders=6, time_limit=900.0)
+
+
+def _row(tmp_path, track, seed, success=True):
+    folder = tmp_path / f"lab_small-1sheep-wander-ratio1-seed{seed}"
+    _mission(folder, track, success)
+    return campaign.run_one(_args(tmp_path), "/bin/true", "lab_small", 1, "wander", 1.0, seed)
+
+
+def test_an_escape_is_counted_from_the_log_and_reported_with_its_replay(tmp_path, capsys):
+    stays = _row(tmp_path, [[1.5, 1.5]] * 5, seed=0)
+    leaves = _row(tmp_path, [[1.5, 1.5], [1.5, 1.6], [3.0, 1.5]], seed=1, success=False)
+    assert stays["escapes"] == 0 and stays["caged"] and stays["success"] and stays["replans"] == 2
+    assert leaves["escapes"] == 1 and not leaves["success"]
+    assert leaves["p_max"] == [0.3, 0.31, 0.32]
+    assert "--seed 1" in leaves["replay"] and leaves["replay"].startswith("scripts/run_demo.sh")
+
+    assert campaign.report([stays, leaves], tmp_path) == 1          # an escape fails the campaign
+    out = capsys.readouterr().out
+    assert "ESCAPE: seed 1" in out and "ESCAPE: seed 0" not in out
+    assert "missions completed: 1 of 2; runs with an escape: 1" in out
+    cell = next(line for line in out.splitlines() if line.startswith("lab_small"))
+    assert cell.split()[4:7] == ["2", "1", "1"]                     # runs, done, escapes (seeds pooled)
+    assert (tmp_path / "p_max_by_mode_and_ratio.png").stat().st_size > 0
+
+
+def test_a_mission_without_a_log_is_reported_and_run_again_on_resume(tmp_path, capsys):
+    row = campaign.run_one(_args(tmp_path), "/bin/true", "lab_small", 2, "escape", 4.0, 3)
+    assert row["error"].startswith("no summary or log")
+    assert campaign.cell_of(row) == ()          # --resume does not count it as done
+    assert campaign.report([row], tmp_path) == 1
+    assert "NO LOG:" in capsys.readouterr().out
+
+
+def test_a_mission_gets_more_time_at_a_longer_repulsion():
+    args = types.SimpleNamespace(herders=6, time_limit=900.0)
+    command = campaign.demo_command(args, "lab_clutter", 2, "escape", 8.0, 4, "out")
+    assert command[command.index("--time-limit") + 1] == "4050"     # 900 * (1 + 8) / 2
+    assert command[command.index("--ratio") + 1] == "8" and "--quiet" in command
