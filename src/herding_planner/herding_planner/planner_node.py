@@ -79,7 +79,8 @@ PARAMETERS = (
     ("herder_lost_timeout", 5.0, "a herder the mocap has not seen for this long in a mission, while it sees "
                                  "the others, has failed and the cage is re-formed without it [s]; 0: hold until "
                                  "it is seen again"),
-    ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for pose and command latency [m]"),
+    ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for command latency (the sheep poses' "
+                         "age is counted on top) [m]"),
     ("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) has "
                             "failed [s]; 0: do not watch the bridges"),
     ("mission_record", "", "file that holds the running mission until it ends, so that a restarted planner "
