@@ -35,12 +35,11 @@ from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data)
 from std_msgs.msg import ColorRGBA
 
-from .node_spin import run_node
+from .node_spin import NO_EVENTS_PUB, NO_EVENTS_SUB, run_node
 from .omni_kinematics import OmniBase
 from .phase_expiry import PhaseExpiry
 from .phase_lights import MOVING_PHASES, phase_colour
@@ -49,11 +48,6 @@ from .waypoint_control import WaypointController
 
 PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
-# No QoS-event handlers on the high-rate topics: rclpy puts every handler into the wait
-# set of every spin, which was most of a bridge's CPU on a Pi-class core. The plan
-# topics keep theirs (an incompatible QoS there is worth a warning).
-NO_EVENTS_PUB = dict(event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
-NO_EVENTS_SUB = dict(event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
 
 
 def stamp_seconds(stamp) -> float:

@@ -20,10 +20,20 @@ import signal
 import sys
 
 import rclpy
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+# Keyword arguments for create_publisher / create_subscription on high-rate topics: no
+# QoS-event handlers. rclpy's wait-set executors put every handler into the wait set of
+# every spin; with the default handlers a MultiThreadedExecutor node with 14 subscriptions
+# took 42 % of a core for 8 pose streams at 200 Hz and kept up with only 57 % of them,
+# without them 19 % and 82 % (same machine, busy). Plan topics keep theirs: an
+# incompatible QoS there is worth a warning.
+NO_EVENTS_PUB = dict(event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+NO_EVENTS_SUB = dict(event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
 
 
 def lightest_executor():

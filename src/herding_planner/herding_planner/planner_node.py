@@ -41,6 +41,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profi
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from herding_bridge.node_spin import NO_EVENTS_PUB, NO_EVENTS_SUB
+
 from .background_planning import BackgroundPlanner
 from .bridge_watch import BridgeWatch
 from .maps import MapError, map_from_spec, with_goal
@@ -170,17 +172,18 @@ class PlannerNode(Node):
         poses = MutuallyExclusiveCallbackGroup()
         for name in names:
             self.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: self._on_pose(n, m),
-                                     qos_profile_sensor_data, callback_group=poses)
+                                     qos_profile_sensor_data, callback_group=poses, **NO_EVENTS_SUB)
         if self.bridge_timeout > 0:
             for name in self.herder_names:
                 self.create_subscription(BridgeStatus, f"/{name}/bridge_status",
-                                         lambda _m, n=name: self._on_bridge(n), 10, callback_group=control)
+                                         lambda _m, n=name: self._on_bridge(n), 10, callback_group=control,
+                                         **NO_EVENTS_SUB)
         self.create_service(DeclareHerderFailed, "/herding/declare_herder_failed", self._on_declare_failed,
                             callback_group=control)
         self.phase_pub = self.create_publisher(Phase, "/herding/phase", PLAN_QOS)
         self.waypoint_pub = self.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
-        self.status_pub = self.create_publisher(CageStatus, "/herding/cage_status", 10)
-        self.marker_pub = self.create_publisher(MarkerArray, "/herding/markers", 10)
+        self.status_pub = self.create_publisher(CageStatus, "/herding/cage_status", 10, **NO_EVENTS_PUB)
+        self.marker_pub = self.create_publisher(MarkerArray, "/herding/markers", 10, **NO_EVENTS_PUB)
         self.create_timer(1.0 / p["control_rate"], self._control_tick, callback_group=control)
         self.create_timer(1.0 / p["monitor_rate"], self._monitor_tick, callback_group=control)
         # The phase flag is the bridges' sign of a live link: sent on wall time, so it keeps

@@ -31,7 +31,7 @@ import time
 
 import numpy as np
 
-from herding_bridge.node_spin import catch_stop_signals
+from herding_bridge.node_spin import NO_EVENTS_SUB, catch_stop_signals
 from herding_planner.maps import map_from_spec
 from herding_planner.subject_poses import SubjectPoses
 
@@ -283,7 +283,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
 
     for name in names:
         node.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: on_pose(n, m),
-                                 qos_profile_sensor_data)
+                                 qos_profile_sensor_data, **NO_EVENTS_SUB)
     node.create_subscription(Phase, "/herding/phase", on_phase, plan_qos)
     node.create_subscription(TeamWaypoints, "/herding/waypoints", on_waypoints, plan_qos)
     node.create_subscription(CageStatus, "/herding/cage_status", on_cage, 10)
