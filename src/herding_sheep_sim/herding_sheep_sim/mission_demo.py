@@ -363,6 +363,12 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
                       "simulated_time": round(r.elapsed, 2)}
             if stop_requested:
                 result["reason"] = stopped_by()
+            # The planner sends its last phase flag (DONE, or HOLDING with the reason) before
+            # the action's result, but on another DDS writer: the result can come first.
+            final = PHASES.index("DONE") if r.success else PHASES.index("HOLDING")
+            end = time.monotonic() + 2.0
+            while state["phase"] != final and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.05)
         record()
         writer.write(dict({"type": "result", "t": now()}, **result))
     finally:
