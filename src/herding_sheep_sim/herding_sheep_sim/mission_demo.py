@@ -41,6 +41,8 @@ from .mission_log import MissionLogWriter, finite_or_none, read_mission_log
 from .scenario import default_names, default_start
 
 PHASES = ["IDLE", "ACQUIRING", "HERDING", "REPULSION", "HOLDING", "DONE"]
+GOAL_SETTLE = 1.0             # [s] of wall time between finding the planner and asking it
+GOAL_ANSWER_TIMEOUT = 30.0    # [s] of wall time for its answer
 
 
 def parse_args(argv=None):
@@ -317,11 +319,22 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
             missing = [n for n in herder_names if node.count_publishers(f"/{n}/cmd_vel") == 0]
             if time.monotonic() > deadline:
                 raise RuntimeError(f"no mocap bridge for {missing} within 120 s")
+        # The planner answers on a writer that must have discovered our reader first: on a
+        # busy machine that can take longer than the middleware waits, and the answer is
+        # lost (a campaign mission hung here for 18 min while the planner herded to the end).
+        # So give discovery a moment, and do not wait for the answer forever.
+        settle = time.monotonic() + GOAL_SETTLE
+        while time.monotonic() < settle:
+            spin_starting()
         goal = Herd.Goal()
         goal.goal_region.points = [Point32(x=float(x), y=float(y)) for x, y in herding_map.goal.exterior.coords[:-1]]
         sent = client.send_goal_async(goal, feedback_callback=lambda fb: state.update(feedback=fb.feedback))
+        answer_by = time.monotonic() + GOAL_ANSWER_TIMEOUT
         while not sent.done():
             spin_starting()
+            if time.monotonic() > answer_by:
+                raise RuntimeError(f"the planner did not answer the herding request within {GOAL_ANSWER_TIMEOUT:g} s "
+                                   f"(a lost DDS response?); phase now {PHASES[state['phase']]}: see its log")
         handle = sent.result()
         if not handle.accepted:
             raise RuntimeError("the planner refused the herding request")
