@@ -79,7 +79,19 @@ def run_one(args, executable, herding_map, sheep, mode, ratio, seed) -> dict:
     out = args.output / f"{herding_map}-{sheep}sheep-{mode}-ratio{ratio:g}-seed{seed}"
     command = demo_command(args, herding_map, sheep, mode, ratio, seed, out)
     started = time.monotonic()
-    done = subprocess.run([executable, *command[1:]], capture_output=True, text=True)
+    demo = subprocess.Popen([executable, *command[1:]], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        stdout, stderr = demo.communicate()
+    except KeyboardInterrupt:
+        # Let the mission stop its nodes and write its summary (Ctrl-C in a terminal has
+        # reached it too; a signal to this process alone has not), then stop the campaign.
+        demo.send_signal(signal.SIGINT)
+        try:
+            demo.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            demo.kill()
+        raise
+    done = subprocess.CompletedProcess(demo.args, demo.returncode, stdout, stderr)
     if done.returncode in (-signal.SIGINT, 128 + signal.SIGINT):
         raise KeyboardInterrupt        # Ctrl-C reached the mission too: stop the campaign
     row = {"map": herding_map, "sheep": sheep, "mode": mode, "ratio": ratio, "seed": seed, "output": str(out),

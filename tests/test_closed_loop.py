@@ -2,8 +2,11 @@
 herds a sheep into the goal on a small map, and no sheep escapes -- checked here from the
 mission log with the caging core, independently of what the planner reports."""
 import json
+import os
+import pathlib
 import signal
 import subprocess
+import time
 
 import numpy as np
 
@@ -105,3 +108,53 @@ def test_ctrl_c_stops_the_demo_with_its_log_figures_and_summary(tmp_path):
     log = read_mission_log(out / "mission.jsonl")
     assert check_escapes(log).escapes == 0
     assert (out / "trajectories.png").stat().st_size > 10_000
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for stat in pathlib.Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+def _running(pid: int) -> bool:
+    """Alive and not a zombie (the orphans' new parent may be slow to reap them)."""
+    try:
+        return pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_a_demo_killed_outright_leaves_no_node_running(tmp_path):
+    # SIGKILL gives the demo no chance to stop its nodes: they must stop by themselves
+    # (each is told when its parent dies), the bridges with their last zero to the wheels.
+    out = tmp_path / "mission"
+    run = subprocess.Popen([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+                            "--herders", "4", "--sheep", "1", "--output", str(out)],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    nodes = []
+    try:
+        for line in run.stdout:
+            if line.startswith("[t="):         # the mission runs: every node is up
+                break
+        nodes = _children(run.pid)
+        assert len(nodes) >= 7, nodes          # world, sheep, planner, 4 bridges
+        run.kill()
+        run.wait(10)
+        deadline = time.monotonic() + 20
+        while any(_running(pid) for pid in nodes) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        left = [pid for pid in nodes if _running(pid)]
+        assert not left, f"nodes still running after the demo was killed: {left}"
+    finally:
+        if run.poll() is None:
+            run.kill()
+        for pid in nodes:
+            if _running(pid):
+                os.kill(pid, signal.SIGKILL)
+    assert "the bridge is shutting down" in (out / "logs" / "bridge_herder_0.log").read_text()

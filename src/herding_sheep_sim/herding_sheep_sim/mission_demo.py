@@ -16,6 +16,7 @@ silent, and the planner must notice and re-form the cage (paper Fig. 15).
 from __future__ import annotations
 
 import argparse
+import ctypes
 import datetime
 import fcntl
 import json
@@ -40,6 +41,7 @@ from .mission_figures import p_max_figure, trajectory_figure
 from .mission_log import MissionLogWriter, finite_or_none, read_mission_log
 from .scenario import default_names, default_start
 
+PR_SET_PDEATHSIG = 1          # linux/prctl.h
 PHASES = ["IDLE", "ACQUIRING", "HERDING", "REPULSION", "HOLDING", "DONE"]
 GOAL_SETTLE = 1.0             # [s] of wall time between finding the planner and asking it
 GOAL_ANSWER_TIMEOUT = 30.0    # [s] of wall time for its answer
@@ -123,6 +125,15 @@ def _list(values) -> str:
     return "[" + ",".join(str(v) for v in values) + "]"
 
 
+def _stop_with_parent() -> None:
+    """In a node's process before it runs: SIGINT (a clean stop) when the demo dies, even
+    by SIGKILL, so that no node is left running without it (Linux's PR_SET_PDEATHSIG)."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGINT)
+    except (OSError, AttributeError):
+        pass      # not Linux: the demo's own stop() is all there is
+
+
 class Processes:
     def __init__(self, log_dir: pathlib.Path):
         self.log_dir = log_dir
@@ -132,7 +143,8 @@ class Processes:
     def start(self, name: str, argv: list[str]) -> None:
         log = open(self.log_dir / f"{name}.log", "wb")
         popen = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                 env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True)
+                                 env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True,
+                                 preexec_fn=_stop_with_parent)
         self.running.append((name, popen))
 
     def dead(self) -> list[str]:
