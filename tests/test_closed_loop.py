@@ -85,11 +85,16 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
     assert log.result["success"]
 
 
+def _start_demo(out):
+    """The small demo (its default time limit), its progress lines readable as they come."""
+    return subprocess.Popen([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+                             "--herders", "4", "--sheep", "1", "--output", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
 def test_ctrl_c_stops_the_demo_with_its_log_figures_and_summary(tmp_path):
     out = tmp_path / "mission"
-    run = subprocess.Popen([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
-                            "--herders", "4", "--sheep", "1", "--output", str(out)],
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    run = _start_demo(out)
     lines = []
     try:
         for line in run.stdout:            # progress lines: "[t=  8.1 s] HERDING ..."
@@ -134,9 +139,7 @@ def test_a_demo_killed_outright_leaves_no_node_running(tmp_path):
     # SIGKILL gives the demo no chance to stop its nodes: they must stop by themselves
     # (each is told when its parent dies), the bridges with their last zero to the wheels.
     out = tmp_path / "mission"
-    run = subprocess.Popen([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
-                            "--herders", "4", "--sheep", "1", "--output", str(out)],
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    run = _start_demo(out)
     nodes = []
     try:
         for line in run.stdout:
