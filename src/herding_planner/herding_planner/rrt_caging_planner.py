@@ -287,11 +287,11 @@ class CagingPlanner:
         full = tree.configs[k]
         c = full[free]
         flock = tree.sheep[k].mean(axis=0)
-        if self._releasing:      # close the cage about the flock, inside the fixed herders
+        # Reshape where the flock is (a wider cage takes longer steps; when releasing, close
+        # the cage about the flock inside the fixed herders) ...
+        if self._releasing or rng.random() < 0.3:
             centre = flock
-        elif rng.random() < 0.3:   # reshape where the flock is (a wider cage takes longer steps)
-            centre = flock
-        else:                    # or move on along the path
+        else:                    # ... or move on along the path
             centre, _, _ = path.at(tree.progress[k] + rng.uniform(0.2, 1.0) * self._diameter)
         n = len(c)
         if self._releasing or rng.random() < 0.6:
