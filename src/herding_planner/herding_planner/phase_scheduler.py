@@ -6,6 +6,12 @@
   the cage is taken as acquired; otherwise Algorithm 1 (smallest cage) or 2 (fewest
   herders) gives targets, the team drives there (ACQUIRING), and the cage is verified
   again on arrival. Herders left out of the team hold their positions.
+* Widening (before each planning attempt): a measured cage below ``recovery_margin``
+  is first reshaped in place, one herding phase at a time, each move checked like a
+  path step (below) and followed by repulsion, until it is that wide, or no small move
+  widens it, or after ``max_recovery_steps`` (margin_recovery.py): the planner's steps
+  are bounded by the margin, so from a worn cage the path would creep, or could not
+  leave the start at all.
 * Planning (HOLDING while it runs): the RRT caging planner from the measured state.
   The node runs it in the background (:meth:`take_plan_request` / :meth:`accept_plan`).
 * Each step k -> k+1 of the path is checked *for the measured sheep and herders* with
@@ -19,6 +25,8 @@
   If not, a shorter move toward the same cage is tried (half, quarter); if none is
   safe the herders hold for a repulsion phase (the flock settles away from them), and
   after ``max_holds`` holds in a row the path is re-planned from the measured state.
+  After ``max_replans`` re-plans and failed attempts in a row (no full path step in
+  between) the mission gives up.
 * The live monitor (:meth:`monitor`, called at a fixed rate and at every phase
   boundary) verifies the cage with the measured positions; a lost cage stops the
   herders and sends the mission back to acquisition.
@@ -51,6 +59,7 @@ from .cage_acquisition import AcquisitionProblem, acquire_fewest_herders, acquir
 from .cage_monitor import CageMonitor
 from .cage_verification import CageReport, verify_cage
 from .maps import HerdingMap, with_robot_obstacles
+from .margin_recovery import widening_move
 from .points import non_negative, positive
 from .rrt_caging_planner import PlanResult, fixed_herders_released
 from .safe_moves import check_move
@@ -71,6 +80,8 @@ class MissionConfig:
     settle_time: float = 0.3           # herding time beyond eps_r / v_r, for the controllers to arrive [s]
     arrival_tolerance: float = 0.03    # acquisition ends when every herder is this close [m]
     max_holds: int = 2                 # holds in a row before re-planning
+    # Re-plans and failed planning attempts in a row, with no full path step in between,
+    # before the mission gives up (a mission that keeps advancing may re-plan more often).
     max_replans: int = 20
     max_acquisitions: int = 5
     # A step must beat Proposition 2 by this much [m]: poses are some tens of ms old when
@@ -78,6 +89,11 @@ class MissionConfig:
     # repulsion (up to v_R = 0.2 m/s) covers about this far.
     step_slack: float = 0.02
     standing_tolerance: float = 0.05   # a failed herder farther than this from where it failed has moved [m]
+    # A cage measured below this margin is widened in place before planning [m]; 0 = never.
+    # Well below the planner's min_cage_margin: a start below that is the planner's floor
+    # for the whole path, and a cage widened to it could not squeeze through a passage.
+    recovery_margin: float = 0.06
+    max_recovery_steps: int = 40       # widening moves before one planning attempt, at most
 
     def __post_init__(self):
         positive(self.herder_speed, "herder_speed")
@@ -86,11 +102,12 @@ class MissionConfig:
         positive(self.safety_margin, "safety_margin")
         non_negative(self.settle_time, "settle_time")
         non_negative(self.step_slack, "step_slack")
+        non_negative(self.recovery_margin, "recovery_margin")
         positive(self.arrival_tolerance, "arrival_tolerance")
         if self.acquisition not in ACQUISITION_MODES:
             raise ValueError(f"acquisition must be one of {ACQUISITION_MODES}, got {self.acquisition!r}")
-        if self.max_holds < 1 or self.max_replans < 0 or self.max_acquisitions < 1:
-            raise ValueError("max_holds and max_acquisitions must be >= 1, max_replans >= 0")
+        if self.max_holds < 1 or self.max_replans < 0 or self.max_acquisitions < 1 or self.max_recovery_steps < 0:
+            raise ValueError("max_holds and max_acquisitions must be >= 1, max_replans and max_recovery_steps >= 0")
 
 
 @dataclass
@@ -104,10 +121,12 @@ class MissionState:
     herding_duration: float = 0.0
     path_index: int = 0
     path_length: int = 0
-    replans: int = 0
+    replans: int = 0                        # in the whole mission
+    replans_in_a_row: int = 0               # since the last full path step
     acquisitions: int = 0
     holds: int = 0
-    steps: int = 0                          # herding phases executed
+    widenings: int = 0                      # widening moves before this planning attempt
+    steps: int = 0                          # herding phases executed (path steps and widening moves)
     finished: bool = False
     success: bool = False
     team: tuple[int, ...] = ()
@@ -171,6 +190,7 @@ class MissionScheduler:
     def accept_plan(self, result: PlanResult, now: float) -> None:
         if self._stage != "planning":
             return
+        self.state.widenings = 0
         if result.success and result.steps > 0:
             self._plan = result
             self.state.path_index, self.state.path_length = 0, result.steps
@@ -183,11 +203,13 @@ class MissionScheduler:
             self._stage = "step"
         else:
             self.state.replans += 1
+            self.state.replans_in_a_row += 1
             self._event(now, f"planning failed: {result.reason}")
             if result.unreachable:
                 self._finish(now, False, result.reason)
-            elif self.state.replans > self.config.max_replans:
-                self._finish(now, False, f"no caging path after {self.state.replans} attempts: {result.reason}")
+            elif self.state.replans_in_a_row > self.config.max_replans:
+                self._finish(now, False, f"no caging path after {self.state.replans_in_a_row} attempts in a row: "
+                                         f"{result.reason}")
             else:   # the flock settles away from the herders before the next attempt
                 self._stage = "plan"
                 self._set(REPULSION, self._hold_time, f"planning failed, holding: {result.reason}", now)
@@ -296,9 +318,17 @@ class MissionScheduler:
         elif self._stage == "acquiring":
             self._check_acquired(now, herders, sheep)
         elif self._stage == "plan":
+            if s.phase == HERDING:    # a widening move ends: repulsion, herders still
+                self._set(REPULSION, self.config.repulsion_ratio * s.herding_duration, "repulsion", now)
+                return
             self._leave_behind(now, herders, sheep)
             self._members = members = self.members(herders)
-            fixed = np.array([i in self.standing for i in members])
+            fixed = self._fixed(members)
+            if self._widen(now, herders, sheep, members, fixed):
+                return
+            if s.widenings:
+                self._event(now, f"cage widened in {s.widenings} moves to margin "
+                                 f"{verify_cage(herders[members], sheep).min_margin:.3f} m")
             self._plan_request = (herders[members].copy(), sheep.copy(), fixed)
             self._held_positions = herders.copy()
             self._stage = "planning"
@@ -381,15 +411,51 @@ class MissionScheduler:
     def _plan_from_this_cage(self, now, event: str, reason: str):
         """Keep the measured cage: the available herders plan from where they stand."""
         self.state.team = tuple(self.available)
+        self.state.widenings = 0
         self._reforming = False
         self._event(now, event)
         self._stage = "plan"
         self._set(HOLDING, 0.0, reason, now)
 
+    def _widen(self, now, herders, sheep, members, fixed) -> bool:
+        """One widening move (margin_recovery.py) of a measured cage below
+        ``recovery_margin`` as a herding phase, checked like a path step; True if one was
+        started."""
+        s, cfg = self.state, self.config
+        c0 = herders[members]
+        report = verify_cage(c0, sheep)
+        if not report.all_caged or report.min_margin >= cfg.recovery_margin or s.widenings >= cfg.max_recovery_steps:
+            return False
+        # The largest eps_r with eps_r / v_r < T_max (_herding_duration), a little inside it.
+        budget = 0.9 * ((report.min_margin - cfg.step_slack - cfg.sheep_speed * self._sheep_age)
+                        / (2.0 + cfg.sheep_speed / cfg.herder_speed))
+        move = (widening_move(c0, sheep, budget, self.planning_map.workspace, movable=~fixed)
+                if budget > 0 else None)
+        if move is None:
+            return False
+        safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)
+        duration = self._herding_duration(safety) if safety.safe else None
+        if duration is None:
+            return False
+        if s.widenings == 0:
+            self._event(now, f"widening the cage before planning (margin {report.min_margin:.3f} m, "
+                             f"wanted {cfg.recovery_margin} m)")
+        s.widenings += 1
+        s.steps += 1
+        targets = herders.copy()
+        targets[members] = move.configuration
+        self._set(HERDING, duration, f"widening the cage (margin {report.min_margin:.3f} m)", now, targets, duration)
+        return True
+
+    def _fixed(self, members) -> np.ndarray:
+        """Per member: a failed herder standing in the cage (it cannot move)."""
+        return np.array([i in self.standing for i in members])
+
     def _check_acquired(self, now, herders, sheep):
         report = verify_cage(herders[list(self.state.team)], sheep)
         if report.all_caged:
             self._event(now, f"cage acquired (margin {report.min_margin:.3f} m)")
+            self.state.widenings = 0
             self._stage = "plan"
         else:
             self._event(now, "acquisition ended without a cage: trying again")
@@ -434,6 +500,7 @@ class MissionScheduler:
         s.holds = 0
         if fraction == 1.0:
             s.path_index += 1
+            s.replans_in_a_row = 0
         targets = self._held_positions.copy() if self._held_positions is not None else herders.copy()
         targets[team] = c1
         s.steps += 1
@@ -458,11 +525,12 @@ class MissionScheduler:
 
     def _replan(self, now, why: str):
         self.state.replans += 1
+        self.state.replans_in_a_row += 1
         self._event(now, f"re-planning: {why}")
-        if self.state.replans > self.config.max_replans:
-            self._finish(now, False, f"gave up after {self.config.max_replans} re-plans: {why}")
+        if self.state.replans_in_a_row > self.config.max_replans:
+            self._finish(now, False, f"gave up after {self.config.max_replans} re-plans in a row: {why}")
             return
-        self.state.holds = 0
+        self.state.holds = self.state.widenings = 0
         self._stage = "plan"
         self._set(HOLDING, 0.0, f"re-planning: {why}", now)
 

@@ -81,6 +81,9 @@ PARAMETERS = (
     ("herder_lost_timeout", 5.0, "a herder the mocap has not seen for this long in a mission, while it sees "
                                  "the others, has failed and the cage is re-formed without it [s]; 0: hold until "
                                  "it is seen again"),
+    ("recovery_margin", 0.06, "a cage measured below this margin is first widened in place, in safe moves, "
+                              "before each planning attempt, so that the plan's steps are not all tiny [m]; "
+                              "0: never"),
     ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for command latency (the sheep poses' "
                          "age is counted on top) [m]"),
     ("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) has "
@@ -129,7 +132,7 @@ class PlannerNode(Node):
             self.map = with_goal(self.map, _polygon_from_flat(p["goal_region"]))
         self.mission_config = MissionConfig(p["herder_speed"], p["sheep_speed"], p["repulsion_ratio"],
                                             p["safety_margin"], p["acquisition_mode"],
-                                            step_slack=p["step_slack"])
+                                            step_slack=p["step_slack"], recovery_margin=p["recovery_margin"])
         diameter = self.map.workspace.diameter
         if p["safety_margin"] >= diameter:
             raise ValueError(f"safety_margin {p['safety_margin']} m is larger than the map ({diameter:.2f} m)")

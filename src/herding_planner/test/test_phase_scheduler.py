@@ -6,7 +6,7 @@ import pytest
 from herding_planner.maps import shipped_map
 from herding_planner.phase_scheduler import (ACQUIRING, DONE, HERDING, HOLDING, REPULSION, MissionConfig,
                                              MissionScheduler)
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
 
 MAP = shipped_map("lab_small")
 
@@ -57,6 +57,8 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
             eps_r = np.hypot(*(s.targets - c).T).max()
             margin = scheduler.monitor(c, f).min_margin
             assert margin - 2 * eps_r - config.sheep_speed * s.phase_duration > config.step_slack
+            if "of it" not in s.reason:              # a full path step: the count in a row starts over
+                assert s.replans_in_a_row == 0
             c = s.targets.copy()                     # the herders arrive
             herding = s.phase_duration
             t += herding
@@ -86,6 +88,23 @@ def test_a_step_unsafe_for_the_measured_sheep_is_not_taken():
         scheduler.update(0.2 + k, herders, near[None])
         assert scheduler.state.phase != HERDING
     assert scheduler.state.replans >= 1 or scheduler.state.phase == HOLDING
+
+
+def test_the_mission_gives_up_after_max_replans_failed_attempts_in_a_row():
+    herders, sheep = MAP.start_herders, MAP.start_sheep
+    scheduler = MissionScheduler(MAP, len(herders), MissionConfig(max_replans=2))
+    scheduler.start()
+    t = 0.0
+    for attempt in range(1, 4):
+        request = None
+        while request is None:
+            scheduler.update(t, herders, sheep)
+            request = scheduler.take_plan_request()
+            t += 0.5
+        scheduler.accept_plan(PlanResult(False, "time out"), t)
+        assert scheduler.state.replans_in_a_row == scheduler.state.replans == attempt
+        assert scheduler.state.finished == (attempt == 3)
+    assert "3 attempts in a row" in scheduler.state.reason and scheduler.state.phase == HOLDING
 
 
 def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
@@ -164,13 +183,63 @@ def test_a_failed_herder_that_is_gone_leaves_the_others_to_re_form_the_cage():
     scheduler.declare_failed(2, 0.3, "declared failed", position=None)
     lost = herders.copy()
     lost[2] = np.nan
-    scheduler.update(0.35, lost, sheep)
-    scheduler.update(0.4, lost, sheep)
-    members, flock, fixed = scheduler.take_plan_request()
-    assert len(members) == 4 and not fixed.any()
-    assert np.allclose(members, herders[[0, 1, 3, 4]])
     report = scheduler.monitor(lost, sheep)
     assert report.all_caged and set(report.sheep[0].chain) <= {0, 1, 3, 4}
+    # Four of a ring of five leave a thin cage: it is widened before the others plan.
+    assert report.min_margin < scheduler.config.recovery_margin
+    (members, flock, fixed), lost = _widen_until_plan_request(scheduler, lost, sheep, 0.35)
+    assert len(members) == 4 and not fixed.any()
+    assert np.allclose(members, lost[[0, 1, 3, 4]]) and np.isnan(lost[2]).all()
+    assert scheduler.monitor(lost, sheep).min_margin >= scheduler.config.recovery_margin
+
+
+def _widen_until_plan_request(scheduler, herders, sheep, t):
+    """Run widening moves (the herders arrive, the sheep stay) until a plan is asked for:
+    (the request, where the herders are then). Every move must pass Proposition 2 with
+    the slack for the phase as commanded, and keep the cage."""
+    config, herders = scheduler.config, herders.copy()
+    for _ in range(4 * config.max_recovery_steps):
+        scheduler.update(t, herders, sheep)
+        request = scheduler.take_plan_request()
+        if request is not None:
+            return request, herders
+        s = scheduler.state
+        if s.phase == HERDING:
+            assert "widening the cage" in s.reason
+            moving = np.isfinite(herders).all(axis=1)
+            margin = scheduler.monitor(herders, sheep).min_margin
+            eps_r = np.hypot(*(s.targets[moving] - herders[moving]).T).max()
+            assert margin - 2 * eps_r - config.sheep_speed * s.phase_duration > config.step_slack
+            herders[moving] = s.targets[moving]
+            assert scheduler.monitor(herders, sheep).min_margin > margin
+        t += max(s.phase_duration, 0.05)
+    raise AssertionError("no plan request")
+
+
+def test_a_thin_cage_is_widened_in_safe_moves_before_planning():
+    # One sheep far off the centre of a ring of six: a margin of a few centimetres.
+    sheep = np.array([[1.5, 1.5]])
+    a = 2 * np.pi * np.arange(6) / 6
+    herders = sheep[0] + [0.26, 0.0] + 0.6 * np.c_[np.cos(a), np.sin(a)]
+    config = MissionConfig(safety_margin=0.03, recovery_margin=0.1)
+    scheduler = MissionScheduler(MAP, len(herders), config)
+    start = scheduler.monitor(herders, sheep).min_margin
+    assert config.step_slack < start < 0.05
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    assert any("already caged" in e for e in scheduler.state.events)
+    (members, flock, fixed), herders = _widen_until_plan_request(scheduler, herders, sheep, 0.05)
+    assert np.allclose(members, herders) and np.allclose(flock, sheep)
+    assert scheduler.monitor(herders, sheep).min_margin >= config.recovery_margin
+    events = scheduler.state.events
+    assert any("widening the cage before planning" in e for e in events)
+    assert any("cage widened in" in e for e in events)
+    # Without widening the same cage is planned from as it stands.
+    plain = MissionScheduler(MAP, len(herders), MissionConfig(safety_margin=0.03, recovery_margin=0.0))
+    plain.start()
+    plain.update(0.0, herders, sheep)
+    plain.update(0.05, herders, sheep)
+    assert plain.take_plan_request() is not None
 
 
 def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle():
