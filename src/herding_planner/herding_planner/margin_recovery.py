@@ -90,7 +90,7 @@ def _widening_direction(herders, sheep, report, movable, max_step: float):
 def widening_move(herders, sheep, max_step: float, workspace: Workspace, movable=None,
                   min_gain: float = 1e-3, potential: DistancePotential = DEFAULT_POTENTIAL,
                   grid=None) -> WideningMove | None:
-    """The move (every herder less than ``max_step`` [m]) that widens the margin most,
+    """The move (every herder at most ``max_step`` [m]) that widens the margin most,
     or None if none gains ``min_gain`` [m] (the cage is as wide as small moves make it,
     or the flock is not caged now).
 
