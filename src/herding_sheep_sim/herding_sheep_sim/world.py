@@ -1,8 +1,11 @@
 """The simulated world: robots as discs that execute velocity commands (no ROS).
 
 Every body (herder or sheep) is a disc of radius ``robot_radius`` [m] with a speed
-limit [m/s]. A command holds until it is replaced or older than ``command_timeout``
-(then the robot stops, as a robot's motor driver would). Herders are commanded in
+limit [m/s]. A command holds until it is replaced or older than the body's
+``command_timeout``, else the world's (then the robot stops, as a robot's motor driver
+would). A sheep's command is one decision of its model for one control period: give
+sheep a timeout of a few periods, so that a sheep node that stalls leaves its sheep
+standing instead of running on along a heading that has gone stale. Herders are commanded in
 their body frame (the bridge's cmd_vel), sheep in the world frame. A step moves each
 body by its (speed-limited) velocity; a move that would put a disc into an obstacle,
 outside the bounds or into another disc is reduced to its slide along one axis, or
@@ -33,6 +36,7 @@ class Body:
     command_frame: str = "world"
     command_time: float = -math.inf
     path: float = field(default=0.0)   # distance travelled [m]
+    command_timeout: float | None = None   # [s]; None: the world's
 
 
 class World:
@@ -72,7 +76,8 @@ class World:
         return ""
 
     def _world_velocity(self, body: Body) -> tuple[float, float, float]:
-        if self.time - body.command_time > self.command_timeout:
+        timeout = self.command_timeout if body.command_timeout is None else body.command_timeout
+        if self.time - body.command_time > timeout:
             return 0.0, 0.0, 0.0
         vx, vy, wz = body.command
         if body.command_frame != "world":

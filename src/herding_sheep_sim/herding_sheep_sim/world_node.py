@@ -57,7 +57,10 @@ class SimulatedWorld(Node):
             ("robot_radius", 0.12, "disc radius of every robot [m]"),
             ("herder_max_speed", 0.3, "herders' physical speed limit [m/s]"),
             ("sheep_max_speed", 0.25, "sheep's physical speed limit [m/s]"),
-            ("command_timeout", 0.5, "a robot stops when its last command is older [s]"),
+            ("command_timeout", 0.5, "a herder stops when its last command is older [s]"),
+            ("sheep_command_timeout", 0.15, "a sheep stops when its last command is older [s]: a few of the sheep "
+                                            "node's control periods, so that a stalled sheep node does not leave "
+                                            "its sheep running on a stale heading"),
             ("rate", 100.0, "simulation step and pose rate [Hz of simulated time]"),
             ("real_time_factor", 1.0, "simulated seconds per wall second"),
             ("mocap_noise", 0.0, "standard deviation of the position noise [m]"),
@@ -75,11 +78,13 @@ class SimulatedWorld(Node):
             ring, cluster = default_start(herding_map, len(herders), len(sheep))
         h_start = ring.tolist() if list(p["herder_start"]) == [0.0] else _pairs(p["herder_start"], "herder_start", len(herders))
         s_start = cluster.tolist() if list(p["sheep_start"]) == [0.0] else _pairs(p["sheep_start"], "sheep_start", len(sheep))
-        for name in ("rate", "real_time_factor", "herder_max_speed", "sheep_max_speed", "command_timeout"):
+        for name in ("rate", "real_time_factor", "herder_max_speed", "sheep_max_speed", "command_timeout",
+                     "sheep_command_timeout"):
             if not p[name] > 0:
                 raise ValueError(f"{name} must be > 0, got {p[name]}")
         bodies = ([Body(n, HERDER, x, y, max_speed=p["herder_max_speed"]) for n, (x, y) in zip(herders, h_start)]
-                  + [Body(n, SHEEP, x, y, max_speed=p["sheep_max_speed"]) for n, (x, y) in zip(sheep, s_start)])
+                  + [Body(n, SHEEP, x, y, max_speed=p["sheep_max_speed"], command_timeout=p["sheep_command_timeout"])
+                     for n, (x, y) in zip(sheep, s_start)])
         self.world = World(herding_map.workspace, bodies, p["robot_radius"], p["command_timeout"])
         self.mocap = MocapModel(p["mocap_noise"], p["mocap_latency"], p["mocap_dropout"],
                                 tuple(MocapFault.parse(f) for f in p["mocap_faults"] if f), p["seed"])
