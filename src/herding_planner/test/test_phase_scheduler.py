@@ -228,9 +228,9 @@ def test_a_thin_cage_is_widened_in_safe_moves_before_planning():
     scheduler.start()
     scheduler.update(0.0, herders, sheep)
     assert any("already caged" in e for e in scheduler.state.events)
-    (members, flock, fixed), herders = _widen_until_plan_request(scheduler, herders, sheep, 0.05)
-    assert np.allclose(members, herders) and np.allclose(flock, sheep)
-    assert scheduler.monitor(herders, sheep).min_margin >= config.recovery_margin
+    (members, flock, fixed), widened = _widen_until_plan_request(scheduler, herders, sheep, 0.05)
+    assert np.allclose(members, widened) and np.allclose(flock, sheep)
+    assert scheduler.monitor(widened, sheep).min_margin >= config.recovery_margin
     events = scheduler.state.events
     assert any("widening the cage before planning" in e for e in events)
     assert any("cage widened in" in e for e in events)
@@ -239,7 +239,8 @@ def test_a_thin_cage_is_widened_in_safe_moves_before_planning():
     plain.start()
     plain.update(0.0, herders, sheep)
     plain.update(0.05, herders, sheep)
-    assert plain.take_plan_request() is not None
+    members, _, _ = plain.take_plan_request()
+    assert np.allclose(members, herders)
 
 
 def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle():
