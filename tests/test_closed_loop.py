@@ -40,14 +40,17 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
 
 
 def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_path):
-    # While herding, herder_2 is reported 1 m off for 0.1 s (a jump), the sheep is occluded
+    # While herding, herder_2 is reported 1 m off for 0.2 s (a jump; 20 poses, fewer than the
+    # planner's 25 that would confirm it, and long enough that a planner busy with a tick
+    # still reads one: its sensor-data QoS keeps the last 5 poses per subject, 50 ms, and
+    # with 0.1 s one CI run missed them all), the sheep is occluded
     # for 2.5 s (reported at the origin), later a herder's pose turns NaN for 1.5 s;
     # throughout, 10 % of the poses are lost and every pose is 20 ms late.
     out = tmp_path / "mission"
     run = subprocess.run([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
                           "--herders", "4", "--sheep", "1", "--time-limit", "240", "--output", str(out),
                           "--mocap-dropout", "0.1", "--mocap-latency", "0.02",
-                          "--mocap-fault", "herder_2:jump:25:25.1",
+                          "--mocap-fault", "herder_2:jump:25:25.2",
                           "--mocap-fault", "sheep_0:origin:20:22.5", "--mocap-fault", "herder_1:nan:30:31.5"],
                          capture_output=True, text=True, timeout=280)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
