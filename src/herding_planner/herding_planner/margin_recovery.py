@@ -28,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import linprog
 
-from .cage_verification import verify_cage
+from .cage_verification import CageReport, verify_cage
 from .points import as_points, positive
 from .potential import DEFAULT_POTENTIAL, DistancePotential
 from .team_motion import motion_is_free
@@ -89,20 +89,22 @@ def _widening_direction(herders, sheep, report, movable, max_step: float):
 
 def widening_move(herders, sheep, max_step: float, workspace: Workspace, movable=None,
                   min_gain: float = 1e-3, potential: DistancePotential = DEFAULT_POTENTIAL,
-                  grid=None) -> WideningMove | None:
+                  report: CageReport | None = None) -> WideningMove | None:
     """The move (every herder at most ``max_step`` [m]) that widens the margin most,
     or None if none gains ``min_gain`` [m] (the cage is as wide as small moves make it,
     or the flock is not caged now).
 
     ``movable``: (n,) booleans, the herders that may move (default all); the others
     keep their places. The move is collision-free with the map and keeps the herders
-    two robot radii apart (team_motion.motion_is_free).
+    two robot radii apart (team_motion.motion_is_free). ``report`` may pass an existing
+    verification of (herders, sheep).
     """
     herders = as_points(herders, "herders")
     sheep = as_points(sheep, "sheep")
     positive(max_step, "max_step")
     movable = np.ones(len(herders), dtype=bool) if movable is None else np.asarray(movable, dtype=bool)
-    report = verify_cage(herders, sheep, potential)
+    if report is None:
+        report = verify_cage(herders, sheep, potential)
     if not report.all_caged or not movable.any():
         return None
     best = None
@@ -115,7 +117,7 @@ def widening_move(herders, sheep, max_step: float, workspace: Workspace, movable
             c1 = herders + share * direction
             margin = cage_margin(c1, sheep, potential)
             if margin - report.min_margin >= min_gain and (best is None or margin > best.margin) \
-                    and motion_is_free(workspace, herders, c1, grid):
+                    and motion_is_free(workspace, herders, c1):
                 best = WideningMove(c1, margin, margin - report.min_margin)
         if best is not None:
             return best

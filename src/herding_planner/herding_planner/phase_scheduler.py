@@ -429,7 +429,7 @@ class MissionScheduler:
         # The largest eps_r with eps_r / v_r < T_max (_herding_duration), a little inside it.
         budget = 0.9 * ((report.min_margin - cfg.step_slack - cfg.sheep_speed * self._sheep_age)
                         / (2.0 + cfg.sheep_speed / cfg.herder_speed))
-        move = (widening_move(c0, sheep, budget, self.planning_map.workspace, movable=~fixed)
+        move = (widening_move(c0, sheep, budget, self.planning_map.workspace, movable=~fixed, report=report)
                 if budget > 0 else None)
         if move is None:
             return False
