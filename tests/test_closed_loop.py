@@ -138,6 +138,37 @@ def _running(pid: int) -> bool:
         return False
 
 
+def _niceness_and_name(pid: int) -> tuple[int, str]:
+    stat = pathlib.Path(f"/proc/{pid}/stat").read_text()
+    fields = stat.rsplit(")", 1)[1].split()       # fields[0] is stat's field 3: nice is field 19
+    command = pathlib.Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+    return int(fields[16]), " ".join(part.decode() for part in command[:2])
+
+
+def test_the_demo_runs_the_simulation_at_a_lower_priority_than_the_planner(tmp_path):
+    # The stand-ins for the robots and the mocap must not take the planner's CPU (its
+    # planning attempts would last several times their CPU budget in simulated time).
+    out = tmp_path / "mission"
+    run = _start_demo(out)
+    try:
+        for line in run.stdout:
+            if line.startswith("[t="):
+                break
+        own = os.nice(0)
+        nodes = [_niceness_and_name(pid) for pid in _children(run.pid)]
+        planner = [n for n, name in nodes if name.endswith("/planner")]
+        simulation = [n for n, name in nodes if not name.endswith("/planner")]
+        assert planner == [own], nodes
+        assert len(simulation) >= 6 and set(simulation) == {min(own + 19, 19)}, nodes   # world, sheep, 4 bridges
+    finally:
+        run.send_signal(signal.SIGINT)
+        try:
+            run.communicate(timeout=60)
+        finally:
+            if run.poll() is None:
+                run.kill()
+
+
 def test_a_demo_killed_outright_leaves_no_node_running(tmp_path):
     # SIGKILL gives the demo no chance to stop its nodes: they must stop by themselves
     # (each is told when its parent dies), the bridges with their last zero to the wheels.

@@ -6,7 +6,9 @@ monitor). Here each planning attempt runs in a child process forked from a
 "forkserver" that has the planning modules loaded already; the result comes back
 through a pipe. :meth:`BackgroundPlanner.stop` ends an attempt that is no longer wanted.
 The child runs at a lower CPU priority (``PLANNING_NICENESS``): on a busy machine the
-herders' control comes first, the planning time limit is wall time either way.
+node's control of the herders comes first, and the planning time limit counts the child's
+own CPU time. (Nice values order processes within one session's scheduling group on
+Linux with autogroups: the child stays in the node's.)
 """
 from __future__ import annotations
 
@@ -26,7 +28,7 @@ _CONTEXT.set_forkserver_preload([__name__])
 
 
 def _plan(connection, herding_map, config, herders, sheep, fixed) -> None:
-    # Control (bridges, world, the node itself) comes first on a busy machine.
+    # The node's own control (poses, heartbeats, the monitor) comes first on a busy machine.
     os.nice(PLANNING_NICENESS)
     try:
         # Failed herders standing in the cage: first close it without them.

@@ -61,6 +61,9 @@ def parse_args(argv=None):
     parser.add_argument("--real-time-factor", type=float, default=2.0, help="simulated seconds per wall second")
     parser.add_argument("--pose-rate", type=float, default=100.0, help="mocap rate [Hz]")
     parser.add_argument("--time-limit", type=float, default=600.0, help="give up after this much simulated time [s]")
+    parser.add_argument("--sim-niceness", type=int, default=19,
+                        help="niceness of the world, the sheep node and the bridges (0-19; the planner keeps the "
+                             "demo's own): on a busy machine the simulation yields the CPU to the planner")
     parser.add_argument("--output", type=pathlib.Path, default=None,
                         help="output folder (default: output/demo-<map>-<time>)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -98,6 +101,8 @@ def parse_args(argv=None):
     if args.failures and args.bridges != "local":
         parser.error("--fail-herder stops a bridge this command started: it needs --bridges local")
     args.failures.sort()
+    if not 0 <= args.sim_niceness <= 19:
+        parser.error("--sim-niceness must be in 0..19")
     if not (args.mocap_noise >= 0 and args.mocap_latency >= 0 and 0 <= args.mocap_dropout < 1):
         parser.error("--mocap-noise and --mocap-latency must be >= 0, --mocap-dropout in [0, 1)")
     return args
@@ -134,17 +139,33 @@ def _stop_with_parent() -> None:
         pass      # not Linux: the demo's own stop() is all there is
 
 
+def _before_node(niceness: int):
+    """What a node's process does before it runs (in its new session): stop with the demo,
+    then lower its priority by ``niceness``. With Linux's autogroups (each session one
+    scheduling group) a process's own nice value orders it only within its session, so the
+    session's group is niced as well (raising either back needs privileges)."""
+    def prepare() -> None:
+        _stop_with_parent()
+        if niceness:
+            os.nice(niceness)
+            try:
+                pathlib.Path("/proc/self/autogroup").write_text(f"{niceness}\n")
+            except OSError:
+                pass      # no autogroups here: the process's nice value is all there is
+    return prepare
+
+
 class Processes:
     def __init__(self, log_dir: pathlib.Path):
         self.log_dir = log_dir
         self.running: list[tuple[str, subprocess.Popen]] = []
         self.retired: set[str] = set()
 
-    def start(self, name: str, argv: list[str]) -> None:
+    def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
         log = open(self.log_dir / f"{name}.log", "wb")
         popen = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                  env=dict(os.environ, PYTHONUNBUFFERED="1"), start_new_session=True,
-                                 preexec_fn=_stop_with_parent)
+                                 preexec_fn=_before_node(niceness))
         self.running.append((name, popen))
 
     def dead(self) -> list[str]:
@@ -196,6 +217,13 @@ def run(args) -> dict:
     common = ["-p", f"herder_names:={_list(herder_names)}", "-p", f"sheep_names:={_list(sheep_names)}",
               "-p", f"map:={args.map}"]
     procs = Processes(out / "logs")
+    # On the lab's setup the world is real and the planner has its computer to itself. Here
+    # the simulation shares the cores with it; niced, it yields them while the planner
+    # plans, and simulated time (everything follows the world's /clock) slows instead of
+    # running on while the planner waits for a core. Its 10 s of planning CPU then costs
+    # about 10 s of simulated time, as on a dedicated planning computer. (The recorder,
+    # this process, keeps the priority of the session it was started from.)
+    nice = args.sim_niceness
     procs.start("simulated_world", [_executable("herding_sheep_sim", "simulated_world"), "--ros-args", *common,
                                     "-p", f"herder_start:={_list(herders0.ravel().tolist())}",
                                     "-p", f"sheep_start:={_list(sheep0.ravel().tolist())}",
@@ -204,13 +232,13 @@ def run(args) -> dict:
                                     "-p", f"mocap_latency:={args.mocap_latency}",
                                     "-p", f"mocap_dropout:={args.mocap_dropout}",
                                     *(["-p", "mocap_faults:=[" + ",".join(f"'{f}'" for f in args.mocap_fault) + "]"]
-                                      if args.mocap_fault else [])])
+                                      if args.mocap_fault else [])], niceness=nice)
     procs.start("sheep", [_executable("herding_sheep_sim", "sheep"), "--ros-args", *common, *sim,
                           "-p", f"modes:={_list(modes)}", "-p", f"seed:={args.seed}",
-                          "-p", f"spacing:={args.sheep_spacing}"])
+                          "-p", f"spacing:={args.sheep_spacing}"], niceness=nice)
     for name in herder_names if args.bridges == "local" else ():
         procs.start(f"bridge_{name}", [_executable("herding_bridge", "mocap_bridge"), "--ros-args",
-                                       "-r", f"__ns:=/{name}", *sim, "-p", f"robot_names:=[{name}]"])
+                                       "-r", f"__ns:=/{name}", *sim, "-p", f"robot_names:=[{name}]"], niceness=nice)
     procs.start("planner", [_executable("herding_planner", "planner"), "--ros-args", *common, *sim,
                             "-p", "autostart:=false", "-p", f"repulsion_ratio:={args.ratio}",
                             "-p", f"seed:={args.seed}", "-p", f"sheep_spacing:={args.sheep_spacing}"])
