@@ -87,8 +87,13 @@ def _widening_direction(herders, sheep, report, movable, max_step: float):
     return solution.x[:-1].reshape(n, 2)
 
 
+# A widening move must gain this much margin [m]. Moving every herder by at most b changes
+# the margin by at most 2 b (b for the nearest herder, b for half the longest segment).
+MIN_GAIN = 1e-3
+
+
 def widening_move(herders, sheep, max_step: float, workspace: Workspace, movable=None,
-                  min_gain: float = 1e-3, potential: DistancePotential = DEFAULT_POTENTIAL,
+                  min_gain: float = MIN_GAIN, potential: DistancePotential = DEFAULT_POTENTIAL,
                   report: CageReport | None = None) -> WideningMove | None:
     """The move (every herder at most ``max_step`` [m]) that widens the margin most,
     or None if none gains ``min_gain`` [m] (the cage is as wide as small moves make it,

@@ -11,7 +11,9 @@
   path step (below) and followed by repulsion, until it is that wide, or no small move
   widens it, or after ``max_recovery_steps`` (margin_recovery.py): the planner's steps
   are bounded by the margin, so from a worn cage the path would creep, or could not
-  leave the start at all.
+  leave the start at all. A cage too thin for any move (margin at the step slack) holds
+  for a repulsion phase instead, for the flock to settle away from the herders; these
+  holds count towards ``max_recovery_steps`` too.
 * Planning (HOLDING while it runs): the RRT caging planner from the measured state.
   The node runs it in the background (:meth:`take_plan_request` / :meth:`accept_plan`).
 * Each step k -> k+1 of the path is checked *for the measured sheep and herders* with
@@ -59,7 +61,7 @@ from .cage_acquisition import AcquisitionProblem, acquire_fewest_herders, acquir
 from .cage_monitor import CageMonitor
 from .cage_verification import CageReport, verify_cage
 from .maps import HerdingMap, with_robot_obstacles
-from .margin_recovery import widening_move
+from .margin_recovery import MIN_GAIN, widening_move
 from .points import non_negative, positive
 from .rrt_caging_planner import PlanResult, fixed_herders_released
 from .safe_moves import check_move
@@ -125,7 +127,7 @@ class MissionState:
     replans_in_a_row: int = 0               # since the last full path step
     acquisitions: int = 0
     holds: int = 0
-    widenings: int = 0                      # widening moves before this planning attempt
+    widenings: int = 0                      # widening moves and holds before this planning attempt
     steps: int = 0                          # herding phases executed (path steps and widening moves)
     finished: bool = False
     success: bool = False
@@ -327,7 +329,7 @@ class MissionScheduler:
             if self._widen(now, herders, sheep, members, fixed):
                 return
             if s.widenings:
-                self._event(now, f"cage widened in {s.widenings} moves to margin "
+                self._event(now, f"cage widened in {s.widenings} moves and holds to margin "
                                  f"{verify_cage(herders[members], sheep).min_margin:.3f} m")
             self._plan_request = (herders[members].copy(), sheep.copy(), fixed)
             self._held_positions = herders.copy()
@@ -429,15 +431,24 @@ class MissionScheduler:
         # The largest eps_r with eps_r / v_r < T_max (_herding_duration), a little inside it.
         budget = 0.9 * ((report.min_margin - cfg.step_slack - cfg.sheep_speed * self._sheep_age)
                         / (2.0 + cfg.sheep_speed / cfg.herder_speed))
-        move = (widening_move(c0, sheep, budget, self.planning_map.workspace, movable=~fixed, report=report)
-                if budget > 0 else None)
+        if 2.0 * budget < MIN_GAIN:
+            # No move this short can widen the cage (nor could the planner leave it): the
+            # still herders repel the flock towards the cage's middle, which widens it.
+            why = (f"cage too thin to move (margin {report.min_margin:.3f} m, sheep poses "
+                   f"{self._sheep_age:.2f} s old)")
+            if s.widenings == 0:
+                self._event(now, f"{why}: holding for the flock to settle before planning")
+            s.widenings += 1
+            self._set(REPULSION, self._hold_time, f"{why}: holding", now)
+            return True
+        move = widening_move(c0, sheep, budget, self.planning_map.workspace, movable=~fixed, report=report)
         if move is None:
             return False
         safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)
         duration = self._herding_duration(safety) if safety.safe else None
         if duration is None:
             return False
-        if s.widenings == 0:
+        if s.widenings == 0 or s.reason.startswith("cage too thin"):     # the first move, or after holds
             self._event(now, f"widening the cage before planning (margin {report.min_margin:.3f} m, "
                              f"wanted {cfg.recovery_margin} m)")
         s.widenings += 1

@@ -377,6 +377,14 @@ class CagingPlanner:
         self._diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
         # Small: a node of small margin may only take steps of a fraction of its margin.
         self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter
+        # Every child of the start lies within sqrt(n) first steps of it (configuration
+        # distance): if that is within epsilon, the tree can never grow; say so at once
+        # rather than spend the whole time limit at one node.
+        first_step = self._max_step(report.min_margin)
+        if math.sqrt(len(herders)) * first_step <= self._epsilon:
+            return self._failure(f"the start's cage margin {report.min_margin:.3f} m allows herder steps of "
+                                 f"{1e3 * first_step:.2f} mm at most, too short to leave the start (nodes "
+                                 f"{1e3 * self._epsilon:.2f} mm apart)", started)
         self._translation = cfg.translation_range if cfg.translation_range is not None else self._diameter
         self._relaxation = cfg.sheep_relaxation if cfg.sheep_relaxation is not None else 0.1 * self._diameter
 

@@ -243,6 +243,54 @@ def test_a_thin_cage_is_widened_in_safe_moves_before_planning():
     assert np.allclose(members, herders)
 
 
+def _ring_off_centre(offset):
+    """Six herders round one sheep, the ring shifted by ``offset`` [m]: margin 0.30 - offset."""
+    sheep = np.array([[1.5, 1.5]])
+    a = 2 * np.pi * np.arange(6) / 6
+    return sheep[0] + [offset, 0.0] + 0.6 * np.c_[np.cos(a), np.sin(a)], sheep
+
+
+def test_a_cage_too_thin_to_move_holds_for_the_flock_to_settle_then_widens():
+    herders, sheep = _ring_off_centre(0.279)
+    config = MissionConfig(safety_margin=0.01, recovery_margin=0.1)
+    scheduler = MissionScheduler(MAP, len(herders), config)
+    assert config.step_slack < scheduler.monitor(herders, sheep).min_margin < config.step_slack + 0.002
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    scheduler.update(0.05, herders, sheep)
+    s = scheduler.state
+    # No move beats Proposition 2 by the slack here: the herders hold, nothing is planned.
+    assert s.phase == REPULSION and "too thin to move" in s.reason and s.targets is None
+    assert scheduler.take_plan_request() is None
+    assert any("holding for the flock to settle" in e for e in s.events)
+    # Repelled, the sheep moves towards the ring's middle: then the cage is widened in moves.
+    settled = sheep + [0.05, 0.0]
+    assert config.step_slack + 0.03 < scheduler.monitor(herders, settled).min_margin < config.recovery_margin
+    t = 0.05 + s.phase_duration
+    _, widened = _widen_until_plan_request(scheduler, herders, settled, t)
+    assert scheduler.monitor(widened, settled).min_margin >= config.recovery_margin
+    assert any("widening the cage before planning" in e for e in s.events)
+    assert any("cage widened in" in e for e in s.events)
+
+
+def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_holds():
+    herders, sheep = _ring_off_centre(0.279)
+    config = MissionConfig(safety_margin=0.01, recovery_margin=0.1, max_recovery_steps=3)
+    scheduler = MissionScheduler(MAP, len(herders), config)
+    scheduler.start()
+    holds, t = 0, 0.0
+    for _ in range(10):
+        scheduler.update(t, herders, sheep)
+        if scheduler.take_plan_request() is not None:
+            break
+        if "too thin to move" in scheduler.state.reason:
+            holds += 1
+        t += max(scheduler.state.phase_duration, 0.05)
+    else:
+        raise AssertionError("no plan request")
+    assert holds == config.max_recovery_steps
+
+
 def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle():
     # Four herders round the flock cage it alone; herder 4 failed farther out.
     sheep = MAP.start_sheep

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
+from herding_planner.cage_verification import verify_cage
 from herding_planner.maps import build_map, shipped_map
 from herding_planner.path_verification import path_problems
 from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig, _Deadline, fixed_herders_released
@@ -185,3 +186,18 @@ def test_a_start_margin_below_the_step_slack_fails_at_once_and_says_why():
     result = planner.plan(herders, sheep)
     assert not result.success and "step slack" in result.reason
     assert result.planning_time < 1.0
+
+
+def test_a_start_margin_that_allows_no_step_as_long_as_the_node_spacing_fails_at_once():
+    herding_map = shipped_map("lab_small")
+    herders, sheep = herding_map.start_herders, herding_map.start_sheep
+    margin = verify_cage(herders, sheep).min_margin
+    # Just above the slack: every child of the start would lie within epsilon of it.
+    thin = CagingPlanner(herding_map, PlannerConfig(**{**LAB, "step_slack": margin - 1e-4}))
+    result = thin.plan(herders, sheep)
+    assert not result.success and "too short to leave the start" in result.reason
+    assert result.iterations == 0
+    # With 2 cm of room the search runs.
+    roomier = CagingPlanner(herding_map, PlannerConfig(**{**LAB, "step_slack": margin - 0.02, "time_limit": 2.0}))
+    result = roomier.plan(herders, sheep)
+    assert result.success or (result.iterations > 0 and "time out" in result.reason), result.reason
