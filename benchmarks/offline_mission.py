@@ -75,7 +75,7 @@ def main() -> int:
             planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
                 herder_speed=config.herder_speed, sheep_speed=config.sheep_speed, time_limit=10.0,
                 seed=args.seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=args.min_cage_margin,
-                step_slack=config.step_slack))
+                step_slack=scheduler.plan_slack))
             scheduler.accept_plan(planner.plan(*request, release_fixed=True), t)
         s = scheduler.state
         for text in s.events[shown:]:

@@ -37,6 +37,7 @@ def planner_argv(*params):
     (["goal_region:=[7.0, 7.0, 8.0, 8.0]"], "goal is not inside the map's bounds"),
     (["acquisition_mode:=biggest"], "acquisition must be one of"),
     (["recovery_margin:=-0.1"], "recovery_margin must be a finite number >= 0"),
+    (["widening_reserve:=-0.01"], "widening_reserve must be a finite number >= 0"),
     (["herder_lost_timeout:=-1.0"], "herder_lost_timeout must be a number >= 0"),
     (["mission_record_max_age:=0.0"], "mission_record_max_age must be a positive number"),
 ])

@@ -23,6 +23,7 @@
     pose_timeout: 1.0                # [s]
     step_slack: 0.02                 # [m]
     recovery_margin: 0.06            # [m] a thinner cage is widened before planning; 0: never
+    widening_reserve: 0.01           # [m] path steps keep this above step_slack for widening moves
     bridge_timeout: 2.0              # [s] of wall time; 0: do not watch the bridges
     herder_lost_timeout: 5.0         # [s] without a pose in a mission -> failed; 0: hold until seen
     mission_record: "~/.ros/herding_mission.json"  # a planner restarted mid-mission resumes it; "" = none

@@ -11,18 +11,21 @@
   path step (below) and followed by repulsion, until it is that wide, or no small move
   widens it, or after ``max_recovery_steps`` (margin_recovery.py): the planner's steps
   are bounded by the margin, so from a worn cage the path would creep, or could not
-  leave the start at all. A cage too thin for any move (margin at the step slack) holds
-  for a repulsion phase instead, for the flock to settle away from the herders; these
-  holds count towards ``max_recovery_steps`` too.
+  leave the start at all. A cage too thin for any move and for the planner (margin
+  within ``PLANNING_ROOM`` of the step slack) holds for a repulsion phase instead, for
+  the flock to settle away from the herders; these holds count towards
+  ``max_recovery_steps`` too.
 * Planning (HOLDING while it runs): the RRT caging planner from the measured state.
   The node runs it in the background (:meth:`take_plan_request` / :meth:`accept_plan`).
 * Each step k -> k+1 of the path is checked *for the measured sheep and herders* with
   Proposition 2 (safe_moves.check_move). If safe, HERDING lasts
   T = min(eps_r / v_r + settle, eps_r / v_r + 0.9 (T_max - eps_r / v_r)), strictly
   inside the safe window, then REPULSION lasts t_R = ratio * T with the herders still.
-  A step must beat the bound by ``step_slack`` (command latency): T_max is the longest
-  T with margin - 2 eps_r - v_s (age + T) > step_slack, where ``age`` is how old the
-  oldest sheep pose is: a sheep may have wandered since it was measured, so on a
+  A step must beat the bound by ``step_slack`` (command latency) plus
+  ``widening_reserve`` (kept for widening moves, which need only the slack; a path
+  planned from a cage with no room above the reserve uses step_slack alone): T_max is
+  the longest T with margin - 2 eps_r - v_s (age + T) > that, where ``age`` is how old
+  the oldest sheep pose is: a sheep may have wandered since it was measured, so on a
   loaded machine, where poses reach the planner late, the steps get shorter.
   If not, a shorter move toward the same cage is tried (half, quarter); if none is
   safe the herders hold for a repulsion phase (the flock settles away from them), and
@@ -70,6 +73,9 @@ IDLE, ACQUIRING, HERDING, REPULSION, HOLDING, DONE = range(6)
 PHASE_NAMES = {IDLE: "IDLE", ACQUIRING: "ACQUIRING", HERDING: "HERDING", REPULSION: "REPULSION",
                HOLDING: "HOLDING", DONE: "DONE"}
 ACQUISITION_MODES = ("smallest_cage", "fewest_herders")
+# A start must beat the planner's slack by this much [m] for the planner's first steps to be
+# longer than its node spacing (a thousandth of a 1.5 m formation) and the search to start.
+PLANNING_ROOM = 0.002
 
 
 @dataclass(frozen=True)
@@ -96,6 +102,15 @@ class MissionConfig:
     # for the whole path, and a cage widened to it could not squeeze through a passage.
     recovery_margin: float = 0.06
     max_recovery_steps: int = 40       # widening moves before one planning attempt, at most
+    # Path steps (and the planner's) beat Proposition 2 by step_slack + widening_reserve [m];
+    # widening moves by step_slack alone. A path step may wear the measured cage down to its
+    # slack; one worn down to step_slack could not be widened at all (no move is allowed).
+    widening_reserve: float = 0.01
+
+    @property
+    def path_slack(self) -> float:
+        """What a path step must beat Proposition 2 by [m]."""
+        return self.step_slack + self.widening_reserve
 
     def __post_init__(self):
         positive(self.herder_speed, "herder_speed")
@@ -105,6 +120,7 @@ class MissionConfig:
         non_negative(self.settle_time, "settle_time")
         non_negative(self.step_slack, "step_slack")
         non_negative(self.recovery_margin, "recovery_margin")
+        non_negative(self.widening_reserve, "widening_reserve")
         positive(self.arrival_tolerance, "arrival_tolerance")
         if self.acquisition not in ACQUISITION_MODES:
             raise ValueError(f"acquisition must be one of {ACQUISITION_MODES}, got {self.acquisition!r}")
@@ -147,6 +163,9 @@ class MissionScheduler:
         self._stage = "idle"
         self._plan: PlanResult | None = None
         self._plan_request = None
+        # The slack the requested path and its steps must beat Proposition 2 by [m]:
+        # path_slack, or step_slack where moves cannot widen the cage into the reserve.
+        self.plan_slack = config.path_slack
         self._held_positions: np.ndarray | None = None
         self.failed: set[int] = set()
         self.standing: dict[int, np.ndarray] = {}    # failed herders still in the cage -> where they stand
@@ -328,9 +347,16 @@ class MissionScheduler:
             fixed = self._fixed(members)
             if self._widen(now, herders, sheep, members, fixed):
                 return
+            margin = verify_cage(herders[members], sheep).min_margin
             if s.widenings:
-                self._event(now, f"cage widened in {s.widenings} moves and holds to margin "
-                                 f"{verify_cage(herders[members], sheep).min_margin:.3f} m")
+                self._event(now, f"cage widened in {s.widenings} moves and holds to margin {margin:.3f} m")
+            # Keep the reserve if there is room above it; if not, no move could widen the
+            # cage into it (or the widening ran out of moves) and it would only block the path.
+            cfg = self.config
+            self.plan_slack = cfg.path_slack if margin > cfg.path_slack + PLANNING_ROOM else cfg.step_slack
+            if self.plan_slack < cfg.path_slack:
+                self._event(now, f"planning with step_slack alone (margin {margin:.3f} m leaves no room above "
+                                 f"the widening reserve)")
             self._plan_request = (herders[members].copy(), sheep.copy(), fixed)
             self._held_positions = herders.copy()
             self._stage = "planning"
@@ -431,23 +457,25 @@ class MissionScheduler:
         # The largest eps_r with eps_r / v_r < T_max (_herding_duration), a little inside it.
         budget = 0.9 * ((report.min_margin - cfg.step_slack - cfg.sheep_speed * self._sheep_age)
                         / (2.0 + cfg.sheep_speed / cfg.herder_speed))
-        if 2.0 * budget < MIN_GAIN:
-            # No move this short can widen the cage (nor could the planner leave it): the
-            # still herders repel the flock towards the cage's middle, which widens it.
-            why = (f"cage too thin to move (margin {report.min_margin:.3f} m, sheep poses "
+        # No move this short can widen the cage.
+        move = (widening_move(c0, sheep, budget, self.planning_map.workspace, movable=~fixed, report=report)
+                if 2.0 * budget >= MIN_GAIN else None)
+        duration = None
+        if move is not None:
+            safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)
+            duration = self._herding_duration(safety, cfg.step_slack) if safety.safe else None
+        if duration is None:
+            if report.min_margin > cfg.step_slack + PLANNING_ROOM:
+                return False           # as wide as moves make it, and wide enough to plan from
+            # Too thin to move or to plan from: the still herders repel the flock towards
+            # the cage's middle, which widens it.
+            why = (f"cage too thin to widen or plan from (margin {report.min_margin:.3f} m, sheep poses "
                    f"{self._sheep_age:.2f} s old)")
-            if s.widenings == 0:
+            if s.widenings == 0 or not s.reason.startswith("cage too thin"):
                 self._event(now, f"{why}: holding for the flock to settle before planning")
             s.widenings += 1
             self._set(REPULSION, self._hold_time, f"{why}: holding", now)
             return True
-        move = widening_move(c0, sheep, budget, self.planning_map.workspace, movable=~fixed, report=report)
-        if move is None:
-            return False
-        safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)
-        duration = self._herding_duration(safety) if safety.safe else None
-        if duration is None:
-            return False
         if s.widenings == 0 or s.reason.startswith("cage too thin"):     # the first move, or after holds
             self._event(now, f"widening the cage before planning (margin {report.min_margin:.3f} m, "
                              f"wanted {cfg.recovery_margin} m)")
@@ -496,13 +524,14 @@ class MissionScheduler:
                 self._stage = "acquire"
                 self._set(HOLDING, 0.0, "cage lost: re-acquiring", now)
                 return
-            duration = self._herding_duration(move)
+            duration = self._herding_duration(move, self.plan_slack)
             if move.safe and duration is not None:
                 break
         else:
             s.holds += 1
             if s.holds > cfg.max_holds:
-                why = move.reason or f"slack {move.slack:.3f} m at full speed leaves no phase above step_slack {cfg.step_slack} m"
+                why = move.reason or (f"slack {move.slack:.3f} m at full speed leaves no phase above the path's "
+                                      f"slack {self.plan_slack} m")
                 self._replan(now, f"step {s.path_index + 1} stayed unsafe for the measured sheep ({why})")
                 return
             self._set(REPULSION, self._hold_time,
@@ -518,17 +547,17 @@ class MissionScheduler:
         self._set(HERDING, duration, f"step {s.path_index}/{self._plan.steps}" + ("" if fraction == 1.0 else
                   f" ({fraction:g} of it: the full step is unsafe for the measured sheep)"), now, targets, duration)
 
-    def _herding_duration(self, move) -> float | None:
-        """T of a herding phase for a safe move, or None if no T keeps ``step_slack``.
+    def _herding_duration(self, move, slack: float) -> float | None:
+        """T of a herding phase for a safe move, or None if no T keeps ``slack`` [m].
 
-        Proposition 2 with the slack: margin - 2 eps_r - v_s (age + T) > step_slack, for
+        Proposition 2 with the slack: margin - 2 eps_r - v_s (age + T) > slack, for
         the phase as it is commanded (the herders' settling time included), not only for
         the move at full speed; ``age`` is the measured sheep poses' (they may have
         wandered since).
         """
         cfg = self.config
         shortest = move.shortest_phase
-        longest = ((move.min_margin - 2.0 * move.max_displacement - cfg.step_slack) / cfg.sheep_speed
+        longest = ((move.min_margin - 2.0 * move.max_displacement - slack) / cfg.sheep_speed
                    - self._sheep_age)
         if longest <= shortest:
             return None

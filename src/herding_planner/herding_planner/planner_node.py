@@ -86,6 +86,9 @@ PARAMETERS = (
                               "0: never"),
     ("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for command latency (the sheep poses' "
                          "age is counted on top) [m]"),
+    ("widening_reserve", 0.01, "path steps (and the planner's) beat Proposition 2 by step_slack plus this, "
+                               "widening moves by step_slack alone, so that a cage worn down by the path can "
+                               "still be widened [m]"),
     ("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) has "
                             "failed [s]; 0: do not watch the bridges"),
     ("mission_record", "", "file that holds the running mission until it ends, so that a restarted planner "
@@ -132,7 +135,8 @@ class PlannerNode(Node):
             self.map = with_goal(self.map, _polygon_from_flat(p["goal_region"]))
         self.mission_config = MissionConfig(p["herder_speed"], p["sheep_speed"], p["repulsion_ratio"],
                                             p["safety_margin"], p["acquisition_mode"],
-                                            step_slack=p["step_slack"], recovery_margin=p["recovery_margin"])
+                                            step_slack=p["step_slack"], recovery_margin=p["recovery_margin"],
+                                            widening_reserve=p["widening_reserve"])
         diameter = self.map.workspace.diameter
         if p["safety_margin"] >= diameter:
             raise ValueError(f"safety_margin {p['safety_margin']} m is larger than the map ({diameter:.2f} m)")
@@ -412,7 +416,7 @@ class PlannerNode(Node):
                                wall_time_cap=max(self.planning_wall_limit, self.planning_time_limit),
                                seed=self.seed + attempt,
                                sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
-                               step_slack=self.mission_config.step_slack)
+                               step_slack=self.scheduler.plan_slack)
         self.planning.start(self.scheduler.planning_map, config, herders, sheep, fixed)
 
     def destroy_node(self):

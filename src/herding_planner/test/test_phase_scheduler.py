@@ -44,7 +44,8 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
     scheduler.update(0.05, herders, sheep)
     request = scheduler.take_plan_request()
     assert request is not None and scheduler.state.phase == HOLDING
-    plan = CagingPlanner(MAP, PlannerConfig(sheep_spacing=0.3, min_margin=0.1, step_slack=0.02)).plan(*request)
+    planner_config = PlannerConfig(sheep_spacing=0.3, min_margin=0.1, step_slack=config.path_slack)
+    plan = CagingPlanner(MAP, planner_config).plan(*request)
     assert plan.success
     scheduler.accept_plan(plan, 1.0)
     t, c, f = 1.0, herders.copy(), sheep.copy()
@@ -56,7 +57,7 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
             # Proposition 2 holds with the slack for the phase as commanded.
             eps_r = np.hypot(*(s.targets - c).T).max()
             margin = scheduler.monitor(c, f).min_margin
-            assert margin - 2 * eps_r - config.sheep_speed * s.phase_duration > config.step_slack
+            assert margin - 2 * eps_r - config.sheep_speed * s.phase_duration > config.path_slack
             if "of it" not in s.reason:              # a full path step: the count in a row starts over
                 assert s.replans_in_a_row == 0
             c = s.targets.copy()                     # the herders arrive
@@ -117,7 +118,7 @@ def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
         scheduler.start()
         scheduler.update(0.0, herders, sheep)
         scheduler.update(0.05, herders, sheep)
-        plan = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=0.02, seed=3)).plan(
+        plan = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=MissionConfig().path_slack, seed=3)).plan(
             *scheduler.take_plan_request())
         assert plan.success
         scheduler.accept_plan(plan, 0.1)
@@ -127,7 +128,7 @@ def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
         if s.phase == HERDING:
             margin = scheduler.monitor(herders, sheep).min_margin
             eps_r = np.hypot(*(s.targets - herders).T).max()
-            v_s, slack = scheduler.config.sheep_speed, scheduler.config.step_slack
+            v_s, slack = scheduler.config.sheep_speed, scheduler.config.path_slack
             assert margin - 2 * eps_r - v_s * (age + s.phase_duration) > slack
     assert durations[0.0] is not None
     assert durations[0.3] is None or durations[0.3] < durations[0.0]
@@ -139,7 +140,8 @@ def _herding_with(herders, sheep, config=MissionConfig()):
     scheduler.start()
     scheduler.update(0.0, herders, sheep)
     scheduler.update(0.05, herders, sheep)
-    plan = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=0.02)).plan(*scheduler.take_plan_request())
+    planner_config = PlannerConfig(min_margin=0.1, step_slack=MissionConfig().path_slack)
+    plan = CagingPlanner(MAP, planner_config).plan(*scheduler.take_plan_request())
     scheduler.accept_plan(plan, 0.1)
     scheduler.update(0.2, herders, sheep)
     assert scheduler.state.phase == HERDING
@@ -164,7 +166,8 @@ def test_a_failed_herder_standing_still_stays_in_the_cage_and_the_others_move_ar
     assert any("re-forming from the cage that still holds" in e for e in s.events)
     members, flock, fixed = scheduler.take_plan_request()
     assert fixed.tolist() == [False, False, True, False, False]
-    plan = CagingPlanner(MAP, PlannerConfig(min_margin=0.1, step_slack=0.02)).plan(members, flock, fixed)
+    planner_config = PlannerConfig(min_margin=0.1, step_slack=MissionConfig().path_slack)
+    plan = CagingPlanner(MAP, planner_config).plan(members, flock, fixed)
     assert plan.success, plan.reason
     assert np.all(plan.configurations[:, 2] == herders[2])    # it never moves on the path
     assert np.ptp(plan.configurations[:, 0], axis=0).max() > 0.1
@@ -250,7 +253,7 @@ def _ring_off_centre(offset):
     return sheep[0] + [offset, 0.0] + 0.6 * np.c_[np.cos(a), np.sin(a)], sheep
 
 
-def test_a_cage_too_thin_to_move_holds_for_the_flock_to_settle_then_widens():
+def test_a_cage_too_thin_to_widen_or_plan_from_holds_for_the_flock_to_settle_then_widens():
     herders, sheep = _ring_off_centre(0.279)
     config = MissionConfig(safety_margin=0.01, recovery_margin=0.1)
     scheduler = MissionScheduler(MAP, len(herders), config)
@@ -260,7 +263,7 @@ def test_a_cage_too_thin_to_move_holds_for_the_flock_to_settle_then_widens():
     scheduler.update(0.05, herders, sheep)
     s = scheduler.state
     # No move beats Proposition 2 by the slack here: the herders hold, nothing is planned.
-    assert s.phase == REPULSION and "too thin to move" in s.reason and s.targets is None
+    assert s.phase == REPULSION and "too thin to widen or plan from" in s.reason and s.targets is None
     assert scheduler.take_plan_request() is None
     assert any("holding for the flock to settle" in e for e in s.events)
     # Repelled, the sheep moves towards the ring's middle: then the cage is widened in moves.
@@ -283,12 +286,27 @@ def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_ho
         scheduler.update(t, herders, sheep)
         if scheduler.take_plan_request() is not None:
             break
-        if "too thin to move" in scheduler.state.reason:
+        if "too thin to widen or plan from" in scheduler.state.reason:
             holds += 1
         t += max(scheduler.state.phase_duration, 0.05)
     else:
         raise AssertionError("no plan request")
     assert holds == config.max_recovery_steps
+
+
+def test_the_widening_reserve_is_kept_only_where_the_cage_has_room_above_it():
+    config = MissionConfig(safety_margin=0.01, max_recovery_steps=0)    # no widening: plan at once
+    for offset, slack in ((0.10, config.path_slack), (0.273, config.step_slack)):
+        herders, sheep = _ring_off_centre(offset)
+        scheduler = MissionScheduler(MAP, len(herders), config)
+        scheduler.start()
+        scheduler.update(0.0, herders, sheep)
+        scheduler.update(0.05, herders, sheep)
+        assert scheduler.take_plan_request() is not None
+        # 20 cm of margin keeps the reserve for later widening; 2.7 cm, below it, would
+        # leave the path no step at all: that path plans and steps with step_slack alone.
+        assert scheduler.plan_slack == slack
+        assert any("step_slack alone" in e for e in scheduler.state.events) == (slack < config.path_slack)
 
 
 def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle():
