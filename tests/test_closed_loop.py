@@ -155,11 +155,17 @@ def test_the_demo_runs_the_simulation_at_a_lower_priority_than_the_planner(tmp_p
             if line.startswith("[t="):
                 break
         own = os.nice(0)
-        nodes = [_niceness_and_name(pid) for pid in _children(run.pid)]
-        planner = [n for n, name in nodes if name.endswith("/planner")]
-        simulation = [n for n, name in nodes if not name.endswith("/planner")]
+        nodes = {pid: _niceness_and_name(pid) for pid in _children(run.pid)}
+        planner = [n for n, name in nodes.values() if name.endswith("/planner")]
+        simulation = [pid for pid, (_, name) in nodes.items() if not name.endswith("/planner")]
         assert planner == [own], nodes
-        assert len(simulation) >= 6 and set(simulation) == {min(own + 19, 19)}, nodes   # world, sheep, 4 bridges
+        assert len(simulation) >= 6, nodes          # world, sheep, 4 bridges
+        assert {nodes[pid][0] for pid in simulation} == {min(own + 19, 19)}, nodes
+        # With autogroups a nice value counts only inside a session: the sessions' groups too.
+        for pid in simulation:
+            group = pathlib.Path(f"/proc/{pid}/autogroup")
+            if group.exists():
+                assert group.read_text().split()[-1] == "19", (nodes[pid], group.read_text())
     finally:
         run.send_signal(signal.SIGINT)
         try:
