@@ -1,7 +1,9 @@
 """The closed-loop demo: every node in its own process over DDS, one mission, a summary.
 
 Starts the simulated world, the sheep node, one mocap bridge per herder (each in its
-own namespace, as on the robots) and the planner, all with ``use_sim_time``; records
+own namespace, as on the robots) and the planner, all with ``use_sim_time`` and all but
+the planner at a lower CPU priority (``--sim-niceness``: they stand in for machines of
+their own, and simulated time slows rather than the planner starving); records
 the mission (mission_log.py) from an in-process recorder node; asks the planner for
 the mission with the herding action; prints progress; and ends with a summary. In the
 output folder: ``mission.jsonl`` (the log), ``trajectories.png`` (Figs. 10-13),
