@@ -345,9 +345,10 @@ class MissionScheduler:
             self._leave_behind(now, herders, sheep)
             self._members = members = self.members(herders)
             fixed = self._fixed(members)
-            if self._widen(now, herders, sheep, members, fixed):
+            report = verify_cage(herders[members], sheep)
+            if self._widen(now, herders, sheep, members, fixed, report):
                 return
-            margin = verify_cage(herders[members], sheep).min_margin
+            margin = report.min_margin
             if s.widenings:
                 self._event(now, f"cage widened in {s.widenings} moves and holds to margin {margin:.3f} m")
             # Keep the reserve if there is room above it; if not, no move could widen the
@@ -445,13 +446,13 @@ class MissionScheduler:
         self._stage = "plan"
         self._set(HOLDING, 0.0, reason, now)
 
-    def _widen(self, now, herders, sheep, members, fixed) -> bool:
+    def _widen(self, now, herders, sheep, members, fixed, report: CageReport) -> bool:
         """One widening move (margin_recovery.py) of a measured cage below
-        ``recovery_margin`` as a herding phase, checked like a path step; True if one was
-        started."""
+        ``recovery_margin`` as a herding phase, checked like a path step, or a hold if it
+        is too thin for that; True if one was started. ``report``: the members' measured
+        cage, as the caller verified it."""
         s, cfg = self.state, self.config
         c0 = herders[members]
-        report = verify_cage(c0, sheep)
         if not report.all_caged or report.min_margin >= cfg.recovery_margin or s.widenings >= cfg.max_recovery_steps:
             return False
         # The largest eps_r with eps_r / v_r < T_max (_herding_duration), a little inside it.
