@@ -173,6 +173,7 @@ class MissionScheduler:
         self._members: list[int] = []                 # the herders (rows) of the current plan
         self._reforming = False                       # after a failure: keep any cage that still holds
         self._sheep_age = 0.0                         # [s] of the sheep poses of the last update
+        self._widening_held = False                   # the last widening action was a hold, not a move
 
     # ------------------------------------------------------------------ control
 
@@ -472,14 +473,16 @@ class MissionScheduler:
             # the cage's middle, which widens it.
             why = (f"cage too thin to widen or plan from (margin {report.min_margin:.3f} m, sheep poses "
                    f"{self._sheep_age:.2f} s old)")
-            if s.widenings == 0 or not s.reason.startswith("cage too thin"):
+            if s.widenings == 0 or not self._widening_held:     # one event per streak of holds
                 self._event(now, f"{why}: holding for the flock to settle before planning")
+            self._widening_held = True
             s.widenings += 1
             self._set(REPULSION, self._hold_time, f"{why}: holding", now)
             return True
-        if s.widenings == 0 or s.reason.startswith("cage too thin"):     # the first move, or after holds
+        if s.widenings == 0 or self._widening_held:     # the first move, or the first after holds
             self._event(now, f"widening the cage before planning (margin {report.min_margin:.3f} m, "
                              f"wanted {cfg.recovery_margin} m)")
+        self._widening_held = False
         s.widenings += 1
         s.steps += 1
         targets = herders.copy()

@@ -292,6 +292,8 @@ def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_ho
     else:
         raise AssertionError("no plan request")
     assert holds == config.max_recovery_steps
+    # The streak of holds is one event in the mission log, not one per hold.
+    assert sum("holding for the flock to settle" in e for e in scheduler.state.events) == 1
 
 
 def test_the_widening_reserve_is_kept_only_where_the_cage_has_room_above_it():
