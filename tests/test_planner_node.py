@@ -227,6 +227,9 @@ def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, 
     last = phases.wait_for(lambda m: m.phase == HOLDING, timeout=5, since=n)
     assert "the planner shut down" in last.reason
     planner.wait_for_log("mission failed: the planner shut down")
+    # The action loop ended its goal and no callback ran into a destroyed entity.
+    assert "Goal state not set" not in planner.log()
+    assert "never retrieved" not in planner.log() and "Destroyable" not in planner.log()
 
 
 def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_seen(ros, launch):

@@ -10,6 +10,8 @@ its own (call :func:`catch_stop_signals` before ``rclpy.init(...,
 signal_handler_options=SignalHandlerOptions.NO)``, as :func:`run_node` does). Python's default SIGINT handler
 raises KeyboardInterrupt wherever the main thread happens to be: inside a lock of the
 MultiThreadedExecutor's thread pool the lock stays held and the process hangs at exit.
+A node with callbacks that wait in a loop ends them in a ``request_stop`` method, which
+:func:`run_node` calls before it stops the executor and waits for its callbacks.
 rclpy's handler shuts the context down at once, so a node could not send its last
 message (the bridge's zero to the wheels, the planner's HOLDING).
 """
@@ -18,6 +20,7 @@ from __future__ import annotations
 import faulthandler
 import signal
 import sys
+import time
 
 import rclpy
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -62,6 +65,20 @@ def spin_until_stopped(executor, stop_requested: list) -> None:
         executor.spin_once(timeout_sec=0.1)
 
 
+def stop_executor(executor, timeout_sec: float) -> None:
+    """Once the spin loop has ended: wait (at most ``timeout_sec``) for the callbacks the
+    executor has handed to its threads, running or queued, then shut it down. A
+    MultiThreadedExecutor's pool callback that ran past ``shutdown`` used the executor's
+    guard condition after ``shutdown`` had destroyed it (rclpy 7.1.6's ``shutdown`` means
+    to wait for them, but sets its flag first and then skips the wait the flag guards):
+    "exception was never retrieved: cannot use Destroyable" at every planner exit."""
+    handed_out = list(getattr(executor, "_futures", ()))   # MultiThreadedExecutor only
+    deadline = time.monotonic() + timeout_sec
+    while any(not f.done() for f in handed_out) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    executor.shutdown(timeout_sec=timeout_sec)
+
+
 def run_node(factory, label: str, args=None, executor_factory=None, refused=(ValueError,)) -> int:
     """Run the node ``factory()`` makes on ``executor_factory()`` (default:
     :func:`lightest_executor`) until it is stopped; 0, or 2 if ``factory`` raised one of
@@ -80,8 +97,10 @@ def run_node(factory, label: str, args=None, executor_factory=None, refused=(Val
         print(f"{label}: cannot start: {exc}", file=sys.stderr)
         return 2
     finally:
+        if node is not None and hasattr(node, "request_stop"):
+            node.request_stop()      # ends callbacks that wait in a loop (the planner's action)
         if executor is not None:
-            executor.shutdown(timeout_sec=1.0)
+            stop_executor(executor, timeout_sec=1.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

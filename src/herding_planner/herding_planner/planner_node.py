@@ -158,6 +158,8 @@ class PlannerNode(Node):
         self.poses = SubjectPoses(names, p["pose_timeout"], self.map.workspace.extent)
         self.lock = threading.RLock()
         self._shutting_down = False
+        self._action_loop_idle = threading.Event()     # no action is in its wait loop
+        self._action_loop_idle.set()
         self.planning = BackgroundPlanner()
         self._published_sequence = -1
         self._phase_msg: Phase | None = None      # the last phase flag sent
@@ -419,8 +421,15 @@ class PlannerNode(Node):
                                step_slack=self.scheduler.plan_slack)
         self.planning.start(self.scheduler.planning_map, config, herders, sheep, fixed)
 
+    def request_stop(self):
+        """Ends a running action's wait loop (node_spin.run_node calls this first)."""
+        self._shutting_down = True
+
     def destroy_node(self):
-        self._shutting_down = True     # ends a running action's wait loop
+        self.request_stop()
+        # The loop runs in the executor's pool: let it end (and abort its goal) before the
+        # action server goes.
+        self._action_loop_idle.wait(1.0)
         self.planning.stop()
         if self.context.ok():
             # The bridges stop at once, not a plan_timeout later.
@@ -572,10 +581,19 @@ class PlannerNode(Node):
                 self.planning_time_limit = float(request.planning_time_limit)
             self.autostart, self._resume = False, None
             self._begin(self._now(), herding_map)
+            self._action_loop_idle.clear()
+        try:
+            return self._wait_for_mission(goal_handle, result)
+        finally:
+            self._action_loop_idle.set()
+
+    def _wait_for_mission(self, goal_handle, result):
+        """The action's wait loop: feedback until the mission ends, then its result."""
         while True:
             time.sleep(0.1)
             if self._shutting_down:
                 result.success, result.reason = False, "the planner shut down"
+                goal_handle.abort()
                 return result
             with self.lock:
                 s = self.scheduler.state
