@@ -30,6 +30,11 @@
   If not, a shorter move toward the same cage is tried (half, quarter); if none is
   safe the herders hold for a repulsion phase (the flock settles away from them), and
   after ``max_holds`` holds in a row the path is re-planned from the measured state.
+  So it is when the herders do not follow the shorter moves (they stand within their
+  controllers' arrival tolerance of the target, or are blocked): after ``max_holds``
+  partial moves of one step in a row that left every herder within ``MIN_PROGRESS``
+  of where it stood, the step counts as one that stayed unsafe (the same partial move
+  would otherwise be commanded for ever).
   After ``max_replans`` re-plans and failed attempts in a row (no full path step in
   between) the mission gives up.
 * The live monitor (:meth:`monitor`, called at a fixed rate and at every phase
@@ -76,6 +81,9 @@ ACQUISITION_MODES = ("smallest_cage", "fewest_herders")
 # A start must beat the planner's slack by this much [m] for the planner's first steps to be
 # longer than its node spacing (a thousandth of a 1.5 m formation) and the search to start.
 PLANNING_ROOM = 0.002
+# A partial step after which no herder has moved this far [m] (well above mocap noise)
+# was not followed.
+MIN_PROGRESS = 0.001
 
 
 @dataclass(frozen=True)
@@ -174,6 +182,9 @@ class MissionScheduler:
         self._reforming = False                       # after a failure: keep any cage that still holds
         self._sheep_age = 0.0                         # [s] of the sheep poses of the last update
         self._widening_held = False                   # the last widening action was a hold, not a move
+        # The last partial step: (path index, the team's measured positions when it was sent).
+        self._partial_from: tuple[int, np.ndarray] | None = None
+        self._unfollowed = 0                          # partial steps in a row the herders did not follow
 
     # ------------------------------------------------------------------ control
 
@@ -216,6 +227,7 @@ class MissionScheduler:
         if result.success and result.steps > 0:
             self._plan = result
             self.state.path_index, self.state.path_length = 0, result.steps
+            self._partial_from, self._unfollowed = None, 0
             self._event(now, f"plan: {result.steps} steps in {result.planning_time:.2f} s")
             self._stage = "step"
             self._set(REPULSION, 0.0, "plan ready", now)   # ends at once: the next update starts step 1
@@ -542,7 +554,14 @@ class MissionScheduler:
                       f"holding: step {s.path_index + 1} unsafe for the measured sheep", now)
             return
         s.holds = 0
+        if fraction < 1.0 and self._unfollowed_partial_step(c0):
+            self._replan(now, f"the herders did not follow {self.config.max_holds + 1} partial moves of step "
+                              f"{s.path_index + 1} in a row (each left them within {MIN_PROGRESS * 1e3:g} mm "
+                              f"of where they stood)")
+            return
+        self._partial_from = (s.path_index, c0.copy()) if fraction < 1.0 else None
         if fraction == 1.0:
+            self._unfollowed = 0
             s.path_index += 1
             s.replans_in_a_row = 0
         targets = self._held_positions.copy() if self._held_positions is not None else herders.copy()
@@ -550,6 +569,20 @@ class MissionScheduler:
         s.steps += 1
         self._set(HERDING, duration, f"step {s.path_index}/{self._plan.steps}" + ("" if fraction == 1.0 else
                   f" ({fraction:g} of it: the full step is unsafe for the measured sheep)"), now, targets, duration)
+
+    def _unfollowed_partial_step(self, c0) -> bool:
+        """Count a partial step of the current path step that the herders, now at ``c0``,
+        did not follow; True once more than ``max_holds`` in a row were not."""
+        last = self._partial_from
+        if last is not None and last[0] == self.state.path_index and last[1].shape == c0.shape \
+                and np.max(np.hypot(*(c0 - last[1]).T)) < MIN_PROGRESS:
+            self._unfollowed += 1
+        else:
+            self._unfollowed = 0
+        if self._unfollowed > self.config.max_holds:
+            self._unfollowed, self._partial_from = 0, None
+            return True
+        return False
 
     def _herding_duration(self, move, slack: float) -> float | None:
         """T of a herding phase for a safe move, or None if no T keeps ``slack`` [m].

@@ -296,6 +296,43 @@ def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_ho
     assert sum("holding for the flock to settle" in e for e in scheduler.state.events) == 1
 
 
+def _stepping_off_centre(offset, step):
+    """A scheduler herding the ring of ``_ring_off_centre(offset)`` along a hand-made
+    path that shifts it by ``step`` [m] in x twice; the first HERDING phase is begun."""
+    herders, sheep = _ring_off_centre(offset)
+    scheduler = MissionScheduler(MAP, len(herders), MissionConfig(safety_margin=0.01, recovery_margin=0.0))
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    scheduler.update(0.05, herders, sheep)
+    assert scheduler.take_plan_request() is not None
+    path = np.stack([herders, herders + [step, 0.0], herders + [2 * step, 0.0]])
+    scheduler.accept_plan(PlanResult(True, "", configurations=path, sheep=np.stack([sheep] * 3)), 0.1)
+    scheduler.update(0.2, herders, sheep)
+    return scheduler, herders, sheep
+
+
+@pytest.mark.parametrize("herders_follow", [False, True])
+def test_partial_steps_the_herders_do_not_follow_end_in_a_re_plan(herders_follow):
+    # Margin 0.10 m: a 4 cm step is unsafe, half of it safe. Herders that stay where they
+    # are (inside their controllers' arrival tolerance of a short move, or blocked) would
+    # be sent the same half step for ever.
+    scheduler, c, sheep = _stepping_off_centre(0.20, 0.04)
+    s, t = scheduler.state, 0.2
+    assert s.phase == HERDING and "0.5 of it" in s.reason
+    for _ in range(20):
+        if s.phase == HERDING and herders_follow:
+            c = s.targets.copy()
+        t += max(s.phase_duration, 0.05)
+        scheduler.update(t, c, sheep)
+        if "re-planning" in s.reason:
+            break
+    if herders_follow:        # step 1 is taken in part steps (step 2 is unsafe whole)
+        assert s.path_index >= 1 and not any("did not follow" in e for e in s.events)
+    else:
+        assert s.path_index == 0 and s.replans == 1
+        assert f"did not follow {scheduler.config.max_holds + 1} partial moves of step 1" in s.reason
+
+
 def test_the_widening_reserve_is_kept_only_where_the_cage_has_room_above_it():
     config = MissionConfig(safety_margin=0.01, max_recovery_steps=0)    # no widening: plan at once
     for offset, slack in ((0.10, config.path_slack), (0.273, config.step_slack)):
