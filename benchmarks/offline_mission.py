@@ -5,8 +5,9 @@
 
 The same modules the nodes run -- the phase scheduler, the RRT caging planner (in this
 process, one attempt at a time), the simulated world and the sheep models -- stepped
-together at 20 Hz of simulated time, with each herder driven straight to its waypoint at
-v_r (the bridge's proportional law, without its DDS round trip, mocap latency or clock).
+together at 20 Hz of simulated time, with each herder driven straight to its waypoint by
+the bridge's controller (waypoint_control.py: proportional, capped at v_r, its arrival
+tolerance included), without its DDS round trip, mocap latency or clock.
 ``--fail k:t`` declares herder k failed at t seconds (it stops where it is). Prints the
 mission's events and a summary; much faster than the demo, but not a replacement for it:
 nothing here goes over DDS, and timing is ideal.
@@ -20,6 +21,7 @@ import time
 
 import numpy as np
 
+from herding_bridge.waypoint_control import WaypointController
 from herding_planner.maps import map_from_spec
 from herding_planner.phase_scheduler import ACQUIRING, HERDING, MissionConfig, MissionScheduler
 from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
@@ -28,7 +30,6 @@ from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
 
 DT = 0.05          # [s]
-GAIN = 5.0         # the bridge's default proportional gain [1/s]
 
 
 def parse_args():
@@ -56,6 +57,7 @@ def main() -> int:
                   + [Body(n, SHEEP, *p, max_speed=0.2) for n, p in zip(sheep_names, sheep0)])
     flock = Flock(sheep_names, [args.mode], herding_map, FlockSettings(), seed=args.seed)
     scheduler = MissionScheduler(herding_map, args.herders, config)
+    controller = WaypointController(max_speed=config.herder_speed)     # the bridge's, with its defaults
     fail_herder, fail_time = (int(args.fail.split(":")[0]), float(args.fail.split(":")[1])) if args.fail else (-1, 0)
     scheduler.start()
     t, shown, smallest, uncaged = 0.0, 0, math.inf, 0
@@ -85,10 +87,7 @@ def main() -> int:
             v = np.zeros(2)
             if s.phase in (HERDING, ACQUIRING) and s.targets is not None and i not in scheduler.failed \
                     and np.isfinite(s.targets[i]).all():
-                v = GAIN * (s.targets[i] - herders[i])
-                speed = float(np.hypot(*v))
-                if speed > config.herder_speed:
-                    v *= config.herder_speed / speed
+                v = controller.world_velocity(herders[i], s.targets[i])
             world.command(name, v[0], v[1], 0.0, "world")
         for name, v in zip(sheep_names, flock.velocities(s.phase, sheep, herders, t, DT)):
             world.command(name, v[0], v[1], 0.0, "world")

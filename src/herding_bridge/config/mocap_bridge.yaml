@@ -7,7 +7,7 @@
     pose_topic: /vicon/{name}/{name}
     max_speed: 0.2            # v_r [m/s]; must match the planner's
     gain: 5.0                 # [1/s]
-    position_tolerance: 0.005 # [m]
+    position_tolerance: 0.001 # [m]; a thin cage's steps are a few mm
     heading: 0.0              # [rad]
     heading_gain: 2.0         # [1/s]
     max_yaw_rate: 1.0         # [rad/s]

@@ -34,7 +34,10 @@ def world_to_body(vx: float, vy: float, yaw: float) -> tuple[float, float]:
 class WaypointController:
     gain: float = 5.0                # proportional gain [1/s]
     max_speed: float = 0.2           # v_r [m/s]
-    tolerance: float = 0.005         # closer than this counts as arrived [m]
+    # Closer than this counts as arrived [m]. Above mocap noise (VICON: well under a
+    # millimetre), and small: near a thin cage the planner's steps are a few millimetres,
+    # and at 5 mm the herders stood still while one half step was sent for half an hour.
+    tolerance: float = 0.001
     heading: float = 0.0             # yaw to hold [rad]
     heading_gain: float = 2.0        # [1/s]
     max_yaw_rate: float = 1.0        # [rad/s]
