@@ -62,6 +62,8 @@ def test_controller_caps_speed_and_rotates_into_the_body_frame():
     np.testing.assert_allclose(v, [0.2, 0.0])
     np.testing.assert_allclose(c.world_velocity((0.0, 0.0), (0.01, 0.0)), [0.05, 0.0])
     np.testing.assert_allclose(c.world_velocity((0.0, 0.0), (0.001, 0.0)), [0.0, 0.0])
+    # A thin cage's step is a few millimetres: it is driven, not taken as arrived.
+    np.testing.assert_allclose(c.world_velocity((0.0, 0.0), (0.003, 0.0)), [0.015, 0.0])
     # Facing +y (yaw 90 deg), a world +x move is the body's -y.
     bx, by, wz = c.body_twist((0.0, 0.0), math.pi / 2, (1.0, 0.0))
     assert (bx, by) == pytest.approx((0.0, -0.2))
