@@ -66,6 +66,9 @@ class BackgroundPlanner:
         """The attempt's result once it is there (then the planner is free again), else None."""
         if self._process is None:
             return None
+        # Liveness first: a child that sends its result and exits between a poll and
+        # the liveness check would otherwise lose a result that is in the pipe.
+        alive = self._process.is_alive()
         if self._connection.poll():
             try:
                 result = self._connection.recv()
@@ -74,7 +77,7 @@ class BackgroundPlanner:
             if result is not None:
                 self._reap()
                 return result
-        if not self._process.is_alive():
+        if not alive:
             code = self._process.exitcode
             self._reap()
             return PlanResult(False, f"the planning process ended without a result (exit code {code})")
