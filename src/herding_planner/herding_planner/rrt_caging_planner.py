@@ -135,6 +135,11 @@ class PlanResult:
     # The path ends where the free herders cage the flock without the fixed ones (not in
     # the goal): plan(release_fixed=True)'s goal; the fixed herders may then be left behind.
     releases_fixed: bool = False
+    # A guided search that timed out: how far along its guidance path [m] (of path_length)
+    # the flock got at the tree's most advanced node, to tell "stuck at the start" from
+    # "stuck half-way".
+    flock_progress: float = 0.0
+    path_length: float = 0.0
 
     @property
     def steps(self) -> int:
@@ -440,8 +445,13 @@ class CagingPlanner:
                     best_progress, improved_at = float(tree.progress[near]), iterations
                 if self._in_goal(c_new, f_new):
                     return self._result(tree, near, started, iterations)
-        return self._failure(f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)",
-                             started, iterations, tree.size)
+        reason = f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)"
+        if path is None or self._releasing:
+            return self._failure(reason, started, iterations, tree.size)
+        best = float(tree.progress[:tree.size].max())
+        return replace(self._failure(f"{reason}; the flock got {best:.2f} of {path.length:.2f} m along its path",
+                                     started, iterations, tree.size),
+                       flock_progress=best, path_length=path.length)
 
     # ------------------------------------------------------------------ results
 

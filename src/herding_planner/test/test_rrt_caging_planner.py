@@ -69,6 +69,10 @@ def test_failures_say_why():
     assert not result.success and result.reason.startswith("no initial cage")
     result = planner.plan(herding_map.start_herders, herding_map.start_sheep, time_limit=0.01)
     assert not result.success and result.reason.startswith("time out")
+    # ... and how far the flock got: the guidance path runs from the flock to the goal.
+    assert result.path_length > 4.0
+    assert 0.0 <= result.flock_progress < result.path_length
+    assert f"the flock got {result.flock_progress:.2f} of {result.path_length:.2f} m" in result.reason
     # A goal walled in on every side.
     ring = box(5.6, 1.4, 7.8, 3.6).difference(box(5.9, 1.7, 7.5, 3.3))
     walled = build_map({"bounds": [0, 0, 8, 5], "goal": [6.2, 2.0, 7.2, 3.0],
