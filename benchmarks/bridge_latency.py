@@ -10,7 +10,8 @@ number in its last digits; the bridge's proportional command passes it on
 answers. Two figures: *bridge latency*, the pose's stamp (taken as it is sent) to the
 cmd_vel's stamp (taken by the bridge as it publishes): one DDS hop in and the bridge's
 work; and *round trip*, until this process has the cmd_vel: a second DDS hop and this
-process's own Python receive queue (8 answers arrive together and wait their turn). The bridges' watchdog timer is slowed to 1 Hz here so that nearly every
+process's own Python receive queue (8 answers arrive together and wait their turn). The bridges'
+watchdog timer is slowed to 1 Hz here so that nearly every
 cmd_vel is an answer to a pose. Prints p50 / p99 / max latency and each bridge
 process's CPU use (from /proc) over the measured window. Target: p99 <= 5 ms.
 DDS stays on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), in a domain of its own.
@@ -53,16 +54,17 @@ def main() -> int:
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     lock = None
     if not os.environ.get("ROS_DOMAIN_ID"):
-        from herding_sheep_sim.mission_demo import free_domain_id
+        from herding_bringup.mission_demo import free_domain_id
         domain, lock = free_domain_id()        # held until we exit
         os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ.setdefault("ROS_LOG_DIR", tempfile.mkdtemp(prefix="bridge-latency-logs-"))
     import rclpy
     from ament_index_python.packages import get_package_prefix
     from geometry_msgs.msg import Point, PoseStamped, TwistStamped
-    from herding_bridge.node_spin import lightest_executor
     from herding_msgs.msg import Phase, TeamWaypoints
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+    from herding_common.node_runner import lightest_executor
 
     names = [f"herder_{i}" for i in range(args.herders)]
     exe = pathlib.Path(get_package_prefix("herding_bridge"), "lib", "herding_bridge", "mocap_bridge")

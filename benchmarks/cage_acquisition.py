@@ -10,9 +10,7 @@ import time
 
 import numpy as np
 
-from herding_planner.cage_acquisition import (AcquisitionProblem, acquire_fewest_herders,
-                                              acquire_smallest_cage)
-
+from herding_planner.caging.cage_acquisition import AcquisitionProblem, acquire_fewest_herders, acquire_smallest_cage
 from lab_field import FIELD, HERDER_SPEED, SAFETY_MARGIN, STANDBY_HERDERS, random_sheep
 
 

@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 
-from herding_planner.cage_verification import verify_cage
+from herding_planner.caging.cage_verification import verify_cage
 
 
 def configurations(n, m, count, rng):

@@ -18,9 +18,9 @@ import argparse
 import sys
 import time
 
-from herding_planner.maps import map_from_spec
-from herding_planner.phase_scheduler import MissionConfig, MissionScheduler
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.planning.maps import map_from_spec
+from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_sheep_sim.scenario import default_start
 
 

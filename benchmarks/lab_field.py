@@ -10,7 +10,7 @@ are discs of radius 0.12 m (the paper's robots) that must stay inside the field.
 """
 import numpy as np
 
-from herding_planner.workspace import Workspace
+from herding_planner.planning.workspace import Workspace
 
 FIELD = Workspace.rectangle(0.0, 0.0, 8.0, 5.0, robot_radius=0.12)
 HERDER_SPEED = 0.2            # v_r [m/s]

@@ -38,8 +38,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from herding_sheep_sim.mission_check import check_escapes  # noqa: E402
-from herding_sheep_sim.mission_log import read_mission_log  # noqa: E402
+from herding_bringup.mission_check import check_escapes  # noqa: E402
+from herding_bringup.mission_log import read_mission_log  # noqa: E402
 
 
 def parse_args():
@@ -150,7 +150,7 @@ def main() -> int:
     args = parse_args()
     from ament_index_python.packages import get_package_prefix
 
-    executable = str(pathlib.Path(get_package_prefix("herding_sheep_sim"), "lib", "herding_sheep_sim",
+    executable = str(pathlib.Path(get_package_prefix("herding_bringup"), "lib", "herding_bringup",
                                   "herding_demo"))
     args.output.mkdir(parents=True, exist_ok=True)
     if args.report:

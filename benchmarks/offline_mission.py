@@ -22,9 +22,10 @@ import time
 import numpy as np
 
 from herding_bridge.waypoint_control import WaypointController
-from herding_planner.maps import map_from_spec
-from herding_planner.phase_scheduler import ACQUIRING, HERDING, MissionConfig, MissionScheduler
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_common.phase import Phase
+from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.planning.maps import map_from_spec
+from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_sheep_sim.scenario import default_names, default_start
 from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
@@ -85,7 +86,7 @@ def main() -> int:
         shown = len(s.events)
         for i, name in enumerate(herder_names):
             v = np.zeros(2)
-            if s.phase in (HERDING, ACQUIRING) and s.targets is not None and i not in scheduler.failed \
+            if s.phase in (Phase.HERDING, Phase.ACQUIRING) and s.targets is not None and i not in scheduler.failed \
                     and np.isfinite(s.targets[i]).all():
                 v = controller.world_velocity(herders[i], s.targets[i])
             world.command(name, v[0], v[1], 0.0, "world")

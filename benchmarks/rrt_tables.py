@@ -27,10 +27,9 @@ import time
 
 import numpy as np
 
-from herding_planner.maps import load_benchmark_environment
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
-
-from herding_planner.statistics_mode import random_start
+from herding_planner.planning.maps import load_benchmark_environment
+from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.planning.statistics_mode import random_start
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TEAM_SIZES = (4, 5, 6, 7)

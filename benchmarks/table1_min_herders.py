@@ -7,8 +7,7 @@ Run: scripts/run_benchmark.sh table1_min_herders
 """
 import numpy as np
 
-from herding_planner.cage_acquisition import AcquisitionProblem, acquire_fewest_herders
-
+from herding_planner.caging.cage_acquisition import AcquisitionProblem, acquire_fewest_herders
 from lab_field import FIELD, HERDER_SPEED, SAFETY_MARGIN, STANDBY_HERDERS, random_sheep, sheep_layout
 
 PAPER = {0.10: (3, 4, 4), 0.25: (4, 4, 6), 0.40: (4, 6, 8)}

@@ -9,4 +9,4 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # shellcheck disable=SC1091
 . "$ROOT/scripts/env.sh"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-exec "$ROOT/install/herding_sheep_sim/lib/herding_sheep_sim/herding_demo" "$@"
+exec "$ROOT/install/herding_bringup/lib/herding_bringup/herding_demo" "$@"

@@ -5,10 +5,7 @@ import math
 
 from geometry_msgs.msg import Point, PoseStamped
 from herding_msgs.msg import Phase, TeamWaypoints
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-
-PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+from rclpy.qos import qos_profile_sensor_data
 
 
 def pose_msg(node, x: float, y: float, yaw: float = 0.0, stamp=None) -> PoseStamped:

@@ -7,11 +7,11 @@ from herding_msgs.action import Herd
 from herding_msgs.msg import Phase
 from rclpy.action import ActionClient
 
-from node_io import PLAN_QOS, stream_poses
+from herding_common.qos import PLAN_QOS
+from node_io import stream_poses
 from ros_harness import node_executable
 
 HERDERS = {"h0": (1.6, 1.5), "h1": (1.0, 2.1), "h2": (0.4, 1.5), "h3": (1.0, 0.9)}
-HOLDING = 4
 BOWTIE = "name: bowtie\nbounds: [0, 0, 4, 3]\ngoal: [3, 1, 3.8, 2]\nobstacles:\n  - [[1, 1], [2, 2], [2, 1], [1, 2]]\n"
 GOAL_IN_WALL = "name: walled\nbounds: [0, 0, 4, 3]\ngoal: [3, 1, 3.5, 2]\nobstacles:\n  - [2.9, 0.9, 3.6, 2.1]\n"
 
@@ -62,7 +62,7 @@ def test_poses_outside_the_map_or_not_finite_hold_the_herders_with_the_reason(ro
     phases.wait_for(lambda m: m.step > 0 and "planning" in m.reason or m.phase == 2, timeout=60)
     positions["s0"] = (12.0, 1.5)          # a subject mistaken for another, or a wrong frame
     planner.wait_for_log("pose of s0 at (12.00, 1.50) m is outside the map")
-    phases.wait_for(lambda m: m.phase == HOLDING and "no fresh pose of s0" in m.reason, timeout=10)
+    phases.wait_for(lambda m: m.phase == Phase.HOLDING and "no fresh pose of s0" in m.reason, timeout=10)
     positions["s0"] = (float("nan"), 1.5)
     planner.wait_for_log("pose of s0 ignored: pose has a NaN or infinite value")
     assert planner.running

@@ -5,10 +5,10 @@ import pathlib
 import numpy as np
 import pytest
 
-from herding_planner.maps import MapError, load_benchmark_environment
-from herding_planner.path_verification import path_problems
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig
-from herding_planner.statistics_mode import DIAMETER, random_start
+from herding_planner.planning.maps import MapError, load_benchmark_environment
+from herding_planner.planning.path_verification import path_problems
+from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.planning.statistics_mode import DIAMETER, random_start
 
 ENVS = pathlib.Path(__file__).resolve().parents[1].parent / "shared" / "envs"
 FILES = sorted(p.name for p in ENVS.glob("*.json") if p.name != "robot_meshes.json")
@@ -53,7 +53,7 @@ def test_guided_planner_crosses_the_narrowest_passage(n):
 
 def test_two_and_three_sheep_starts_are_caged():
     env = load_benchmark_environment(ENVS / "narrow_passage_90deg_0.5.json")
-    from herding_planner.cage_verification import verify_cage
+    from herding_planner.caging.cage_verification import verify_cage
     for count in (2, 3):
         herders, sheep = random_start(env, 6, count, np.random.default_rng(count))
         assert sheep.shape == (count, 2) and verify_cage(herders, sheep).all_caged

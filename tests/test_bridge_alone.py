@@ -8,13 +8,14 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import Phase, TeamWaypoints
 from rclpy.qos import qos_profile_sensor_data
 
-from node_io import PLAN_QOS, Streamer, phase_msg, pose_msg, waypoints_msg
+from herding_common.qos import PLAN_QOS
+from node_io import Streamer, phase_msg, pose_msg, waypoints_msg
 from ros_harness import node_executable, python_node
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-HERDER_RUNTIME = {"rclpy", "std_msgs", "geometry_msgs", "herding_msgs", "python3-numpy"}
+HERDER_RUNTIME = {"rclpy", "rcl_interfaces", "std_msgs", "geometry_msgs", "herding_msgs", "herding_common",
+                  "python3-numpy"}
 MESSAGE_PACKAGES = {"std_msgs", "geometry_msgs", "builtin_interfaces", "action_msgs", "unique_identifier_msgs"}
-HERDING = 2
 
 
 def dependencies(package: str, *kinds: str) -> set[str]:
@@ -26,13 +27,15 @@ def test_the_bridge_package_depends_on_nothing_a_herder_lacks():
     assert dependencies("herding_bridge", "depend", "exec_depend", "build_depend") <= HERDER_RUNTIME
     # herding_msgs, which comes along, needs only message packages at run time.
     assert dependencies("herding_msgs", "depend", "exec_depend") <= MESSAGE_PACKAGES | {"rosidl_default_runtime"}
+    # and so does the shared runtime.
+    assert dependencies("herding_common", "depend", "exec_depend", "build_depend") <= HERDER_RUNTIME
 
 
-def test_building_up_to_the_bridge_builds_only_the_messages_and_the_bridge():
+def test_building_up_to_the_bridge_builds_only_the_messages_the_shared_runtime_and_the_bridge():
     listed = subprocess.run(["colcon", "list", "--base-paths", str(ROOT / "src"), "--names-only",
                              "--packages-up-to", "herding_bridge"],
                             capture_output=True, text=True, check=True, cwd=ROOT).stdout.split()
-    assert sorted(listed) == ["herding_bridge", "herding_msgs"]
+    assert sorted(listed) == ["herding_bridge", "herding_common", "herding_msgs"]
 
 
 @pytest.fixture
@@ -46,7 +49,7 @@ def bridge_without_workstation_libraries(launch):
 def test_the_bridge_drives_a_herder_without_gudhi_shapely_or_scipy(ros, bridge_without_workstation_libraries):
     node = ros.node("bridge_alone_test")
     Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, HERDING, 3), PLAN_QOS)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 3), PLAN_QOS)
     Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
              lambda: waypoints_msg(node, 3, {"h0": (2.0, 1.0)}), PLAN_QOS)
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")

@@ -12,10 +12,9 @@ from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import ColorRGBA
 
-from node_io import PLAN_QOS, Streamer, phase_msg, pose_msg, waypoints_msg
+from herding_common.qos import PLAN_QOS
+from node_io import Streamer, phase_msg, pose_msg, waypoints_msg
 from ros_harness import node_executable
-
-HERDING, REPULSION = 2, 3
 
 
 @pytest.fixture
@@ -28,7 +27,7 @@ def bridge(launch):
 
 def test_drives_to_its_waypoint_in_the_body_frame_and_stops_on_bad_poses(ros, bridge):
     node = ros.node("bridge_test")
-    state = {"pose": (1.0, 1.0, math.pi / 2), "phase": HERDING, "send_pose": True, "nan": False}
+    state = {"pose": (1.0, 1.0, math.pi / 2), "phase": Phase.HERDING, "send_pose": True, "nan": False}
 
     def make_pose():
         if not state["send_pose"]:
@@ -79,7 +78,7 @@ def test_drives_to_its_waypoint_in_the_body_frame_and_stops_on_bad_poses(ros, br
     cmds.wait_for(moving, timeout=5)
 
     # REPULSION: the herders hold still.
-    state["phase"] = REPULSION
+    state["phase"] = Phase.REPULSION
     n = len(cmds.messages)
     cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
     leds.wait_for(lambda m: (m.r, m.g, m.b) == (1.0, 0.0, 0.0))
@@ -90,8 +89,9 @@ def test_stale_plan_stops_the_robot(ros, bridge):
     state = {"phase": True}
     Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
     Streamer(node, Phase, "/herding/phase", 10.0,
-             lambda: phase_msg(node, HERDING, 3) if state["phase"] else None, PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0, lambda: waypoints_msg(node, 3, {"h0": (1.0, 2.0)}), PLAN_QOS)
+             lambda: phase_msg(node, Phase.HERDING, 3) if state["phase"] else None, PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, 3, {"h0": (1.0, 2.0)}), PLAN_QOS)
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
     cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30)
     state["phase"] = False    # the planner is gone
@@ -107,8 +107,9 @@ def test_a_herding_step_the_planner_fails_to_end_stops_after_its_duration(ros, b
     node = ros.node("bridge_expiry_test")
     Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
     # Step 6, HERDING for 0.6 s, re-sent at 10 Hz by a planner that never moves on.
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, HERDING, 6, 0.6), PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0, lambda: waypoints_msg(node, 6, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 6, 0.6), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, 6, {"h0": (3.0, 1.0)}), PLAN_QOS)
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
     leds = ros.collect(node, ColorRGBA, "/h0/led", PLAN_QOS)
     first = cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
@@ -150,7 +151,7 @@ def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, la
     def phase():
         if not state["link"]:
             return None
-        msg = phase_msg(node, HERDING, 3)
+        msg = phase_msg(node, Phase.HERDING, 3)
         msg.header.stamp = stamp()      # on the simulated clock, as the planner's are
         return msg
 
@@ -172,8 +173,9 @@ def test_a_stopped_bridge_leaves_its_wheels_at_zero(ros, bridge, stop_signal):
     # SIGTERM is what systemd sends by default, SIGINT what Ctrl-C sends.
     node = ros.node("bridge_stop_test")
     Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, HERDING, 5), PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0, lambda: waypoints_msg(node, 5, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 5), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, 5, {"h0": (3.0, 1.0)}), PLAN_QOS)
     wheels = ros.collect(node, WheelSpeeds, "/h0/wheel_speeds")
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
     wheels.wait_for(lambda m: max(map(abs, m.speeds)) > 1.0, timeout=30)
@@ -202,7 +204,7 @@ def test_a_restarted_bridge_rejoins_by_itself(ros, launch):
             "-p", "robot_names:=[h0]"]
     node = ros.node("bridge_restart_test")
     Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, HERDING, 4), PLAN_QOS)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 4), PLAN_QOS)
     waypoints = node.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
     waypoints.publish(waypoints_msg(node, 4, {"h0": (1.0, 2.0)}))
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")

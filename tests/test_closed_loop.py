@@ -9,17 +9,16 @@ import subprocess
 import time
 
 import numpy as np
+from herding_msgs.msg import Phase
 
-from herding_sheep_sim.mission_check import check_escapes
-from herding_sheep_sim.mission_log import read_mission_log
+from herding_bringup.mission_check import check_escapes
+from herding_bringup.mission_log import read_mission_log
 from ros_harness import node_executable
-
-DONE, HERDING, REPULSION = 5, 2, 3
 
 
 def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     out = tmp_path / "mission"
-    run = subprocess.run([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+    run = subprocess.run([str(node_executable("herding_bringup", "herding_demo")), "--map", "lab_small",
                           "--herders", "4", "--sheep", "1", "--time-limit", "240", "--output", str(out)],
                          capture_output=True, text=True, timeout=280)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
@@ -28,7 +27,7 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     assert summary["success"] and summary["steps"] > 0
     log = read_mission_log(out / "mission.jsonl")
     phases = [p["phase"] for p in log.phases]
-    assert HERDING in phases and REPULSION in phases and phases[-1] == DONE
+    assert Phase.HERDING in phases and Phase.REPULSION in phases and phases[-1] == Phase.DONE
     check = check_escapes(log)
     assert check.caged_from is not None and check.records_checked > 100
     assert check.escapes == 0, f"escape at t = {check.first_escape} s"
@@ -47,7 +46,7 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
     # for 2.5 s (reported at the origin), later a herder's pose turns NaN for 1.5 s;
     # throughout, 10 % of the poses are lost and every pose is 20 ms late.
     out = tmp_path / "mission"
-    run = subprocess.run([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+    run = subprocess.run([str(node_executable("herding_bringup", "herding_demo")), "--map", "lab_small",
                           "--herders", "4", "--sheep", "1", "--time-limit", "240", "--output", str(out),
                           "--mocap-dropout", "0.1", "--mocap-latency", "0.02",
                           "--mocap-fault", "herder_2:jump:25:25.2",
@@ -69,7 +68,7 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
     # --fail-herder stops herder_2's bridge 15 s into the mission: its wheels stop, its bridge
     # falls silent, the planner fails it after bridge_timeout and re-forms with the others.
     out = tmp_path / "mission"
-    run = subprocess.run([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+    run = subprocess.run([str(node_executable("herding_bringup", "herding_demo")), "--map", "lab_small",
                           "--herders", "5", "--sheep", "1", "--time-limit", "300", "--output", str(out),
                           "--fail-herder", "herder_2:15"],
                          capture_output=True, text=True, timeout=360)
@@ -90,7 +89,7 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
 
 def _start_demo(out):
     """The small demo (its default time limit), its progress lines readable as they come."""
-    return subprocess.Popen([str(node_executable("herding_sheep_sim", "herding_demo")), "--map", "lab_small",
+    return subprocess.Popen([str(node_executable("herding_bringup", "herding_demo")), "--map", "lab_small",
                              "--herders", "4", "--sheep", "1", "--output", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import netns
-from herding_sheep_sim.mission_check import check_escapes
-from herding_sheep_sim.mission_log import read_mission_log
+from herding_bringup.mission_check import check_escapes
+from herding_bringup.mission_log import read_mission_log
 from ros_harness import node_executable
 
 WHY_NOT = netns.unavailable()
@@ -34,7 +34,7 @@ def start_bridges(lab, launch, env, herders: int) -> list:
 
 
 def demo(lab, env, out, *args) -> subprocess.Popen:
-    argv = [node_executable("herding_sheep_sim", "herding_demo"), "--map", "lab_small", "--bridges", "external",
+    argv = [node_executable("herding_bringup", "herding_demo"), "--map", "lab_small", "--bridges", "external",
             "--discovery", "subnet", "--output", out, *args]
     return subprocess.Popen(lab.run("ws", argv, env), stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 

@@ -16,10 +16,10 @@ from rclpy.action import ActionClient
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
 
-from node_io import PLAN_QOS, Streamer, pose_msg, stream_poses
+from herding_common.qos import PLAN_QOS
+from node_io import Streamer, pose_msg, stream_poses
 from ros_harness import node_executable
 
-IDLE, ACQUIRING, HERDING, REPULSION, HOLDING = 0, 1, 2, 3, 4
 HERDERS = {"h0": (1.6, 1.5), "h1": (1.0, 2.1), "h2": (0.4, 1.5), "h3": (1.0, 0.9)}
 
 
@@ -61,18 +61,18 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     # The herders here never move (these poses are fixed), so the mission walks the first
     # steps of its plan from the same measured state: HOLDING (planning) -> HERDING ->
     # REPULSION (t_R = 2 t_H) -> HERDING ...
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
-    phases.wait_for(lambda m: m.phase == HERDING and any(
-        p.phase == REPULSION and p.step < m.step for p in phases.messages), timeout=30)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING and any(
+        p.phase == Phase.REPULSION and p.step < m.step for p in phases.messages), timeout=30)
     seen = []
     for m in phases.messages:
         if not seen or seen[-1].step != m.step:
             seen.append(m)
     kinds = [m.phase for m in seen]
-    first_herding = kinds.index(HERDING)
-    assert any(m.phase == HOLDING and "planning" in m.reason for m in seen[:first_herding])
+    first_herding = kinds.index(Phase.HERDING)
+    assert any(m.phase == Phase.HOLDING and "planning" in m.reason for m in seen[:first_herding])
     herding = seen[first_herding]
-    repulsion = next(m for m in seen[first_herding + 1:] if m.phase == REPULSION)
+    repulsion = next(m for m in seen[first_herding + 1:] if m.phase == Phase.REPULSION)
     assert repulsion.step == herding.step + 1
     assert repulsion.duration == pytest.approx(2.0 * herding.duration)
     wp = waypoints.wait_for(lambda w: w.step == herding.step)
@@ -108,12 +108,12 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
     node = ros.node("planner_failure_test")
     positions = dict(herders, s0=(1.0, 1.5))
     stream_poses(node, positions)
-    alive = {name: True for name in herders}
+    alive = dict.fromkeys(herders, True)
     for name in herders:
         Streamer(node, BridgeStatus, f"/{name}/bridge_status", 5.0,
                  lambda n=name: BridgeStatus(herder_name=n) if alive[n] else None)
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     client = node.create_client(DeclareHerderFailed, "/herding/declare_herder_failed")
     assert client.wait_for_service(timeout_sec=30)
 
@@ -125,7 +125,7 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
     answer = _wait(ros, client.call_async(DeclareHerderFailed.Request(herder_name="h1", reason="wheel broke")))
     assert answer.accepted and "4 herders left" in answer.message
     planner.wait_for_log("herder h1 declared failed: wheel broke")
-    phases.wait_for(lambda m: m.phase == HOLDING and "re-form" in m.reason, timeout=10, since=n)
+    phases.wait_for(lambda m: m.phase == Phase.HOLDING and "re-form" in m.reason, timeout=10, since=n)
 
     # A bridge that falls silent while the others go on: that herder has failed too.
     alive["h4"] = False
@@ -147,13 +147,13 @@ def test_a_restarted_planner_resumes_from_the_measured_state(ros, launch):
     stream_poses(node, positions)
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
     first = launch(argv, name="planner_first")
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     first.popen.kill()                      # a crash: no goodbye
     first.popen.wait(10)
     n = len(phases.messages)
     second = launch(argv, name="planner_restarted")
     # It starts from what it measures: the flock is still caged, so it plans and herds on.
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60, since=n)
     second.wait_for_log("already caged")
 
 
@@ -173,7 +173,7 @@ def test_a_restarted_planner_resumes_an_action_clients_mission_from_its_record(r
     goal.goal_region.points = [Point32(x=x, y=y) for x, y in corners]
     goal.planning_time_limit = 4.0
     assert _wait(ros, client.send_goal_async(goal)).accepted
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     recorded = json.loads(record.read_text())
     assert np.allclose(recorded["goal"], corners, atol=1e-6) and recorded["planning_time_limit"] == 4.0
     first.popen.kill()                      # a crash: the action goal dies with its server
@@ -182,7 +182,7 @@ def test_a_restarted_planner_resumes_an_action_clients_mission_from_its_record(r
     n = len(phases.messages)
     second = launch(argv, name="planner_restarted")
     second.wait_for_log("resuming the mission begun")
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60, since=n)
     assert json.loads(record.read_text())["goal"] == recorded["goal"]
     # Stopped by a signal, it keeps the record (a service manager's restart is a stop and a start).
     second.popen.send_signal(signal.SIGINT)
@@ -205,7 +205,7 @@ def test_a_stale_mission_record_is_not_resumed(ros, launch, tmp_path):
     assert "(more than 120 s)" in planner.log()
     phases.wait_for(timeout=10)
     time.sleep(3.0)        # every subject seen for a while: a resumed mission would have begun
-    assert all(m.phase == IDLE for m in phases.received())
+    assert all(m.phase == Phase.IDLE for m in phases.received())
 
 
 @pytest.mark.parametrize("stop_signal", [signal.SIGINT, signal.SIGTERM])
@@ -219,12 +219,12 @@ def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, 
     client = ActionClient(node, Herd, "/herding/herd")
     assert client.wait_for_server(timeout_sec=30)
     assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted    # the map's own goal
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     n = len(phases.messages)
     # The action's wait loop runs in the executor's thread pool while the signal comes.
     planner.popen.send_signal(stop_signal)
     assert planner.popen.wait(10) == 0
-    last = phases.wait_for(lambda m: m.phase == HOLDING, timeout=5, since=n)
+    last = phases.wait_for(lambda m: m.phase == Phase.HOLDING, timeout=5, since=n)
     assert "the planner shut down" in last.reason
     planner.wait_for_log("mission failed: the planner shut down")
     # The action loop ended its goal and no callback ran into a destroyed entity.
@@ -248,20 +248,20 @@ def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_s
     # A mission that starts before the planner has had h4's pose waits for it: that is no
     # lost herder (its time counts from the mission's start).
     assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted
-    phases.wait_for(lambda m: m.phase == HOLDING and "no fresh pose of h4" in m.reason, timeout=10)
+    phases.wait_for(lambda m: m.phase == Phase.HOLDING and "no fresh pose of h4" in m.reason, timeout=10)
     time.sleep(1.0)
     seen["h4"] = True
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     assert "herder h4 failed" not in planner.log()
     n = len(phases.messages)
     seen["h4"] = False
     # A short loss only holds the mission; a long one takes h4 out of the team ...
-    phases.wait_for(lambda m: m.phase == HOLDING and "no fresh pose of h4" in m.reason, timeout=10, since=n)
+    phases.wait_for(lambda m: m.phase == Phase.HOLDING and "no fresh pose of h4" in m.reason, timeout=10, since=n)
     planner.wait_for_log("herder h4 failed: no pose for", timeout=10)
-    phases.wait_for(lambda m: m.phase == HOLDING and "re-form" in m.reason, timeout=10, since=n)
+    phases.wait_for(lambda m: m.phase == Phase.HOLDING and "re-form" in m.reason, timeout=10, since=n)
     # ... and the others go on herding without it.
     n = len(phases.messages)
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60, since=n)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60, since=n)
     seen["h4"] = True
     planner.wait_for_log("herder h4 is seen again", timeout=10)
 
@@ -296,10 +296,10 @@ def test_a_mission_begun_before_the_simulated_clock_runs_loses_no_herder_when_it
     client = ActionClient(node, Herd, "/herding/herd")
     assert client.wait_for_server(timeout_sec=30)
     assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted
-    phases.wait_for(lambda m: m.phase == HOLDING, timeout=10)
+    phases.wait_for(lambda m: m.phase == Phase.HOLDING, timeout=10)
     time.sleep(0.5)
     sim["t"] = 30.0                 # the clock starts far beyond herder_lost_timeout ...
     time.sleep(1.0)
     sim["poses"] = True             # ... and the mocap's poses come a second later
-    phases.wait_for(lambda m: m.phase == HERDING, timeout=60)
+    phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     assert "failed" not in planner.log()

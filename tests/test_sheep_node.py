@@ -7,8 +7,9 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import Phase
 from rclpy.qos import qos_profile_sensor_data
 
-from herding_planner.cage_verification import verify_cage
-from node_io import PLAN_QOS, Streamer, phase_msg, pose_msg
+from herding_common.qos import PLAN_QOS
+from herding_planner.caging.cage_verification import verify_cage
+from node_io import Streamer, phase_msg, pose_msg
 from ros_harness import node_executable
 
 HERDING, REPULSION = 2, 3

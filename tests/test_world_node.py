@@ -1,5 +1,4 @@
 """The simulated world node over DDS: integration, collisions, the pose stream, /clock, faults."""
-import math
 
 import pytest
 from geometry_msgs.msg import PoseStamped, TwistStamped

@@ -8,8 +8,10 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>herding_msgs</exec_depend>
-  <exec_depend>herding_bridge</exec_depend>  <!-- its pose watchdog (pure Python) -->
+  <exec_depend>herding_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>

@@ -17,12 +17,13 @@ setup(
     zip_safe=True,
     maintainer='Herding by caging maintainers',
     maintainer_email='herding@example.org',
-    description='Planner for herding by caging: cage verification, cage acquisition, the RRT caging planner, the phase scheduler and the live cage monitor.',
+    description=('Planner for herding by caging: cage verification, cage acquisition, the RRT caging '
+                 'planner, the phase scheduler and the live cage monitor.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'planner = herding_planner.planner_node:main',
+            'planner = herding_planner.node.planner_node:main',
         ],
     },
 )

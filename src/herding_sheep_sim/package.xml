@@ -8,9 +8,10 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>herding_msgs</exec_depend>
   <exec_depend>herding_planner</exec_depend>
-  <exec_depend>herding_bridge</exec_depend>  <!-- phase_expiry -->
+  <exec_depend>herding_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

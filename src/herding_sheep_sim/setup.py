@@ -17,14 +17,14 @@ setup(
     zip_safe=True,
     maintainer='Herding by caging maintainers',
     maintainer_email='herding@example.org',
-    description='Sheep behaviour models (repulsion, wander, escape) and the simulated world that stands in for the robots and the motion-capture system.',
+    description=('Sheep behaviour models (repulsion, wander, escape) and the simulated world that stands in '
+                 'for the robots and the motion-capture system.'),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'simulated_world = herding_sheep_sim.world_node:main',
             'sheep = herding_sheep_sim.sheep_node:main',
-            'herding_demo = herding_sheep_sim.mission_demo:main',
         ],
     },
 )

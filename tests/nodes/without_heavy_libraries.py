@@ -10,7 +10,8 @@ import importlib.abc
 import runpy
 import sys
 
-BLOCKED = ("gudhi", "shapely", "scipy", "matplotlib", "herding_planner", "herding_sheep_sim")
+BLOCKED = ("gudhi", "shapely", "scipy", "matplotlib", "herding_planner", "herding_sheep_sim",
+           "herding_bringup")
 
 
 class Blocker(importlib.abc.MetaPathFinder):

@@ -4,13 +4,15 @@ One instance per herder (``robot_names: [herder_0]``, run in a namespace of its 
 one for the whole team. Per robot ``r``:
 
 subscribes
-  /vicon/<r>/<r>            geometry_msgs/PoseStamped, world frame, sensor-data QoS
+  /vicon/<r>/<r>            geometry_msgs/PoseStamped in ``frame_id`` (world), sensor-data QoS
   /herding/phase            herding_msgs/Phase (reliable, transient local)
   /herding/waypoints        herding_msgs/TeamWaypoints (reliable, transient local)
+  /herding/operator_stop    std_msgs/Bool (reliable, transient local): true stops every wheel,
+                            whatever the planner says, until false releases it
 publishes
   /<r>/cmd_vel              geometry_msgs/TwistStamped, body frame <r>/base_link
   /<r>/wheel_speeds         herding_msgs/WheelSpeeds [rad/s], sign convention in omni_kinematics.py
-  /<r>/led                  std_msgs/ColorRGBA, the phase colour (magenta: stopped by the watchdog)
+  /<r>/led                  std_msgs/ColorRGBA, the phase colour (magenta: stopped by the watchdog or the operator)
   /<r>/bridge_status        herding_msgs/BridgeStatus at ``status_rate`` (wall time) and on changes:
                             the planner's sign that this bridge is alive; the fault, if any
 
@@ -32,22 +34,27 @@ import time
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data)
-from std_msgs.msg import ColorRGBA
+from rclpy.qos import qos_profile_sensor_data
+from std_msgs.msg import Bool, ColorRGBA
 
-from .node_spin import NO_EVENTS_PUB, NO_EVENTS_SUB, run_node
-from .omni_kinematics import OmniBase
-from .phase_expiry import PhaseExpiry
-from .phase_lights import MOVING_PHASES, phase_colour
-from .pose_watchdog import PoseWatchdog
-from .waypoint_control import WaypointController
+from herding_bridge.omni_kinematics import OmniBase
+from herding_bridge.phase_lights import phase_colour
+from herding_bridge.waypoint_control import WaypointController
+from herding_common.frames import WORLD_FRAME
+from herding_common.node_runner import run_node
+from herding_common.parameters import Param, declare_parameters
+from herding_common.phase import MOVING_PHASES
+from herding_common.phase_expiry import PhaseExpiry
+from herding_common.pose_watchdog import PoseWatchdog
+from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
 
-PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# An operator's stop that does not depend on the planner: True on this latched topic stops
+# every bridge's wheels (and shows the fault colour) until False releases it.
+OPERATOR_STOP_TOPIC = "/herding/operator_stop"
+OPERATOR_STOP_FAULT = f"operator stop ({OPERATOR_STOP_TOPIC} is true)"
 
 
 def stamp_seconds(stamp) -> float:
@@ -61,6 +68,32 @@ def fault_kind(fault: str) -> str:
     """A fault without its measured numbers: "pose is stale (0.12 s old)" and "(0.13 s
     old)" are one fault, logged once, not once per pose while the age ticks up."""
     return _NUMBER.sub("#", fault)
+
+
+PARAMETERS = (
+    Param("robot_names", [""], "herders this bridge drives (motion-capture subject names)"),
+    Param("pose_topic", "/vicon/{name}/{name}", "pose topic per robot; {name} is replaced"),
+    Param("frame_id", WORLD_FRAME, "frame the poses must be in (a pose in another frame stops the robot)"),
+    Param("max_speed", 0.2, "v_r: the largest translational speed [m/s]; the plan's safety assumes it", 1e-3, 10.0),
+    Param("gain", 5.0, "proportional gain of the waypoint controller [1/s]", 1e-3, 1000.0),
+    Param("position_tolerance", WaypointController.tolerance, "closer to the waypoint than this counts as arrived [m]",
+          0.0, 1.0),
+    Param("heading", 0.0, "yaw the herder holds [rad]", -math.pi, math.pi),
+    Param("heading_gain", 2.0, "proportional gain of the heading controller [1/s]", 1e-3, 1000.0),
+    Param("max_yaw_rate", 1.0, "largest yaw rate [rad/s]", 1e-3, 100.0),
+    Param("wheel_angles_deg", [90.0, 210.0, 330.0], "wheel mount angles from body x, counter-clockwise [deg]"),
+    Param("wheel_radius", 0.03, "wheel radius [m]", 1e-4, 10.0),
+    Param("base_radius", 0.10, "centre of the base to the wheels' contact points [m]", 1e-4, 10.0),
+    Param("max_wheel_speed", 20.0, "wheel speed limit [rad/s]; all wheels are scaled together above it", 1e-3, 1e4),
+    Param("pose_timeout", 0.1, "a pose older than this stops the robot [s]", 1e-3, 10.0),
+    Param("plan_timeout", 0.5, "a phase flag older than this stops the robot [s]", 1e-3, 60.0),
+    Param("link_timeout", 0.2, "no pose or no phase flag arriving for this long (wall time) stops the robot [s]",
+          1e-3, 60.0),
+    Param("max_plausible_speed", 1.0, "a pose jumping faster than this is rejected [m/s]", 1e-3, 100.0),
+    Param("control_rate", 50.0, "watchdog rate [Hz]", 0.1, 10000.0),
+    Param("status_rate", 5.0, "bridge_status rate [Hz] (wall time); the planner counts a silent bridge as failed",
+          0.1, 1000.0),
+)
 
 
 class _Robot:
@@ -90,6 +123,7 @@ class MocapBridge(Node):
         self.controller = WaypointController(p["gain"], p["max_speed"], p["position_tolerance"],
                                              p["heading"], p["heading_gain"], p["max_yaw_rate"])
         self.plan_timeout = p["plan_timeout"]
+        self.frame_id = p["frame_id"]
         self.link_timeout = p["link_timeout"]
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.phase_received = -math.inf
@@ -109,6 +143,8 @@ class MocapBridge(Node):
                                      lambda msg, r=robot: self._on_pose(r, msg), qos_profile_sensor_data,
                                      **NO_EVENTS_SUB)
             self.robots[name] = robot
+        self.operator_stop = False
+        self.create_subscription(Bool, OPERATOR_STOP_TOPIC, self._on_operator_stop, PLAN_QOS)
         self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
         self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
         self.create_timer(1.0 / p["control_rate"], self._watchdog_tick, clock=self.steady)
@@ -117,30 +153,7 @@ class MocapBridge(Node):
                                f"v_r {p['max_speed']} m/s, pose timeout {p['pose_timeout']} s")
 
     def _declare_parameters(self) -> dict:
-        spec = {
-            "robot_names": ([""], "herders this bridge drives (motion-capture subject names)"),
-            "pose_topic": ("/vicon/{name}/{name}", "pose topic per robot; {name} is replaced"),
-            "max_speed": (0.2, "v_r: the largest translational speed [m/s]; the plan's safety assumes it"),
-            "gain": (5.0, "proportional gain of the waypoint controller [1/s]"),
-            "position_tolerance": (WaypointController.tolerance,
-                                   "closer to the waypoint than this counts as arrived [m]"),
-            "heading": (0.0, "yaw the herder holds [rad]"),
-            "heading_gain": (2.0, "proportional gain of the heading controller [1/s]"),
-            "max_yaw_rate": (1.0, "largest yaw rate [rad/s]"),
-            "wheel_angles_deg": ([90.0, 210.0, 330.0], "wheel mount angles from body x, counter-clockwise [deg]"),
-            "wheel_radius": (0.03, "wheel radius [m]"),
-            "base_radius": (0.10, "centre of the base to the wheels' contact points [m]"),
-            "max_wheel_speed": (20.0, "wheel speed limit [rad/s]; all wheels are scaled together above it"),
-            "pose_timeout": (0.1, "a pose older than this stops the robot [s]"),
-            "plan_timeout": (0.5, "a phase flag older than this stops the robot [s]"),
-            "link_timeout": (0.2, "no pose or no phase flag arriving for this long (wall time) stops the robot [s]"),
-            "max_plausible_speed": (1.0, "a pose jumping faster than this is rejected [m/s]"),
-            "control_rate": (50.0, "watchdog rate [Hz]"),
-            "status_rate": (5.0, "bridge_status rate [Hz] (wall time); the planner counts a silent bridge as failed"),
-        }
-        values = {}
-        for name, (default, text) in spec.items():
-            values[name] = self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
+        values = declare_parameters(self, PARAMETERS)
         problems = []
         names = [n for n in values["robot_names"] if n]
         if not names:
@@ -148,11 +161,6 @@ class MocapBridge(Node):
         if len(set(names)) != len(names):
             problems.append(f"robot_names has duplicates: {names}")
         values["robot_names"] = names
-        for name in ("max_speed", "gain", "heading_gain", "max_yaw_rate", "wheel_radius", "base_radius",
-                     "max_wheel_speed", "pose_timeout", "plan_timeout", "link_timeout", "max_plausible_speed",
-                     "control_rate", "status_rate"):
-            if not (isinstance(values[name], (int, float)) and math.isfinite(values[name]) and values[name] > 0):
-                problems.append(f"{name} must be a positive number, got {values[name]!r}")
         if len(values["wheel_angles_deg"]) != 3:
             problems.append(f"wheel_angles_deg needs three angles, got {list(values['wheel_angles_deg'])}")
         if problems:
@@ -177,6 +185,17 @@ class MocapBridge(Node):
         for robot in self.robots.values():
             self._show_phase(robot, always=True)
 
+    def _on_operator_stop(self, msg: Bool):
+        if bool(msg.data) == self.operator_stop:
+            return
+        self.operator_stop = bool(msg.data)
+        if self.operator_stop:
+            self.get_logger().warning(f"operator stop on {OPERATOR_STOP_TOPIC}: wheels to zero until released")
+        else:
+            self.get_logger().info(f"operator stop released on {OPERATOR_STOP_TOPIC}")
+        for robot in self.robots.values():
+            self._command(robot)
+
     def _on_waypoints(self, msg: TeamWaypoints):
         if len(msg.herder_names) != len(msg.targets):
             self.get_logger().error(f"waypoints of step {msg.step} name {len(msg.herder_names)} herders "
@@ -185,6 +204,9 @@ class MocapBridge(Node):
         self.waypoints = msg
 
     def _on_pose(self, robot: _Robot, msg: PoseStamped):
+        if msg.header.frame_id != self.frame_id:
+            self._stop(robot, f"pose is in frame {msg.header.frame_id!r}, not {self.frame_id!r}")
+            return
         p, q = msg.pose.position, msg.pose.orientation
         problem = robot.watchdog.offer(p.x, p.y, p.z, q.x, q.y, q.z, q.w, stamp_seconds(msg.header.stamp))
         if problem:
@@ -209,7 +231,8 @@ class MocapBridge(Node):
         if pose is None:
             self._stop(robot, robot.watchdog.last_problem)
             return
-        why = self._link_problem(robot) or self._plan_problem(robot, now)
+        why = (OPERATOR_STOP_FAULT if self.operator_stop else None) or self._link_problem(robot) \
+            or self._plan_problem(robot, now)
         if why is None:
             target = self._target(robot)
             if target is None:

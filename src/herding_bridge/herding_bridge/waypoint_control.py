@@ -13,15 +13,9 @@ import math
 from dataclasses import dataclass
 
 
-
 def wrap_angle(angle: float) -> float:
     """The angle in (-pi, pi]."""
     return math.atan2(math.sin(angle), math.cos(angle))
-
-
-def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
-    """Yaw [rad] of a quaternion in ROS (x, y, z, w) order, z up."""
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def world_to_body(vx: float, vy: float, yaw: float) -> tuple[float, float]:
@@ -60,7 +54,8 @@ class WaypointController:
         speed = min(self.gain * distance, cap)
         return ex * (speed / distance), ey * (speed / distance)
 
-    def body_twist(self, position, yaw: float, waypoint, speed_limit: float | None = None) -> tuple[float, float, float]:
+    def body_twist(self, position, yaw: float, waypoint,
+                   speed_limit: float | None = None) -> tuple[float, float, float]:
         """(vx, vy, wz) in the body frame [m/s, m/s, rad/s]."""
         vx, vy = self.world_velocity(position, waypoint, speed_limit)
         bx, by = world_to_body(float(vx), float(vy), yaw)

@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from herding_bridge.omni_kinematics import OmniBase
-from herding_bridge.pose_watchdog import PoseWatchdog
-from herding_bridge.waypoint_control import WaypointController, world_to_body, yaw_from_quaternion
+from herding_bridge.waypoint_control import WaypointController, world_to_body
+from herding_common.frames import yaw_from_quaternion
+from herding_common.pose_watchdog import PoseWatchdog
 
 BASE = OmniBase(wheel_angles=(math.pi / 2, 7 * math.pi / 6, 11 * math.pi / 6), wheel_radius=0.05,
                 base_radius=0.1, max_wheel_speed=100.0)

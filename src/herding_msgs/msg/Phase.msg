@@ -12,7 +12,11 @@ uint8 REPULSION = 3  # herders hold still; sheep are repelled
 uint8 HOLDING = 4    # the planner is holding the cage (re-planning, fault); herders hold still
 uint8 DONE = 5       # every sheep is in the goal region; herders hold position
 
-std_msgs/Header header   # stamp: when the phase started
+# stamp: when this message was sent, not when the phase started: the planner re-sends the
+# current phase at its heartbeat rate, freshly stamped, and a bridge stops its herder when
+# the newest flag is older than its plan_timeout. The phase starts when a flag with a new
+# step arrives (a HERDING phase then lasts `duration`).
+std_msgs/Header header
 uint8 phase
 uint32 step              # sequence number of this phase command; waypoints with the same step belong to it
 float64 duration         # planned duration of this phase [s]; 0 when open-ended

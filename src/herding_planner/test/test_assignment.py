@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from herding_planner.assignment import bottleneck_assignment
+from herding_planner.caging.assignment import bottleneck_assignment
 
 
 def brute_force(cost):

@@ -5,9 +5,9 @@ import time
 
 import numpy as np
 
-from herding_planner.background_planning import BackgroundPlanner
-from herding_planner.maps import shipped_map
-from herding_planner.rrt_caging_planner import PlannerConfig
+from herding_planner.planning.background_planning import BackgroundPlanner
+from herding_planner.planning.maps import shipped_map
+from herding_planner.planning.rrt_caging_planner import PlannerConfig
 
 CONFIG = PlannerConfig(herder_speed=0.2, sheep_speed=0.08, time_limit=60.0)
 

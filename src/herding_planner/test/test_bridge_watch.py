@@ -1,7 +1,7 @@
 """When the planner believes a herder's bridge has failed."""
 import pytest
 
-from herding_planner.bridge_watch import BridgeWatch
+from herding_planner.mission.bridge_watch import BridgeWatch
 
 
 def run(watch, until, step=0.05, speaking=("a", "b", "c"), start=0.0):

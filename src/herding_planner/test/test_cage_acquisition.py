@@ -5,10 +5,14 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
-from herding_planner.cage_acquisition import (AcquisitionProblem, acquire_fewest_herders,
-                                              acquire_smallest_cage, caging_circle_radius)
-from herding_planner.cage_verification import verify_cage
-from herding_planner.workspace import Workspace
+from herding_planner.caging.cage_acquisition import (
+    AcquisitionProblem,
+    acquire_fewest_herders,
+    acquire_smallest_cage,
+    caging_circle_radius,
+)
+from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.planning.workspace import Workspace
 
 FIELD = Workspace.rectangle(0, 0, 8, 5)
 STANDBY = np.array([[0.5, 0.5], [4, 0.4], [7.5, 0.5], [7.6, 2.5], [7.5, 4.5], [4, 4.6], [0.5, 4.5], [0.4, 2.5]])

@@ -7,8 +7,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
-from herding_planner.cage_verification import is_caging, verify_cage
-from herding_planner.potential import ExponentialPotential, InverseDistancePotential
+from herding_planner.caging.cage_verification import is_caging, verify_cage
+from herding_planner.caging.potential import ExponentialPotential, InverseDistancePotential
 
 # --------------------------------------------------------------------------- the oracle
 

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from herding_planner.enclosing_circle import smallest_enclosing_circle
+from herding_planner.caging.enclosing_circle import smallest_enclosing_circle
 
 
 def brute_force(points):

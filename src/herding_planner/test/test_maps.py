@@ -4,14 +4,14 @@ import textwrap
 import numpy as np
 import pytest
 
-from herding_planner.maps import MapError, load_map, shipped_map, shipped_maps_directory
+from herding_planner.planning.maps import MapError, load_map, shipped_map, shipped_maps_directory
 
 SHIPPED = ["lab_narrow_passage", "lab_clutter", "lab_corridor", "lab_empty"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_maps_load_with_a_start_that_cages(name):
-    from herding_planner.cage_verification import verify_cage
+    from herding_planner.caging.cage_verification import verify_cage
 
     herding_map = shipped_map(name)
     assert herding_map.name == name

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
-from herding_planner.cage_verification import verify_cage
-from herding_planner.margin_recovery import cage_margin, widening_move
-from herding_planner.team_motion import motion_is_free
-from herding_planner.workspace import Workspace
+from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.mission.margin_recovery import cage_margin, widening_move
+from herding_planner.planning.team_motion import motion_is_free
+from herding_planner.planning.workspace import Workspace
 
 OPEN = Workspace.rectangle(0.0, 0.0, 3.0, 3.0)
 SHEEP = np.array([[1.5, 1.5]])

@@ -5,7 +5,7 @@ import time
 
 import pytest
 
-from herding_planner.mission_record import MissionRecord, MissionRecordError, RecordedMission
+from herding_planner.mission.mission_record import MissionRecord, MissionRecordError, RecordedMission
 
 MISSION = RecordedMission("lab_small", [[2.7, 0.9], [3.8, 0.9], [3.8, 2.1]], 7.5, 1_700_000_000.0)
 

@@ -3,10 +3,10 @@ with Proposition 2 for the measured state, repulsion length, holds and the end."
 import numpy as np
 import pytest
 
-from herding_planner.maps import shipped_map
-from herding_planner.phase_scheduler import (ACQUIRING, DONE, HERDING, HOLDING, REPULSION, MissionConfig,
-                                             MissionScheduler)
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
+from herding_common.phase import Phase
+from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.planning.maps import shipped_map
+from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
 
 MAP = shipped_map("lab_small")
 
@@ -20,15 +20,15 @@ def test_a_flock_not_yet_caged_is_acquired_then_planned_for():
     scheduler.start()
     scheduler.update(0.0, herders, sheep)
     s = scheduler.state
-    assert s.phase == ACQUIRING and s.targets.shape == herders.shape
+    assert s.phase == Phase.ACQUIRING and s.targets.shape == herders.shape
     assert s.phase_duration > s.herding_duration > 0      # the arrival time, plus settling
     targets = s.targets.copy()
     # Before the herders arrive nothing changes; once they are in place the cage is
     # verified and a plan is requested from the measured state.
     scheduler.update(0.1, herders, sheep)
-    assert s.phase == ACQUIRING
+    assert s.phase == Phase.ACQUIRING
     scheduler.update(0.2, targets, sheep)
-    assert s.phase == HOLDING and any("cage acquired" in e for e in s.events)
+    assert s.phase == Phase.HOLDING and any("cage acquired" in e for e in s.events)
     scheduler.update(0.3, targets, sheep)
     request = scheduler.take_plan_request()
     assert request is not None and np.allclose(request[0], targets)
@@ -43,7 +43,7 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
     assert any("already caged" in e for e in scheduler.state.events)
     scheduler.update(0.05, herders, sheep)
     request = scheduler.take_plan_request()
-    assert request is not None and scheduler.state.phase == HOLDING
+    assert request is not None and scheduler.state.phase == Phase.HOLDING
     planner_config = PlannerConfig(sheep_spacing=0.3, min_margin=0.1, step_slack=config.path_slack)
     plan = CagingPlanner(MAP, planner_config).plan(*request)
     assert plan.success
@@ -52,7 +52,7 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
     for _ in range(400):
         scheduler.update(t, c, f)
         s = scheduler.state
-        if s.phase == HERDING:
+        if s.phase == Phase.HERDING:
             assert s.phase_duration > 0
             # Proposition 2 holds with the slack for the phase as commanded.
             eps_r = np.hypot(*(s.targets - c).T).max()
@@ -64,14 +64,14 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
             herding = s.phase_duration
             t += herding
             scheduler.update(t, c, f)
-            assert s.phase == REPULSION and s.phase_duration == pytest.approx(2.0 * herding)
+            assert s.phase == Phase.REPULSION and s.phase_duration == pytest.approx(2.0 * herding)
             f = plan.sheep[min(s.path_index, plan.steps)]   # the sheep do as predicted
             t += s.phase_duration
-        elif s.phase == DONE:
+        elif s.phase == Phase.DONE:
             break
         else:
             t += 0.05
-    assert scheduler.state.phase == DONE and scheduler.state.success
+    assert scheduler.state.phase == Phase.DONE and scheduler.state.success
     assert scheduler.state.steps >= plan.steps
 
 
@@ -87,8 +87,8 @@ def test_a_step_unsafe_for_the_measured_sheep_is_not_taken():
     near = herders[0] + np.array([-0.13, 0.0])
     for k in range(6):
         scheduler.update(0.2 + k, herders, near[None])
-        assert scheduler.state.phase != HERDING
-    assert scheduler.state.replans >= 1 or scheduler.state.phase == HOLDING
+        assert scheduler.state.phase != Phase.HERDING
+    assert scheduler.state.replans >= 1 or scheduler.state.phase == Phase.HOLDING
 
 
 def test_the_mission_gives_up_after_max_replans_failed_attempts_in_a_row():
@@ -105,7 +105,7 @@ def test_the_mission_gives_up_after_max_replans_failed_attempts_in_a_row():
         scheduler.accept_plan(PlanResult(False, "time out"), t)
         assert scheduler.state.replans_in_a_row == scheduler.state.replans == attempt
         assert scheduler.state.finished == (attempt == 3)
-    assert "3 attempts in a row" in scheduler.state.reason and scheduler.state.phase == HOLDING
+    assert "3 attempts in a row" in scheduler.state.reason and scheduler.state.phase == Phase.HOLDING
 
 
 def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
@@ -124,8 +124,8 @@ def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
         scheduler.accept_plan(plan, 0.1)
         scheduler.update(0.2, herders, sheep, sheep_age=age)
         s = scheduler.state
-        durations[age] = s.phase_duration if s.phase == HERDING else None
-        if s.phase == HERDING:
+        durations[age] = s.phase_duration if s.phase == Phase.HERDING else None
+        if s.phase == Phase.HERDING:
             margin = scheduler.monitor(herders, sheep).min_margin
             eps_r = np.hypot(*(s.targets - herders).T).max()
             v_s, slack = scheduler.config.sheep_speed, scheduler.config.path_slack
@@ -135,7 +135,8 @@ def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
     assert durations[30.0] is None       # a half-minute-old flock: no step at all
 
 
-def _herding_with(herders, sheep, config=MissionConfig()):
+def _herding_with(herders, sheep, config=None):
+    config = config or MissionConfig()
     scheduler = MissionScheduler(MAP, len(herders), config)
     scheduler.start()
     scheduler.update(0.0, herders, sheep)
@@ -144,7 +145,7 @@ def _herding_with(herders, sheep, config=MissionConfig()):
     plan = CagingPlanner(MAP, planner_config).plan(*scheduler.take_plan_request())
     scheduler.accept_plan(plan, 0.1)
     scheduler.update(0.2, herders, sheep)
-    assert scheduler.state.phase == HERDING
+    assert scheduler.state.phase == Phase.HERDING
     return scheduler
 
 
@@ -159,7 +160,7 @@ def test_a_failed_herder_standing_still_stays_in_the_cage_and_the_others_move_ar
     scheduler = _herding_with(herders, sheep)
     scheduler.declare_failed(2, 0.3, "its bridge has been silent for 1.0 s", position=herders[2])
     s = scheduler.state
-    assert s.phase == HOLDING and "herder 2 failed" in s.reason
+    assert s.phase == Phase.HOLDING and "herder 2 failed" in s.reason
     assert scheduler.available == [0, 1, 3, 4] and scheduler.members(herders) == [0, 1, 2, 3, 4]
     scheduler.update(0.35, herders, sheep)          # the cage still holds: re-form by planning
     scheduler.update(0.4, herders, sheep)
@@ -177,7 +178,7 @@ def test_a_failed_herder_standing_still_stays_in_the_cage_and_the_others_move_ar
     moved[2] += [0.2, 0.0]
     report = scheduler.monitor(moved, sheep)
     assert scheduler.members(moved) == [0, 1, 3, 4] and 2 not in report.sheep[0].chain
-    assert s.phase == HOLDING and "re-forming" in s.reason
+    assert s.phase == Phase.HOLDING and "re-forming" in s.reason
 
 
 def test_a_failed_herder_that_is_gone_leaves_the_others_to_re_form_the_cage():
@@ -207,7 +208,7 @@ def _widen_until_plan_request(scheduler, herders, sheep, t):
         if request is not None:
             return request, herders
         s = scheduler.state
-        if s.phase == HERDING:
+        if s.phase == Phase.HERDING:
             assert "widening the cage" in s.reason
             moving = np.isfinite(herders).all(axis=1)
             margin = scheduler.monitor(herders, sheep).min_margin
@@ -263,7 +264,7 @@ def test_a_cage_too_thin_to_widen_or_plan_from_holds_for_the_flock_to_settle_the
     scheduler.update(0.05, herders, sheep)
     s = scheduler.state
     # No move beats Proposition 2 by the slack here: the herders hold, nothing is planned.
-    assert s.phase == REPULSION and "too thin to widen or plan from" in s.reason and s.targets is None
+    assert s.phase == Phase.REPULSION and "too thin to widen or plan from" in s.reason and s.targets is None
     assert scheduler.take_plan_request() is None
     assert any("holding for the flock to settle" in e for e in s.events)
     # Repelled, the sheep moves towards the ring's middle: then the cage is widened in moves.
@@ -318,9 +319,9 @@ def test_partial_steps_the_herders_do_not_follow_end_in_a_re_plan(herders_follow
     # be sent the same half step for ever.
     scheduler, c, sheep = _stepping_off_centre(0.20, 0.04)
     s, t = scheduler.state, 0.2
-    assert s.phase == HERDING and "0.5 of it" in s.reason
+    assert s.phase == Phase.HERDING and "0.5 of it" in s.reason
     for _ in range(20):
-        if s.phase == HERDING and herders_follow:
+        if s.phase == Phase.HERDING and herders_follow:
             c = s.targets.copy()
         t += max(s.phase_duration, 0.05)
         scheduler.update(t, c, sheep)
@@ -380,8 +381,8 @@ def test_with_fewer_than_three_herders_left_the_mission_holds_and_says_why():
     herders, sheep = MAP.start_herders, MAP.start_sheep     # four herders
     scheduler = _herding_with(herders, sheep)
     scheduler.declare_failed(0, 0.3, "declared failed")
-    assert scheduler.state.phase == HOLDING or scheduler.state.phase == ACQUIRING
+    assert scheduler.state.phase == Phase.HOLDING or scheduler.state.phase == Phase.ACQUIRING
     scheduler.declare_failed(1, 0.4, "declared failed")
     s = scheduler.state
-    assert s.finished and not s.success and s.phase == HOLDING
+    assert s.finished and not s.success and s.phase == Phase.HOLDING
     assert "only 2 herders" in s.reason

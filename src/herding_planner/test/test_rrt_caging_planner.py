@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
-from herding_planner.cage_verification import verify_cage
-from herding_planner.maps import build_map, shipped_map
-from herding_planner.path_verification import path_problems
-from herding_planner.rrt_caging_planner import CagingPlanner, PlannerConfig, _Deadline, fixed_herders_released
-from herding_planner.sheep_prediction import predict_sheep
+from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.planning.maps import build_map, shipped_map
+from herding_planner.planning.path_verification import path_problems
+from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, _Deadline, fixed_herders_released
+from herding_planner.planning.sheep_prediction import predict_sheep
 
 LAB = dict(herder_speed=0.2, sheep_speed=0.08, time_limit=60.0)
 

@@ -4,10 +4,15 @@ import math
 import numpy as np
 import pytest
 
-from herding_planner.cage_verification import verify_cage
-from herding_planner.safe_moves import (are_safely_connected, check_move, is_safe_step,
-                                        largest_safe_displacement, longest_safe_phase_at_speed,
-                                        max_displacement)
+from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.caging.safe_moves import (
+    are_safely_connected,
+    check_move,
+    is_safe_step,
+    largest_safe_displacement,
+    longest_safe_phase_at_speed,
+    max_displacement,
+)
 
 
 def square(side=2.0, shift=(0.0, 0.0)):

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from herding_planner.maps import HerdingMap
+from herding_planner.planning.maps import HerdingMap
 
 
 def default_names(n_herders: int, n_sheep: int) -> tuple[list[str], list[str]]:

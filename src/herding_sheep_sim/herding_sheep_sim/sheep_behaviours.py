@@ -26,11 +26,9 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from herding_planner.cage_verification import verify_cage
-from herding_planner.maps import HerdingMap
-
-IDLE, ACQUIRING, HERDING, REPULSION, HOLDING, DONE = range(6)
-MOVING_HERDER_PHASES = (ACQUIRING, HERDING)
+from herding_common.phase import MOVING_PHASES
+from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.planning.maps import HerdingMap
 
 
 @dataclass(frozen=True)
@@ -178,7 +176,7 @@ class Flock:
         if phase is None or len(herders) == 0:
             return out
         for i in range(len(sheep)):
-            if phase in MOVING_HERDER_PHASES:
+            if phase in MOVING_PHASES:
                 view = SheepView(i, sheep, herders, time, dt)
                 wanted = np.asarray(self.behaviours[i].velocity(view), dtype=float).reshape(2)
                 if not np.isfinite(wanted).all():

@@ -6,7 +6,7 @@ publishes   /<sheep>/cmd_vel       geometry_msgs/TwistStamped, frame ``world``
 
 The models are in sheep_behaviours.py. The flock acts on the phase the herders show: a
 HERDING phase that has run its duration without a new phase counts as REPULSION
-(herding_bridge.phase_expiry, as the bridges do). A sheep whose own pose is missing or invalid, or
+(herding_common.phase_expiry, as the bridges do). A sheep whose own pose is missing or invalid, or
 that cannot see every herder, is commanded to stand still (and the reason logged).
 Run it with ``use_sim_time: true`` against the simulated world; on real sheep robots
 their own bridge would execute the commands.
@@ -18,46 +18,44 @@ import sys
 import numpy as np
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import Phase
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import qos_profile_sensor_data
 
-from herding_bridge.phase_expiry import PhaseExpiry
-from herding_planner.maps import map_from_spec
-from herding_planner.node_main import run_node
-from herding_planner.subject_poses import SubjectPoses
+from herding_common.frames import WORLD_FRAME
+from herding_common.node_runner import run_node
+from herding_common.parameters import Param, declare_parameters
+from herding_common.phase_expiry import PhaseExpiry
+from herding_common.qos import PLAN_QOS
+from herding_common.subject_poses import SubjectPoses
+from herding_planner.planning.maps import map_from_spec
+from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 
-from .sheep_behaviours import Flock, FlockSettings
-
-PLAN_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+PARAMETERS = (
+    Param("map", "lab_narrow_passage", "shipped map name or YAML file (obstacles the sheep avoid)"),
+    Param("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names"),
+    Param("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names"),
+    Param("frame_id", WORLD_FRAME, "frame of the incoming poses (others are refused) and of the commands"),
+    Param("modes", ["wander"], "per sheep (or one for all): wander | escape | away_from_goal | module:Class"),
+    Param("herding_speed", 0.08, "v_s^H: sheep speed while the herders move [m/s]", 0.0, 10.0),
+    Param("repulsion_speed", 0.2, "v_R of eq. (6) [m/s]", 0.0, 10.0),
+    Param("spacing", 0.3, "sheep keep this far apart [m]", 0.0, 100.0),
+    Param("robot_radius", 0.12, "sheep disc radius [m]", 0.0, 10.0),
+    Param("control_rate", 20.0, "commands per second of (simulated) time [Hz]", 0.1, 1000.0),
+    Param("pose_timeout", 0.5, "older poses are not used [s]", 1e-3, 60.0),
+    Param("seed", 0, "seed of the random behaviours", 0, 2**31 - 1),
+)
 
 
 class SheepNode(Node):
     def __init__(self, **kwargs):
         super().__init__("sheep", **kwargs)
-        p = {}
-        for name, default, text in (
-            ("map", "lab_narrow_passage", "shipped map name or YAML file (obstacles the sheep avoid)"),
-            ("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names"),
-            ("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names"),
-            ("modes", ["wander"], "per sheep (or one for all): wander | escape | away_from_goal | module:Class"),
-            ("herding_speed", 0.08, "v_s^H: sheep speed while the herders move [m/s]"),
-            ("repulsion_speed", 0.2, "v_R of eq. (6) [m/s]"),
-            ("spacing", 0.3, "sheep keep this far apart [m]"),
-            ("robot_radius", 0.12, "sheep disc radius [m]"),
-            ("control_rate", 20.0, "commands per second of (simulated) time [Hz]"),
-            ("pose_timeout", 0.5, "older poses are not used [s]"),
-            ("seed", 0, "seed of the random behaviours"),
-        ):
-            p[name] = self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
-        if not p["control_rate"] > 0:
-            raise ValueError(f"control_rate must be > 0, got {p['control_rate']}")
+        p = declare_parameters(self, PARAMETERS)
         self.sheep_names, self.herder_names = list(p["sheep_names"]), list(p["herder_names"])
         self.flock = Flock(self.sheep_names, list(p["modes"]), map_from_spec(p["map"]),
                            FlockSettings(p["herding_speed"], p["repulsion_speed"], p["spacing"], p["robot_radius"]),
                            p["seed"])
-        self.poses = SubjectPoses(self.herder_names + self.sheep_names, p["pose_timeout"])
+        self.poses = SubjectPoses(self.herder_names + self.sheep_names, p["pose_timeout"], frame_id=p["frame_id"])
+        self.frame_id = p["frame_id"]
         for name in self.herder_names + self.sheep_names:
             self.create_subscription(PoseStamped, f"/vicon/{name}/{name}",
                                      lambda msg, n=name: self._on_pose(n, msg), qos_profile_sensor_data)
@@ -102,7 +100,7 @@ class SheepNode(Node):
         for pub, (vx, vy) in zip(self.cmd_pubs, velocities):
             cmd = TwistStamped()
             cmd.header.stamp = stamp
-            cmd.header.frame_id = "world"
+            cmd.header.frame_id = self.frame_id
             cmd.twist.linear.x, cmd.twist.linear.y = float(vx), float(vy)
             pub.publish(cmd)
 

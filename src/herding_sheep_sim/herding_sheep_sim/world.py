@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import shapely
 
-from herding_planner.workspace import Workspace
+from herding_planner.planning.workspace import Workspace
 
 HERDER, SHEEP = "herder", "sheep"
 

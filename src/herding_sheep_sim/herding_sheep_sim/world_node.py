@@ -18,18 +18,18 @@ import sys
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from herding_planner.maps import map_from_spec
-from herding_planner.node_main import run_node
-
-from .mocap import MocapFault, MocapModel
-from .scenario import default_start
-from .world import HERDER, SHEEP, Body, World
+from herding_common.frames import WORLD_FRAME
+from herding_common.node_runner import run_node
+from herding_common.parameters import Param, declare_parameters
+from herding_planner.planning.maps import map_from_spec
+from herding_sheep_sim.mocap import MocapFault, MocapModel
+from herding_sheep_sim.scenario import default_start
+from herding_sheep_sim.world import HERDER, SHEEP, Body, World
 
 
 def to_time(t: float) -> Time:
@@ -44,40 +44,45 @@ def _pairs(values, what: str, count: int):
     return [(values[2 * i], values[2 * i + 1]) for i in range(count)]
 
 
+PARAMETERS = (
+    Param("map", "lab_narrow_passage", "shipped map name or YAML file"),
+    Param("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names"),
+    Param("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names"),
+    Param("frame_id", WORLD_FRAME, "frame of the published poses"),
+    Param("herder_start", [0.0], "x0, y0, x1, y1, ... [m]; [0.0] = a ring around the map's start sheep"),
+    Param("sheep_start", [0.0], "x0, y0, ... [m]; [0.0] = a cluster at the map's start sheep"),
+    Param("robot_radius", 0.12, "disc radius of every robot [m]", 0.0, 10.0),
+    Param("herder_max_speed", 0.3, "herders' physical speed limit [m/s]", 0.0, 10.0),
+    Param("sheep_max_speed", 0.25, "sheep's physical speed limit [m/s]", 0.0, 10.0),
+    Param("command_timeout", 0.5, "a herder stops when its last command is older [s]", 1e-3, 60.0),
+    Param("sheep_command_timeout", 0.15, "a sheep stops when its last command is older [s]: a few of the sheep "
+                                         "node's control periods, so that a stalled sheep node does not leave "
+                                         "its sheep running on a stale heading", 1e-3, 60.0),
+    Param("rate", 100.0, "simulation step and pose rate [Hz of simulated time]", 1.0, 10000.0),
+    Param("real_time_factor", 1.0, "simulated seconds per wall second", 1e-3, 1000.0),
+    Param("mocap_noise", 0.0, "standard deviation of the position noise [m]", 0.0, 1.0),
+    Param("mocap_latency", 0.0, "delay of every pose [s]", 0.0, 10.0),
+    Param("mocap_dropout", 0.0, "probability that a pose is lost", 0.0, 0.999),
+    Param("mocap_faults", [""], "subject:kind:start:end with kind origin|nan|stop|jump"),
+    Param("seed", 0, "seed of the mocap noise and dropout", 0, 2**31 - 1),
+)
+
+
 class SimulatedWorld(Node):
     def __init__(self, **kwargs):
         super().__init__("simulated_world", **kwargs)
-        p = {}
-        for name, default, text in (
-            ("map", "lab_narrow_passage", "shipped map name or YAML file"),
-            ("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names"),
-            ("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names"),
-            ("herder_start", [0.0], "x0, y0, x1, y1, ... [m]; [0.0] = a ring around the map's start sheep"),
-            ("sheep_start", [0.0], "x0, y0, ... [m]; [0.0] = a cluster at the map's start sheep"),
-            ("robot_radius", 0.12, "disc radius of every robot [m]"),
-            ("herder_max_speed", 0.3, "herders' physical speed limit [m/s]"),
-            ("sheep_max_speed", 0.25, "sheep's physical speed limit [m/s]"),
-            ("command_timeout", 0.5, "a herder stops when its last command is older [s]"),
-            ("sheep_command_timeout", 0.15, "a sheep stops when its last command is older [s]: a few of the sheep "
-                                            "node's control periods, so that a stalled sheep node does not leave "
-                                            "its sheep running on a stale heading"),
-            ("rate", 100.0, "simulation step and pose rate [Hz of simulated time]"),
-            ("real_time_factor", 1.0, "simulated seconds per wall second"),
-            ("mocap_noise", 0.0, "standard deviation of the position noise [m]"),
-            ("mocap_latency", 0.0, "delay of every pose [s]"),
-            ("mocap_dropout", 0.0, "probability that a pose is lost"),
-            ("mocap_faults", [""], "subject:kind:start:end with kind origin|nan|stop|jump"),
-            ("seed", 0, "seed of the mocap noise and dropout"),
-        ):
-            p[name] = self.declare_parameter(name, default, ParameterDescriptor(description=text)).value
+        p = declare_parameters(self, PARAMETERS)
+        self.frame_id = p["frame_id"]
         herding_map = map_from_spec(p["map"])
         herders, sheep = list(p["herder_names"]), list(p["sheep_names"])
         if len(herders + sheep) != len(set(herders + sheep)) or "" in herders + sheep:
             raise ValueError(f"subject names must be unique and not empty: {herders + sheep}")
         if list(p["herder_start"]) == [0.0] or list(p["sheep_start"]) == [0.0]:
             ring, cluster = default_start(herding_map, len(herders), len(sheep))
-        h_start = ring.tolist() if list(p["herder_start"]) == [0.0] else _pairs(p["herder_start"], "herder_start", len(herders))
-        s_start = cluster.tolist() if list(p["sheep_start"]) == [0.0] else _pairs(p["sheep_start"], "sheep_start", len(sheep))
+        h_start = (ring.tolist() if list(p["herder_start"]) == [0.0]
+                   else _pairs(p["herder_start"], "herder_start", len(herders)))
+        s_start = (cluster.tolist() if list(p["sheep_start"]) == [0.0]
+                   else _pairs(p["sheep_start"], "sheep_start", len(sheep)))
         for name in ("rate", "real_time_factor", "herder_max_speed", "sheep_max_speed", "command_timeout",
                      "sheep_command_timeout"):
             if not p[name] > 0:
@@ -86,8 +91,11 @@ class SimulatedWorld(Node):
                   + [Body(n, SHEEP, x, y, max_speed=p["sheep_max_speed"], command_timeout=p["sheep_command_timeout"])
                      for n, (x, y) in zip(sheep, s_start)])
         self.world = World(herding_map.workspace, bodies, p["robot_radius"], p["command_timeout"])
-        self.mocap = MocapModel(p["mocap_noise"], p["mocap_latency"], p["mocap_dropout"],
-                                tuple(MocapFault.parse(f) for f in p["mocap_faults"] if f), p["seed"])
+        faults = tuple(MocapFault.parse(f) for f in p["mocap_faults"] if f)
+        for fault in faults:
+            if fault.subject not in herders + sheep:
+                raise ValueError(f"mocap fault for {fault.subject!r}: no such subject (subjects: {herders + sheep})")
+        self.mocap = MocapModel(p["mocap_noise"], p["mocap_latency"], p["mocap_dropout"], faults, p["seed"])
         self.dt = 1.0 / p["rate"]
         self.clock_pub = self.create_publisher(ClockMsg, "/clock", QoSProfile(depth=10))
         self.pose_pubs = {n: self.create_publisher(PoseStamped, f"/vicon/{n}/{n}", qos_profile_sensor_data)
@@ -118,7 +126,7 @@ class SimulatedWorld(Node):
         for sample in self.mocap.deliver(now):
             msg = PoseStamped()
             msg.header.stamp = to_time(sample.stamp)
-            msg.header.frame_id = "world"
+            msg.header.frame_id = self.frame_id
             msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = sample.position
             o = msg.pose.orientation
             o.x, o.y, o.z, o.w = sample.orientation

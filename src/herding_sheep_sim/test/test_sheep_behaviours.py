@@ -6,10 +6,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from herding_planner.maps import shipped_map
+from herding_common.phase import Phase
+from herding_planner.planning.maps import shipped_map
 from herding_sheep_sim.mocap import MocapFault, MocapModel
-from herding_sheep_sim.sheep_behaviours import (HERDING, REPULSION, Flock, FlockSettings, HerdingBehaviour,
-                                                behaviour_class, repulsion_speed)
+from herding_sheep_sim.sheep_behaviours import Flock, HerdingBehaviour, behaviour_class, repulsion_speed
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
 
 MAP = shipped_map("lab_empty")
@@ -21,7 +21,7 @@ MAP = shipped_map("lab_empty")
 def test_repulsion_never_brings_a_sheep_nearer_to_its_nearest_herder(herders, sheep):
     herders, sheep = np.array(herders), np.array([sheep])
     flock = Flock(["s"], ["wander"], MAP)
-    v = flock.velocities(REPULSION, sheep, herders, 0.0, 0.05)[0]
+    v = flock.velocities(Phase.REPULSION, sheep, herders, 0.0, 0.05)[0]
     before = np.hypot(*(herders - sheep[0]).T).min()
     after = np.hypot(*(herders - (sheep[0] + 0.05 * v)).T).min()
     assert after >= before - 1e-12
@@ -31,7 +31,7 @@ def test_repulsion_never_brings_a_sheep_nearer_to_its_nearest_herder(herders, sh
 def test_between_two_equally_near_herders_the_sheep_moves_away_from_both():
     flock = Flock(["s"], ["wander"], MAP)
     herders = np.array([[3.0, 2.0], [5.0, 2.0], [4.0, 4.0]])
-    v = flock.velocities(REPULSION, np.array([[4.0, 2.2]]), herders, 0.0, 0.05)[0]
+    v = flock.velocities(Phase.REPULSION, np.array([[4.0, 2.2]]), herders, 0.0, 0.05)[0]
     assert v[0] == pytest.approx(0.0, abs=1e-12) and v[1] > 0
     assert np.hypot(*v) == pytest.approx(repulsion_speed(math.hypot(1.0, 0.2), 0.2))
 
@@ -42,7 +42,7 @@ def test_herding_modes_respect_v_s_and_keep_the_sheep_apart():
     for mode in ("wander", "escape", "away_from_goal"):
         flock = Flock(["a", "b"], [mode], MAP, seed=3)
         for k in range(50):
-            v = flock.velocities(HERDING, sheep, herders, 0.1 * k, 0.1)
+            v = flock.velocities(Phase.HERDING, sheep, herders, 0.1 * k, 0.1)
             assert np.all(np.hypot(*v.T) <= 0.08 + 1e-12)
             after = sheep + 0.1 * v
             assert np.hypot(*(after[0] - after[1])) >= min(0.3, np.hypot(*(sheep[0] - sheep[1]))) - 1e-12
@@ -56,7 +56,7 @@ class Faster(HerdingBehaviour):
 def test_a_plugged_in_behaviour_is_capped_at_v_s():
     assert behaviour_class(f"{__name__}:Faster") is Faster
     flock = Flock(["s"], [f"{__name__}:Faster"], MAP)
-    v = flock.velocities(HERDING, np.array([[2.0, 2.5]]), np.array([[1.0, 2.5], [2.0, 3.5], [3.0, 2.5]]), 0, 0.1)
+    v = flock.velocities(Phase.HERDING, np.array([[2.0, 2.5]]), np.array([[1.0, 2.5], [2.0, 3.5], [3.0, 2.5]]), 0, 0.1)
     assert v[0] == pytest.approx([0.08, 0.0])
     with pytest.raises(ValueError, match="unknown sheep mode"):
         behaviour_class("grazing")
@@ -102,7 +102,7 @@ def test_a_sheep_pressed_against_another_slides_around_it():
     herders = np.array([[2.5, 1.6], [4.0, 4.5], [6.0, 2.5], [4.0, 0.2]])
     sheep = np.array([[3.787, 2.287], [4.0, 2.5]])
     flock = Flock(["a", "b"], ["wander"], MAP)
-    v = flock.velocities(REPULSION, sheep, herders, 0.0, 0.05)
+    v = flock.velocities(Phase.REPULSION, sheep, herders, 0.0, 0.05)
     assert np.hypot(*v[0]) > 0.03
     after = sheep[0] + 0.05 * v[0]
     assert np.hypot(*(after - sheep[1])) >= np.hypot(*(sheep[0] - sheep[1])) - 1e-12

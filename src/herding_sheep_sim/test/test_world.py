@@ -2,7 +2,7 @@
 world's timeout, a sheep's only for its own, shorter one."""
 import pytest
 
-from herding_planner.workspace import Workspace
+from herding_planner.planning.workspace import Workspace
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
 
 

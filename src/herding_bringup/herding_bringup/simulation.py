@@ -1,0 +1,80 @@
+"""The nodes of the closed-loop simulation and their parameters: the demo's options on top
+of ``config/simulation.yaml``, the file that ``simulation.launch.xml`` starts the same
+nodes with. With the default options both start the same set of nodes with the same
+parameters (tests/test_launch_files.py).
+"""
+from __future__ import annotations
+
+import pathlib
+from dataclasses import dataclass, field
+
+from herding_sheep_sim.scenario import default_names
+
+PARAMS_FILE = "config/simulation.yaml"
+
+
+@dataclass(frozen=True)
+class NodeLaunch:
+    """One node process: ``ros2 run package executable`` in ``namespace``, with the
+    simulation's parameter file and ``overrides`` on top of it."""
+    name: str                 # of the process and its log file
+    package: str
+    executable: str
+    node_name: str
+    namespace: str = ""
+    overrides: dict = field(default_factory=dict)
+    niceness: int = 0
+
+    def ros_arguments(self, params_file: str) -> list[str]:
+        args = ["--ros-args"]
+        if self.namespace:
+            args += ["-r", f"__ns:=/{self.namespace}"]
+        args += ["--params-file", params_file]
+        for name, value in self.overrides.items():
+            args += ["-p", f"{name}:={parameter_value(value)}"]
+        return args
+
+
+def parameter_value(value) -> str:
+    """A value as ``-p name:=value`` takes it (YAML). Strings are quoted so that a plug-in
+    mode such as ``mypkg:MyBehaviour`` (a colon in a flow list) stays one string."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return "'" + value.replace("'", "''") + "'"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(parameter_value(v) for v in value) + "]"
+    return repr(float(value)) if isinstance(value, float) else str(value)
+
+
+def params_file() -> str:
+    from ament_index_python.packages import get_package_share_directory
+
+    return str(pathlib.Path(get_package_share_directory("herding_bringup"), PARAMS_FILE))
+
+
+def simulation_nodes(args, local_bridges: bool = True) -> list[NodeLaunch]:
+    """The simulation's nodes for the demo's options ``args`` (its argparse namespace)."""
+    herder_names, sheep_names = default_names(args.herders, args.sheep)
+    common = {"map": args.map, "herder_names": herder_names, "sheep_names": sheep_names}
+    nice = args.sim_niceness
+    world = dict(common, rate=float(args.pose_rate), real_time_factor=float(args.real_time_factor),
+                 seed=int(args.seed), mocap_noise=float(args.mocap_noise),
+                 mocap_latency=float(args.mocap_latency), mocap_dropout=float(args.mocap_dropout))
+    if args.mocap_fault:
+        world["mocap_faults"] = list(args.mocap_fault)
+    nodes = [
+        NodeLaunch("simulated_world", "herding_sheep_sim", "simulated_world", "simulated_world",
+                   overrides=world, niceness=nice),
+        NodeLaunch("sheep", "herding_sheep_sim", "sheep", "sheep",
+                   overrides=dict(common, modes=args.modes.split(","), seed=int(args.seed),
+                                  spacing=float(args.sheep_spacing)), niceness=nice),
+    ]
+    if local_bridges:
+        nodes += [NodeLaunch(f"bridge_{name}", "herding_bridge", "mocap_bridge", "mocap_bridge", namespace=name,
+                             overrides={"robot_names": [name]}, niceness=nice)
+                  for name in herder_names]
+    nodes.append(NodeLaunch("planner", "herding_planner", "planner", "herding_planner",
+                            overrides=dict(common, autostart=False, repulsion_ratio=float(args.ratio),
+                                           seed=int(args.seed), sheep_spacing=float(args.sheep_spacing))))
+    return nodes

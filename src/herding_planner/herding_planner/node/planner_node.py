@@ -1,0 +1,572 @@
+"""Planner node: cage acquisition, the RRT caging planner, the phase scheduler and the
+live cage monitor, over DDS. The logic is in phase_scheduler.py; this is the shell.
+
+subscribes  /vicon/<name>/<name>    geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
+            /<herder>/bridge_status herding_msgs/BridgeStatus from each herder's bridge: its sign of
+                                    life; silent for ``bridge_timeout`` (wall time) -> herder failed
+                                    (so is a herder without a pose for ``herder_lost_timeout``)
+publishes   /herding/phase          herding_msgs/Phase, on every change and at ``heartbeat_rate``
+                                    (bridges stop when it goes stale); reliable, transient local
+            /herding/waypoints      herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
+            /herding/cage_status    herding_msgs/CageStatus at ``monitor_rate``: the measured cage, P_max
+            /herding/markers        visualization_msgs/MarkerArray for RViz (frame ``world``)
+serves      /herding/herd           herding_msgs/action/Herd: a mission to a goal region
+            /herding/declare_herder_failed  herding_msgs/srv/DeclareHerderFailed
+
+With ``autostart`` the mission to the map's (or ``goal_region``'s) goal starts once every
+subject has been seen. With ``mission_record`` (a file) a planner restarted mid-mission
+resumes the mission it was running, the action's goal region included (mission_record.py).
+Run with ``use_sim_time: true`` against the simulated world.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import threading
+import time
+
+import numpy as np
+from geometry_msgs.msg import Point, PoseStamped
+from herding_msgs.action import Herd
+from herding_msgs.msg import BridgeStatus, CageStatus, Phase, SheepCage, TeamWaypoints
+from herding_msgs.srv import DeclareHerderFailed
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
+
+from herding_common.node_runner import run_node
+from herding_common.phase import phase_name
+from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
+from herding_common.subject_poses import SubjectPoses
+from herding_planner.mission.bridge_watch import BridgeWatch
+from herding_planner.mission.mission_record import MissionRecord, MissionRecordError, RecordedMission
+from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.node.planner_params import NODE_NAME, PlannerParams
+from herding_planner.planning.background_planning import BackgroundPlanner
+from herding_planner.planning.maps import MapError, map_from_spec, with_goal
+from herding_planner.planning.rrt_caging_planner import PlannerConfig
+
+SILENCE_CONFIRM = 0.5    # [s] a bridge's silence must last this much beyond bridge_timeout (bridge_watch.py)
+
+RECORD_TOUCH_PERIOD = 1.0    # [s] of wall time between touches of the running mission's record
+
+
+def _polygon_from_flat(values):
+    values = list(values)
+    if len(values) == 4:
+        return values
+    if len(values) < 6 or len(values) % 2:
+        raise MapError(f"goal_region needs 4 numbers (a rectangle) or >= 3 x, y pairs, got {len(values)} numbers")
+    return [values[i:i + 2] for i in range(0, len(values), 2)]
+
+
+class PlannerNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        p = PlannerParams.from_node(self)
+        self.params = p
+        self.herder_names, self.sheep_names = list(p.herder_names), list(p.sheep_names)
+        names = self.herder_names + self.sheep_names
+        self.bridge_timeout = float(p.bridge_timeout)
+        self.herder_lost_timeout = float(p.herder_lost_timeout)
+        self.map = map_from_spec(p.map)
+        if list(p.goal_region) != [0.0]:
+            self.map = with_goal(self.map, _polygon_from_flat(p.goal_region))
+        self.mission_config = MissionConfig(p.herder_speed, p.sheep_speed, p.repulsion_ratio,
+                                            p.safety_margin, p.acquisition_mode,
+                                            step_slack=p.step_slack, recovery_margin=p.recovery_margin,
+                                            widening_reserve=p.widening_reserve)
+        diameter = self.map.workspace.diameter
+        if p.safety_margin >= diameter:
+            raise ValueError(f"safety_margin {p.safety_margin} m is larger than the map ({diameter:.2f} m)")
+        self.planning_time_limit = p.planning_time_limit
+        self.planning_wall_limit = p.planning_wall_limit
+        self.seed = int(p.seed)
+        self.sheep_spacing = float(p.sheep_spacing)
+        self.min_cage_margin = float(p.min_cage_margin)
+        self.autostart = bool(p.autostart)
+        self.record = MissionRecord(p.mission_record, p.mission_record_max_age)
+        self._record_touched = -math.inf
+        self._record_failed = False
+        self._resume = self._recorded_mission()
+        self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
+        self.poses = SubjectPoses(names, p.pose_timeout, self.map.workspace.extent, frame_id=p.frame_id)
+        self.lock = threading.RLock()
+        self._shutting_down = False
+        self._action_loop_idle = threading.Event()     # no action is in its wait loop
+        self._action_loop_idle.set()
+        self.planning = BackgroundPlanner()
+        self._published_sequence = -1
+        self._phase_msg: Phase | None = None      # the last phase flag sent
+        self._phase_send_lock = threading.Lock()  # keeps flags in order: a re-send never follows a newer flag
+        # On the node's clock; None while it has no time yet (use_sim_time before the first
+        # /clock reads 0), so that a mission begun then does not look seconds old at once.
+        self._mission_started_at: float | None = None
+        self._reported_finish = False
+        self._events_logged = 0
+        self._last_problem = ""
+        self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.bridges = BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
+        self._declared_silent: dict[str, bool] = {}   # failed because its bridge went silent
+        self._declared_lost: dict[str, bool] = {}     # failed because the mocap lost it
+
+        control = MutuallyExclusiveCallbackGroup()
+        # Poses in a group of their own: a long control tick (an acquisition, a cage
+        # check) must not leave them queued until they look stale.
+        poses = MutuallyExclusiveCallbackGroup()
+        for name in names:
+            self.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: self._on_pose(n, m),
+                                     qos_profile_sensor_data, callback_group=poses, **NO_EVENTS_SUB)
+        if self.bridge_timeout > 0:
+            for name in self.herder_names:
+                self.create_subscription(BridgeStatus, f"/{name}/bridge_status",
+                                         lambda _m, n=name: self._on_bridge(n), 10, callback_group=control,
+                                         **NO_EVENTS_SUB)
+        self.create_service(DeclareHerderFailed, "/herding/declare_herder_failed", self._on_declare_failed,
+                            callback_group=control)
+        self.phase_pub = self.create_publisher(Phase, "/herding/phase", PLAN_QOS)
+        self.waypoint_pub = self.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
+        self.status_pub = self.create_publisher(CageStatus, "/herding/cage_status", 10, **NO_EVENTS_PUB)
+        self.marker_pub = self.create_publisher(MarkerArray, "/herding/markers", 10, **NO_EVENTS_PUB)
+        self.create_timer(1.0 / p.control_rate, self._control_tick, callback_group=control)
+        self.create_timer(1.0 / p.monitor_rate, self._monitor_tick, callback_group=control)
+        # The phase flag is the bridges' sign of a live link: sent on wall time, so it keeps
+        # coming however slowly simulated time runs, and in a group of its own, without the
+        # scheduler's lock, so that a long control tick (an acquisition) does not hold it
+        # back past the bridges' link_timeout (0.2 s) and stop every herder.
+        self.create_timer(1.0 / p.heartbeat_rate, self._heartbeat, callback_group=MutuallyExclusiveCallbackGroup(),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.action_server = ActionServer(self, Herd, "/herding/herd", self._execute,
+                                          goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                          callback_group=ReentrantCallbackGroup())
+        self.get_logger().info(f"map '{self.map.name}', herders {self.herder_names}, sheep {self.sheep_names}, "
+                               f"v_r {p.herder_speed} m/s, v_s {p.sheep_speed} m/s, "
+                               f"t_R/t_H {p.repulsion_ratio}, autostart {self.autostart}")
+
+    # ------------------------------------------------------------------ the mission record
+
+    def _recorded_mission(self):
+        """(map with the recorded goal, record) of a mission to resume, or None."""
+        try:
+            mission = self.record.pending()
+        except MissionRecordError as exc:
+            self.get_logger().error(str(exc))
+            return None
+        if mission is None:
+            return None
+        if mission.map_name != self.map.name:
+            self.get_logger().error(f"the mission in {self.record.path} was on map '{mission.map_name}', this "
+                                    f"planner runs '{self.map.name}': not resumed")
+            return None
+        try:
+            herding_map = with_goal(self.map, mission.goal)
+        except MapError as exc:
+            self.get_logger().error(f"the mission in {self.record.path} is not resumed: {exc}")
+            return None
+        begun = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(mission.begun))
+        self.get_logger().warning(f"resuming the mission begun {begun} (recorded in {self.record.path}): "
+                                  f"the planner was restarted mid-mission; it starts once every subject is seen")
+        return herding_map, mission
+
+    def _keep_record(self, action, what: str):
+        """Run a record operation; a full disk or a read-only path is logged, not fatal."""
+        try:
+            action()
+            self._record_failed = False
+        except OSError as exc:
+            if not self._record_failed:
+                self.get_logger().error(f"mission record {self.record.path}: cannot {what}: {exc}")
+            self._record_failed = True
+
+    def _touch_record(self):
+        now = self._steady_now()
+        if self.record.enabled and self.scheduler.active and now - self._record_touched >= RECORD_TOUCH_PERIOD:
+            self._record_touched = now
+            self._keep_record(self.record.touch, "touch it")
+
+    # ------------------------------------------------------------------ time and poses
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_pose(self, name: str, msg: PoseStamped):
+        problem = self.poses.offer_msg(name, msg)
+        if problem and problem != self._last_problem:
+            self._last_problem = problem
+            self.get_logger().error(problem)
+
+    def _measured(self, now):
+        herders, missing_h = self.poses.positions(self.herder_names, now)
+        sheep, missing_s = self.poses.positions(self.sheep_names, now)
+        failed = {self.herder_names[i] for i in self.scheduler.failed}
+        return herders, sheep, [n for n in missing_h if n not in failed] + missing_s
+
+    # ------------------------------------------------------------------ failed herders
+
+    def _mission_time(self, now: float) -> float:
+        """Seconds of the running (or last) mission on the node's clock, counted from the
+        first tick of the mission at which the clock had a time."""
+        return 0.0 if self._mission_started_at is None else now - self._mission_started_at
+
+    def _steady_now(self) -> float:
+        return self.steady.now().nanoseconds * 1e-9
+
+    def _position_of(self, name: str):
+        """The herder's measured position if it is fresh, else None."""
+        position, missing = self.poses.positions([name], self._now())
+        return None if missing else position[0]
+
+    def _on_bridge(self, name: str):
+        with self.lock:
+            self.bridges.heard(name, self._steady_now())
+            i = self.herder_names.index(name)
+            if i in self.scheduler.failed and self._declared_silent.get(name):
+                self._declared_silent[name] = False
+                self.get_logger().info(f"the bridge of {name} is back")
+                self.scheduler.declare_recovered(i, self._now())
+
+    def _check_bridges(self):
+        """Herders whose bridge has fallen silent while others' still speak have failed
+        (the rules: bridge_watch.py)."""
+        if self.bridges is None:
+            return
+        failed = {self.herder_names[i] for i in self.scheduler.failed}
+        for name, silence in self.bridges.check(self._steady_now(), failed):
+            why = f"its bridge has been silent for {silence:.1f} s"
+            self.get_logger().error(f"herder {name} failed: {why}")
+            self._declared_silent[name] = True
+            self.scheduler.declare_failed(self.herder_names.index(name), self._now(), f"{name}: {why}",
+                                          self._position_of(name))
+
+    def _check_lost_herders(self, now: float):
+        """A herder the mocap has lost for ``herder_lost_timeout`` in a mission has failed
+        (its bridge stopped it where it was last seen); shorter occlusions only hold the
+        mission. If no subject at all is seen, the mocap itself is down: nobody fails, the
+        cage holds. A lost herder seen again may rejoin at the next acquisition."""
+        if self.herder_lost_timeout <= 0:
+            return
+        ages = {name: self.poses.age(name, now) for name in self.poses.names}
+        if min(ages.values()) > self.poses.timeout:
+            return
+        for i, name in enumerate(self.herder_names):
+            if i in self.scheduler.failed:
+                if self._declared_lost.get(name) and ages[name] <= self.poses.timeout:
+                    self._declared_lost[name] = False
+                    self.get_logger().info(f"herder {name} is seen again")
+                    self.scheduler.declare_recovered(i, now)
+            # Lost time counts from the mission's start at the earliest: a pose the
+            # planner has not had yet (discovery still going on) is no failure.
+            elif self.scheduler.active and min(ages[name], self._mission_time(now)) > self.herder_lost_timeout:
+                why = (f"never seen in {self._mission_time(now):.1f} s of mission" if math.isinf(ages[name])
+                       else f"no pose for {ages[name]:.1f} s")
+                self.get_logger().error(f"herder {name} failed: {why}")
+                self._declared_lost[name] = True
+                self.scheduler.declare_failed(i, now, f"{name}: {why}")
+
+    def _on_declare_failed(self, request, response):
+        with self.lock:
+            if request.herder_name not in self.herder_names:
+                response.accepted = False
+                response.message = f"unknown herder {request.herder_name!r}; herders are {self.herder_names}"
+                self.get_logger().error(f"declare_herder_failed refused: {response.message}")
+                return response
+            i = self.herder_names.index(request.herder_name)
+            if i in self.scheduler.failed:
+                response.accepted, response.message = True, f"{request.herder_name} was already out of the team"
+                return response
+            why = request.reason or "declared failed"
+            self.get_logger().error(f"herder {request.herder_name} declared failed: {why}")
+            self.scheduler.declare_failed(i, self._now(), f"{request.herder_name}: {why}",
+                                          self._position_of(request.herder_name))
+            self._log_events()
+            left = len(self.scheduler.available)
+            response.accepted = True
+            response.message = (f"{request.herder_name} is out of the team; {left} herders left" +
+                                ("" if left >= 3 else ": too few for a cage, holding"))
+            return response
+
+    # ------------------------------------------------------------------ the scheduler
+
+    def _control_tick(self):
+        with self.lock:
+            now = self._now()
+            if self._mission_started_at is None and self.scheduler.active and now > 0:
+                self._mission_started_at = now
+            self._check_bridges()
+            self._check_lost_herders(now)
+            herders, sheep, missing = self._measured(now)
+            if not self.scheduler.active and not self.scheduler.state.finished and not missing:
+                if self._resume is not None:
+                    herding_map, mission = self._resume
+                    self._resume, self.autostart = None, False
+                    self.planning_time_limit = mission.planning_time_limit
+                    self._begin(now, herding_map, begun=mission.begun)
+                elif self.autostart:
+                    self.autostart = False
+                    self._begin(now)
+            self._touch_record()
+            if missing:
+                self.scheduler.hold_for_poses(now, f"no fresh pose of {', '.join(missing)}")
+            else:
+                result = self.planning.result()
+                if result is not None:
+                    self.get_logger().info(f"planning: {'found' if result.success else 'failed'} "
+                                           f"({result.reason or f'{result.steps} steps'}) "
+                                           f"in {result.planning_time:.2f} s")
+                    self.scheduler.accept_plan(result, now)
+                sheep_age = max(self.poses.age(name, now) for name in self.sheep_names)
+                self.scheduler.update(now, herders, sheep, sheep_age)
+                request = self.scheduler.take_plan_request()
+                if request is not None:
+                    self._start_planning(*request)
+            if self.planning.busy and not self.scheduler.awaiting_plan:
+                self.planning.stop()      # the mission moved on (a failure, a stop): no use for it
+            if self.scheduler.state.sequence != self._published_sequence:
+                self._publish_phase()
+            self._log_events()
+            self._report_finish(now)
+
+    def _log_events(self):
+        events = self.scheduler.state.events
+        for text in events[self._events_logged:]:
+            self.get_logger().info(text)
+        self._events_logged = len(events)
+
+    def _begin(self, now, herding_map=None, begun=None):
+        self.planning.stop()
+        self.scheduler.start(herding_map)
+        goal = [[float(x), float(y)] for x, y in list(self.scheduler.map.goal.exterior.coords)[:-1]]
+        mission = RecordedMission(self.map.name, goal, float(self.planning_time_limit),
+                                  time.time() if begun is None else begun)
+        self._keep_record(lambda: self.record.save(mission), "write it")
+        self._record_touched = self._steady_now()
+        self._events_logged = 0
+        self._mission_started_at = now if now > 0 else None
+        self._reported_finish = False
+        self.get_logger().info(f"mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started")
+
+    def _start_planning(self, herders, sheep, fixed):
+        attempt = self.scheduler.state.replans
+        config = PlannerConfig(herder_speed=self.mission_config.herder_speed,
+                               sheep_speed=self.mission_config.sheep_speed,
+                               time_limit=self.planning_time_limit, time_clock="cpu",
+                               wall_time_cap=max(self.planning_wall_limit, self.planning_time_limit),
+                               seed=self.seed + attempt,
+                               sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
+                               step_slack=self.scheduler.plan_slack)
+        self.planning.start(self.scheduler.planning_map, config, herders, sheep, fixed)
+
+    def request_stop(self):
+        """Ends a running action's wait loop (herding_common.node_runner.run_node calls this first)."""
+        self._shutting_down = True
+
+    def destroy_node(self):
+        self.request_stop()
+        # The loop runs in the executor's pool: let it end (and abort its goal) before the
+        # action server goes.
+        self._action_loop_idle.wait(1.0)
+        self.planning.stop()
+        if self.context.ok():
+            # The bridges stop at once, not a plan_timeout later.
+            with self.lock:
+                self.scheduler.stop(self._now(), "the planner shut down")
+                self._log_events()
+                self._publish_phase()
+            self.phase_pub.wait_for_all_acked(Duration(seconds=0.5))
+        super().destroy_node()
+
+    def _report_finish(self, now):
+        s = self.scheduler.state
+        if s.finished and not self._reported_finish:
+            self._reported_finish = True
+            if not self._shutting_down:     # a stopped planner keeps it: see mission_record.py
+                self._keep_record(self.record.clear, "delete it")
+            m = self.scheduler.monitor_
+            text = (f"{'SUCCESS' if s.success else 'FAILED'}: {s.reason}; {s.steps} herding steps, "
+                    f"{s.replans} re-plans, smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
+                    f"escapes {m.escapes}, mission time {self._mission_time(now):.1f} s")
+            (self.get_logger().info if s.success else self.get_logger().error)(text)
+
+    # ------------------------------------------------------------------ outputs
+
+    def _publish_phase(self):
+        with self.lock:
+            s = self.scheduler.state
+            msg = Phase()
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = self.params.frame_id
+            msg.phase, msg.step, msg.duration, msg.reason = s.phase, s.sequence, float(s.phase_duration), s.reason
+            if s.sequence != self._published_sequence:
+                self._published_sequence = s.sequence
+                if s.phase in (Phase.HERDING, Phase.ACQUIRING) and s.targets is not None:
+                    wp = TeamWaypoints()
+                    wp.header = msg.header
+                    wp.step = s.sequence
+                    wp.herder_names = self.herder_names
+                    wp.targets = [Point(x=float(x), y=float(y)) for x, y in s.targets]
+                    wp.herding_duration = float(s.herding_duration)
+                    wp.max_speed = float(self.mission_config.herder_speed)
+                    self.waypoint_pub.publish(wp)
+                self.get_logger().info(f"[{s.sequence}] {phase_name(s.phase)} "
+                                       f"{s.phase_duration:.2f} s: {s.reason}")
+            with self._phase_send_lock:
+                self._phase_msg = msg
+                self.phase_pub.publish(msg)
+
+    def _heartbeat(self):
+        """The current phase flag; while the control tick holds the scheduler, the last
+        one again, freshly stamped (the bridges' expiry clock starts only with a new
+        step, so a re-sent flag does not lengthen a herding phase)."""
+        if self.lock.acquire(blocking=False):
+            try:
+                self._publish_phase()
+            finally:
+                self.lock.release()
+            return
+        with self._phase_send_lock:
+            last = self._phase_msg
+            if last is not None:
+                beat = Phase(phase=last.phase, step=last.step, duration=last.duration, reason=last.reason)
+                beat.header.frame_id = last.header.frame_id
+                beat.header.stamp = self.get_clock().now().to_msg()
+                self.phase_pub.publish(beat)
+
+    def _monitor_tick(self):
+        with self.lock:
+            now = self._now()
+            herders, sheep, missing = self._measured(now)
+            if missing:
+                return
+            report = self.scheduler.monitor(herders, sheep)
+            status = CageStatus()
+            status.header.stamp = self.get_clock().now().to_msg()
+            status.header.frame_id = self.params.frame_id
+            status.step = self.scheduler.state.sequence
+            status.all_caged = report.all_caged
+            status.min_margin = float(report.min_margin)
+            status.p_max = float(report.p_max)
+            for name, cage in zip(self.sheep_names, report.sheep):
+                status.sheep.append(SheepCage(
+                    sheep_name=name, caged=cage.caged, chain=[self.herder_names[i] for i in cage.chain],
+                    chain_width=float(cage.chain_width), distance_to_nearest_herder=float(cage.distance),
+                    margin=float(cage.margin), fence_potential=float(cage.fence_potential),
+                    potential=float(cage.potential), reason=cage.reason))
+            self.status_pub.publish(status)
+            self.marker_pub.publish(self._markers(herders, report, status.header))
+
+    def _markers(self, herders, report, header) -> MarkerArray:
+        out = MarkerArray()
+
+        def strip(ns, idx, points, colour, width=0.03):
+            m = Marker(header=header, ns=ns, id=idx, type=Marker.LINE_STRIP, action=Marker.ADD)
+            m.scale.x = width
+            m.color = ColorRGBA(r=colour[0], g=colour[1], b=colour[2], a=1.0)
+            m.points = [Point(x=float(x), y=float(y)) for x, y in points]
+            m.pose.orientation.w = 1.0
+            out.markers.append(m)
+
+        for i, obstacle in enumerate(self.map.workspace.obstacles):
+            strip("obstacles", i, obstacle.exterior.coords, (0.4, 0.4, 0.4))
+        strip("goal", 0, self.scheduler.map.goal.exterior.coords, (0.0, 0.8, 0.0))
+        targets = self.scheduler.state.targets
+        if targets is not None:
+            m = Marker(header=header, ns="targets", id=0, type=Marker.SPHERE_LIST, action=Marker.ADD)
+            m.scale.x = m.scale.y = m.scale.z = 0.08
+            m.color = ColorRGBA(r=0.0, g=0.4, b=1.0, a=0.8)
+            m.pose.orientation.w = 1.0
+            m.points = [Point(x=float(x), y=float(y)) for x, y in targets]
+            out.markers.append(m)
+        for k, cage in enumerate(report.sheep):
+            if not cage.chain:
+                continue
+            # Coloured by margin: green with room to spare, through yellow, to red at none.
+            level = float(np.clip(cage.margin / 0.3, 0.0, 1.0)) if math.isfinite(cage.margin) else 0.0
+            chain = [herders[i] for i in cage.chain] + [herders[cage.chain[0]]]
+            strip("cage", k, chain, (min(1.0, 2 * (1 - level)), min(1.0, 2 * level), 0.0), 0.02)
+        return out
+
+    # ------------------------------------------------------------------ the herding action
+
+    def _on_goal(self, goal_request) -> GoalResponse:
+        with self.lock:
+            if self.scheduler.active:
+                self.get_logger().error("herding request refused: a mission is running")
+                return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _execute(self, goal_handle):
+        request = goal_handle.request
+        result = Herd.Result()
+        with self.lock:
+            try:
+                herding_map = self.map
+                points = [(p.x, p.y) for p in request.goal_region.points]
+                if points:
+                    herding_map = with_goal(self.map, points)
+            except MapError as exc:
+                self.get_logger().error(f"herding request refused: {exc}")
+                result.success, result.reason = False, f"invalid goal region: {exc}"
+                goal_handle.abort()
+                return result
+            if self.scheduler.active:
+                result.success, result.reason = False, "a mission is running"
+                goal_handle.abort()
+                return result
+            if request.planning_time_limit > 0:
+                self.planning_time_limit = float(request.planning_time_limit)
+            self.autostart, self._resume = False, None
+            self._begin(self._now(), herding_map)
+            self._action_loop_idle.clear()
+        try:
+            return self._wait_for_mission(goal_handle, result)
+        finally:
+            self._action_loop_idle.set()
+
+    def _wait_for_mission(self, goal_handle, result):
+        """The action's wait loop: feedback until the mission ends, then its result."""
+        while True:
+            time.sleep(0.1)
+            if self._shutting_down:
+                result.success, result.reason = False, "the planner shut down"
+                goal_handle.abort()
+                return result
+            with self.lock:
+                s = self.scheduler.state
+                monitor = self.scheduler.monitor_
+                if goal_handle.is_cancel_requested:
+                    self.scheduler.stop(self._now(), "cancelled by the client")
+                    self._log_events()
+                if s.finished:
+                    result.success, result.reason = s.success, "" if s.success else s.reason
+                    result.steps, result.replans = s.steps, s.replans
+                    result.min_margin = float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
+                    result.p_max = float(monitor.max_p)
+                    result.elapsed = self._mission_time(self._now())
+                    if goal_handle.is_cancel_requested:
+                        goal_handle.canceled()
+                    elif s.success:
+                        goal_handle.succeed()
+                    else:
+                        goal_handle.abort()
+                    return result
+                fb = Herd.Feedback()
+                fb.phase, fb.step, fb.total_steps = s.phase, s.path_index, s.path_length
+                fb.progress = float(s.path_index / s.path_length) if s.path_length else 0.0
+                last = monitor.last
+                fb.cage_margin = float(last.min_margin) if last is not None and math.isfinite(last.min_margin) else 0.0
+                fb.p_max = float(last.p_max) if last is not None else 0.0
+            goal_handle.publish_feedback(fb)
+
+
+def main(args=None):
+    return run_node(PlannerNode, "herding_planner", args, executor_factory=lambda: MultiThreadedExecutor(num_threads=3))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,114 @@
+"""The planner node's parameters: the table it declares (and docs/parameters.md is made
+from), and :class:`PlannerParams`, the checked values the node runs with. Units: metres,
+seconds, m/s, Hz."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from herding_common.parameters import Param, declare_parameters
+from herding_planner.mission.phase_scheduler import ACQUISITION_MODES
+
+NODE_NAME = "herding_planner"
+
+PARAMETERS = (
+    Param("map", "lab_narrow_passage", "shipped map name or YAML map file"),
+    Param("goal_region", [0.0], "[xmin, ymin, xmax, ymax] or x0, y0, x1, y1, ... [m]; [0.0] = the map's goal"),
+    Param("herder_names", ["herder_0", "herder_1", "herder_2", "herder_3"], "herder subject names (>= 3)"),
+    Param("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names (>= 1)"),
+    Param("frame_id", "world", "frame of every incoming pose (poses in another frame are refused) and of "
+                               "every outgoing message"),
+    Param("herder_speed", 0.2, "v_r: herder speed the plan assumes [m/s]", 1e-3, 10.0),
+    Param("sheep_speed", 0.08, "v_s: bound on the sheep's speed while herders move [m/s]", 0.0, 10.0),
+    Param("repulsion_ratio", 1.0, "t_R / t_H: repulsion phase length per herding phase length", 1e-3, 1000.0),
+    Param("safety_margin", 0.15, "d_CSM: cage margin the acquisition aims for [m]", 0.0, 100.0),
+    Param("min_cage_margin", 0.12, "planned cages keep at least this margin (or the measured start's, if that "
+                                   "is lower) [m]; > step_slack", 0.0, 100.0),
+    Param("sheep_spacing", 0.3, "how far apart the sheep keep (the planner's sheep prediction uses it) [m]",
+          0.0, 100.0),
+    Param("acquisition_mode", "smallest_cage", "Algorithm 1 (smallest cage) or Algorithm 2 (fewest herders)",
+          choices=ACQUISITION_MODES),
+    Param("planning_time_limit", 10.0, "CPU time of one planning attempt [s] (the planning process's own, so "
+                                       "that a busy machine does not cut the search short)", 1e-3, 3600.0),
+    Param("planning_wall_limit", 60.0, "wall-clock cap of one planning attempt [s] (at least "
+                                       "planning_time_limit)", 1e-3, 36000.0),
+    Param("seed", 0, "seed of the RRT caging planner", 0, 2**31 - 1),
+    Param("autostart", True, "start a mission to the goal as soon as every subject is seen"),
+    Param("control_rate", 20.0, "scheduler rate [Hz]", 0.1, 1000.0),
+    Param("monitor_rate", 5.0, "live cage monitor rate [Hz]", 0.1, 1000.0),
+    Param("heartbeat_rate", 10.0, "phase flag rate [Hz]", 0.1, 1000.0),
+    Param("pose_timeout", 1.0, "a subject whose pose is older is missing [s]", 1e-3, 60.0),
+    Param("herder_lost_timeout", 5.0, "a herder the mocap has not seen for this long in a mission, while it "
+                                      "sees the others, has failed and the cage is re-formed without it [s]; "
+                                      "0: hold until it is seen again", 0.0, 3600.0),
+    Param("recovery_margin", 0.06, "a cage measured below this margin is first widened in place, in safe "
+                                   "moves, before each planning attempt, so that the plan's steps are not all "
+                                   "tiny [m]; 0: never", 0.0, 100.0),
+    Param("step_slack", 0.02, "a step must beat Proposition 2 by this margin, for command latency (the sheep "
+                              "poses' age is counted on top) [m]", 0.0, 1.0),
+    Param("widening_reserve", 0.01, "path steps (and the planner's) beat Proposition 2 by step_slack plus "
+                                    "this, widening moves by step_slack alone, so that a cage worn down by the "
+                                    "path can still be widened [m]", 0.0, 1.0),
+    Param("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) "
+                                 "has failed [s]; 0: do not watch the bridges", 0.0, 3600.0),
+    Param("mission_record", "", "file that holds the running mission until it ends, so that a restarted "
+                                "planner resumes it ('' = none)"),
+    Param("mission_record_max_age", 120.0, "a mission record last touched longer ago than this (wall time) is "
+                                           "not resumed [s]", 1e-3, 1e6),
+)
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    map: str
+    goal_region: list
+    herder_names: list
+    sheep_names: list
+    frame_id: str
+    herder_speed: float
+    sheep_speed: float
+    repulsion_ratio: float
+    safety_margin: float
+    min_cage_margin: float
+    sheep_spacing: float
+    acquisition_mode: str
+    planning_time_limit: float
+    planning_wall_limit: float
+    seed: int
+    autostart: bool
+    control_rate: float
+    monitor_rate: float
+    heartbeat_rate: float
+    pose_timeout: float
+    herder_lost_timeout: float
+    recovery_margin: float
+    step_slack: float
+    widening_reserve: float
+    bridge_timeout: float
+    mission_record: str
+    mission_record_max_age: float
+
+    @classmethod
+    def from_node(cls, node) -> PlannerParams:
+        """Declare the parameters on ``node`` and check them; ValueError names a bad one."""
+        return cls.from_values(declare_parameters(node, PARAMETERS))
+
+    @classmethod
+    def from_values(cls, values: dict) -> PlannerParams:
+        p = cls(**{k: (list(v) if isinstance(v, (list, tuple)) else v) for k, v in values.items()})
+        names = p.herder_names + p.sheep_names
+        if len(p.herder_names) < 3:
+            raise ValueError(f"herder_names: a cage needs at least 3 herders, got {p.herder_names}")
+        if not p.sheep_names:
+            raise ValueError("sheep_names is empty")
+        if len(set(names)) != len(names) or "" in names:
+            raise ValueError(f"subject names must be unique and not empty: {names}")
+        if not p.frame_id:
+            raise ValueError("frame_id is empty")
+        if p.planning_wall_limit < p.planning_time_limit:
+            raise ValueError(f"planning_wall_limit ({p.planning_wall_limit} s) must be at least "
+                             f"planning_time_limit ({p.planning_time_limit} s)")
+        for name in ("herder_speed", "sheep_speed", "safety_margin", "min_cage_margin", "sheep_spacing"):
+            if not math.isfinite(getattr(p, name)):
+                raise ValueError(f"{name} must be finite")
+        return p

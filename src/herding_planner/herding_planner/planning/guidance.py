@@ -1,0 +1,172 @@
+"""Guidance for the caging planner: clearance of the free space and a path for the flock.
+
+A grid over the workspace holds, per cell, the clearance: how far a herder's centre
+there is from the nearest obstacle or wall (the free space already accounts for the
+herder's radius). A shortest path for the flock's centre from the start to the goal
+region runs through cells with at least ``min_clearance`` and is charged extra where
+the clearance is below ``preferred_clearance``, so that it keeps to the middle of
+passages. The planner uses the path only to choose where to sample; every tree edge
+still passes the caging and safety checks. Lengths in metres.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from scipy import ndimage, sparse
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+from shapely.geometry import Polygon
+
+from herding_planner.planning.workspace import Workspace
+
+
+class ClearanceGrid:
+    """Clearance [m] of herder centres on a regular grid over the workspace."""
+
+    def __init__(self, workspace: Workspace, cells_across: int = 200):
+        xmin, ymin, xmax, ymax = workspace.extent
+        self.resolution = max(xmax - xmin, ymax - ymin) / cells_across
+        self.origin = np.array([xmin, ymin])
+        self.shape = (int(np.ceil((xmax - xmin) / self.resolution)) + 1,
+                      int(np.ceil((ymax - ymin) / self.resolution)) + 1)
+        xs = xmin + np.arange(self.shape[0]) * self.resolution
+        ys = ymin + np.arange(self.shape[1]) * self.resolution
+        gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        self.free = shapely.intersects_xy(workspace.free, gx, gy)
+        # Distance to the nearest blocked cell centre, less half a cell: an estimate,
+        # for shaping cages and the flock's path...
+        distance = ndimage.distance_transform_edt(self.free) * self.resolution
+        self.clearance = np.where(self.free, np.maximum(distance - 0.5 * self.resolution, 0.0), 0.0)
+        # ...and a safe bound for collision checks: the free space's edge may lie up to
+        # half a cell diagonal nearer, and a query point up to half a cell diagonal from
+        # its cell's centre, so a disc of radius safe_clearance_at(p) about p is free.
+        self.safe_clearance = np.where(self.free, np.maximum(distance - np.sqrt(2.0) * self.resolution, 0.0), 0.0)
+        gx, gy = np.gradient(self.clearance)
+        norm = np.hypot(gx, gy)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self._away = np.where(norm[..., None] > 0, np.stack([gx, gy], axis=-1) / norm[..., None], 0.0)
+
+    def cell(self, points) -> tuple[np.ndarray, np.ndarray]:
+        ij = np.rint((np.asarray(points, dtype=float).reshape(-1, 2) - self.origin) / self.resolution).astype(int)
+        return (np.clip(ij[:, 0], 0, self.shape[0] - 1), np.clip(ij[:, 1], 0, self.shape[1] - 1))
+
+    def clearance_at(self, points) -> np.ndarray:
+        """Estimated clearance [m] at each point (nearest cell)."""
+        return self.clearance[self.cell(points)]
+
+    def safe_clearance_at(self, points) -> np.ndarray:
+        """A clearance [m] at each point such that the disc of that radius about it is free."""
+        return self.safe_clearance[self.cell(points)]
+
+    def away_from_obstacles(self, points) -> np.ndarray:
+        """Unit vectors (k, 2) pointing up the clearance, away from the nearest obstacle."""
+        return self._away[self.cell(points)]
+
+    def slide(self, starts, ends) -> np.ndarray:
+        """The moves starts -> ends with their components into nearby obstacles removed.
+
+        A herder blocked by a wall then slides along it instead of stopping.
+        """
+        starts = np.asarray(starts, dtype=float)
+        move = np.asarray(ends, dtype=float) - starts
+        away = self.away_from_obstacles(starts)
+        into = np.minimum(np.einsum("ij,ij->i", move, away), 0.0)
+        near = self.safe_clearance_at(starts) < np.linalg.norm(move, axis=1) + self.resolution
+        return starts + move - np.where(near, into, 0.0)[:, None] * away
+
+    def centre_of(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        return self.origin + np.stack([i, j], axis=-1) * self.resolution
+
+
+@dataclass(frozen=True)
+class GuidancePath:
+    points: np.ndarray        # (L, 2) from the start to inside the goal [m]
+    arclength: np.ndarray     # (L,) [m]
+    clearance: np.ndarray     # (L,) clearance along the path [m]
+
+    def __post_init__(self):
+        object.__setattr__(self, "_tree", cKDTree(self.points))
+
+    @property
+    def length(self) -> float:
+        return float(self.arclength[-1])
+
+    def progress(self, points) -> np.ndarray:
+        """Arc length [m] of the path point nearest to each point."""
+        _, index = self._tree.query(np.asarray(points, dtype=float).reshape(-1, 2))
+        return self.arclength[index]
+
+    def at(self, s: float) -> tuple[np.ndarray, np.ndarray, float]:
+        """(point, unit direction, clearance) at arc length s (clamped to the path)."""
+        s = float(np.clip(s, 0.0, self.length))
+        k = int(np.clip(np.searchsorted(self.arclength, s), 1, len(self.points) - 1))
+        a, b = self.points[k - 1], self.points[k]
+        span = self.arclength[k] - self.arclength[k - 1]
+        t = 0.0 if span == 0 else (s - self.arclength[k - 1]) / span
+        direction = b - a
+        norm = np.linalg.norm(direction)
+        return a + t * direction, direction / norm if norm > 0 else np.array([1.0, 0.0]), \
+            float(min(self.clearance[k - 1], self.clearance[k]))
+
+
+def guidance_path(grid: ClearanceGrid, start, goal: Polygon, min_clearance: float,
+                  preferred_clearance: float) -> GuidancePath | None:
+    """Clearance-weighted shortest path from ``start`` to the goal, or None if there is none."""
+    ok = grid.free & (grid.clearance >= min_clearance)
+    nx, ny = grid.shape
+    index = -np.ones(grid.shape, dtype=np.int64)
+    index[ok] = np.arange(int(ok.sum()))
+    if index.max() < 0:
+        return None
+    # Moving into a cell costs its distance times a penalty where it is narrow.
+    penalty = preferred_clearance / np.clip(grid.clearance, max(min_clearance, 1e-3 * preferred_clearance),
+                                            preferred_clearance)
+    rows, cols, weights = [], [], []
+    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
+        ok_a, ok_b = _pair_views(ok, di, dj)
+        both = ok_a & ok_b
+        idx_a, idx_b = (v[both] for v in _pair_views(index, di, dj))
+        pen_a, pen_b = (v[both] for v in _pair_views(penalty, di, dj))
+        w = grid.resolution * np.hypot(di, dj) * 0.5 * (pen_a + pen_b)
+        rows += [idx_a, idx_b]
+        cols += [idx_b, idx_a]
+        weights += [w, w]
+    graph = sparse.csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+                              shape=(int(ok.sum()),) * 2)
+    si, sj = grid.cell(start)
+    if not ok[si[0], sj[0]]:
+        # Start from the nearest usable cell (the flock may start where the cage is tight).
+        cand = np.argwhere(ok)
+        nearest = cand[np.argmin(np.hypot(cand[:, 0] - si[0], cand[:, 1] - sj[0]))]
+        si, sj = nearest[:1], nearest[1:]
+    source = int(index[si[0], sj[0]])
+    dist, pred = dijkstra(graph, indices=source, return_predecessors=True)
+    centres = grid.centre_of(*np.nonzero(ok))
+    in_goal = shapely.intersects_xy(goal, centres[:, 0], centres[:, 1])
+    reachable = in_goal & np.isfinite(dist)
+    if not reachable.any():
+        return None
+    # Aim deep into the goal: the reachable goal cell farthest from obstacles and from
+    # the goal's own edge (capped at the preferred clearance), then the nearest.
+    goal_cells = np.flatnonzero(reachable)
+    clear = grid.clearance[np.nonzero(ok)][goal_cells]
+    inside = shapely.distance(goal.boundary, shapely.points(centres[goal_cells]))
+    depth = np.minimum(np.minimum(clear, inside), preferred_clearance)
+    target = int(goal_cells[np.lexsort((dist[goal_cells], -depth))[0]])
+    chain = [target]
+    while chain[-1] != source:
+        chain.append(int(pred[chain[-1]]))
+    chain.reverse()
+    points = centres[chain]
+    points[0] = np.asarray(start, dtype=float).reshape(2)
+    arclength = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    return GuidancePath(points, arclength, grid.clearance_at(points))
+
+
+def _pair_views(array: np.ndarray, di: int, dj: int) -> tuple[np.ndarray, np.ndarray]:
+    """Views A, B of ``array`` with A[i, j] and B[i, j] neighbours at offset (di, dj), di >= 0."""
+    nx, ny = array.shape
+    ja, jb = (slice(0, ny - dj), slice(dj, ny)) if dj >= 0 else (slice(-dj, ny), slice(0, ny + dj))
+    return array[0:nx - di, ja], array[di:nx, jb]

@@ -1,0 +1,557 @@
+"""The RRT caging planner (paper section 9, Algorithms 4-6) and a guided variant.
+
+A tree node holds a herder configuration c (n, 2) and the predicted sheep positions f
+(m, 2). An edge c_near -> c_new is added only if (AddVertex, Algorithm 6)
+
+1. the straight-line team motion is collision-free (otherwise the last configuration
+   before the collision is taken instead),
+2. c_new cages the predicted sheep f' (CageVerification, Algorithm 3),
+3. c_near and c_new are safely connected for the sheep f at c_near (AreSafelyConnected,
+   Proposition 2 at full herder speed: margin > eps_s + 2 eps_r + step_slack,
+   eps_s = (v_s/v_r) eps_r; the slack is 0 unless the running system asks for one),
+4. c_new is more than epsilon from every node of the tree.
+
+Both variants share that function, so every edge of every returned path passes the
+same checks. They differ only in where they sample and how far they extend:
+
+* ``variant="paper"``: Algorithm 4 as published. A random tree node, then with
+  probability 0.5 a random translation of it (shape kept) or a random perturbation
+  (every herder moved in a random direction by less than margin/2, so the result
+  still cages); extend from the nearest node by one discretised action (Algorithm 5):
+  the best action with probability 1 - rho, a random one with probability rho.
+* ``variant="guided"`` (ours): additionally, with probability ``guidance``, sample a
+  cage ahead of the most advanced node along a clearance-weighted shortest path for
+  the flock (guidance.py) -- the widest regular polygon about the flock that fits the
+  local clearance, or the node's own shape carried along -- or reshape the cage where
+  the flock is; extend up to ``connect_steps`` actions towards the sample (RRT-Connect
+  style), herders blocked by a wall sliding along it; explore more widely while the
+  flock makes no headway; shortcut the found path with the same checks.
+
+Fixed herders (a failed robot standing in the cage) keep their places. With
+``release_fixed`` the search first only closes the cage without them
+(:func:`fixed_herders_released`), so that they can be left behind.
+
+Sheep prediction: sheep_prediction.py (the sheep move with the cage, then settle away
+from the nearest herder). It is only used to *plan*: safety never rests on it, as
+each step is checked against the sheep's worst case (Proposition 2) and the running
+system re-verifies with measured positions.
+
+Units: metres, seconds, metres per second; the benchmark environments use their own
+world units with v_s = v_r (the authors' 3 * eps_r rule).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.caging.points import as_points, non_negative, positive
+from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
+from herding_planner.caging.safe_moves import is_safe_step
+from herding_planner.planning.guidance import ClearanceGrid, GuidancePath, guidance_path
+from herding_planner.planning.maps import HerdingMap
+from herding_planner.planning.sheep_prediction import predict_sheep
+from herding_planner.planning.team_motion import closest_approach, last_free_configuration, motion_is_free
+
+VARIANTS = ("paper", "guided")
+GOAL_TESTS = ("sheep", "sheep_and_herders")
+TIME_CLOCKS = ("wall", "cpu")
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    herder_speed: float = 0.2           # v_r [m/s]
+    sheep_speed: float = 0.08           # v_s: the sheep's speed bound while herding [m/s]
+    variant: str = "guided"
+    goal_test: str = "sheep"            # "sheep_and_herders": the authors' code's test
+    time_limit: float = 30.0            # [s] of planning (wall clock, or CPU: time_clock)
+    # "wall", or "cpu": the planning process's own CPU time, so that a machine busy with
+    # other work does not cut the search short; then wall_time_cap bounds the wait.
+    time_clock: str = "wall"
+    wall_time_cap: float | None = None  # [s] of wall clock at most, whatever time_clock says
+    seed: int | None = 0
+    rho: float = 0.05                   # probability of a random action (Proposition 3)
+    directions: int = 16                # action directions: delta_phi = 2 pi / directions
+    magnitudes: int = 4                 # action lengths m * delta_d, m = 0..magnitudes
+    step_fraction: float = 0.9          # share of the safe displacement bound one step may use
+    min_node_distance: float | None = None   # epsilon; default 0.1 % of the formation's diameter
+    translation_range: float | None = None   # random translations up to this; default the diameter
+    guidance: float = 0.7               # guided: probability of a guided sample
+    connect_steps: int = 12             # guided: actions per extension
+    shortcut: bool = True               # guided: shortcut the path (same checks)
+    sheep_relaxation: float | None = None    # repulsion travel of the prediction [m]; default 10 % of the diameter
+    sheep_spacing: float = 0.0          # predicted sheep keep this far apart [m]
+    # Cages of the path keep this margin [m], or the start's margin if that is lower
+    # (a start near the fence).
+    min_margin: float = 0.0
+    # Every step must beat Proposition 2 by this much [m], as the running system demands
+    # of a step before it executes it (phase_scheduler.MissionConfig.step_slack).
+    step_slack: float = 0.0
+    potential: DistancePotential = DEFAULT_POTENTIAL
+    max_nodes: int = 500_000
+
+    def __post_init__(self):
+        positive(self.herder_speed, "herder_speed")
+        non_negative(self.sheep_speed, "sheep_speed")
+        non_negative(self.min_margin, "min_margin")
+        non_negative(self.step_slack, "step_slack")
+        positive(self.time_limit, "time_limit")
+        if self.time_clock not in TIME_CLOCKS:
+            raise ValueError(f"time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}")
+        if self.wall_time_cap is not None:
+            positive(self.wall_time_cap, "wall_time_cap")
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
+        if self.goal_test not in GOAL_TESTS:
+            raise ValueError(f"goal_test must be one of {GOAL_TESTS}, got {self.goal_test!r}")
+        if not 0.0 < self.rho <= 1.0:
+            raise ValueError(f"rho must be in (0, 1] to keep probabilistic completeness, got {self.rho}")
+        if not 0.0 < self.step_fraction <= 1.0:
+            raise ValueError(f"step_fraction must be in (0, 1], got {self.step_fraction}")
+        if self.directions < 3 or self.magnitudes < 1:
+            raise ValueError("directions must be >= 3 and magnitudes >= 1")
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """A caging path from the start to the goal, or why there is none."""
+
+    success: bool
+    reason: str
+    configurations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))   # (L, n, 2)
+    sheep: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))            # (L, m, 2)
+    margins: np.ndarray = field(default_factory=lambda: np.zeros(0))        # (L,) cage margin [m]
+    step_displacement: np.ndarray = field(default_factory=lambda: np.zeros(0))   # (L-1,) eps_r [m]
+    step_shortest_phase: np.ndarray = field(default_factory=lambda: np.zeros(0))  # eps_r / v_r [s]
+    step_longest_phase: np.ndarray = field(default_factory=lambda: np.zeros(0))   # sup of safe T [s]
+    planning_time: float = 0.0
+    iterations: int = 0
+    tree_size: int = 0
+    variant: str = ""
+    unreachable: bool = False   # no free path for the flock to the goal at all: trying again will not help
+    # The path ends where the free herders cage the flock without the fixed ones (not in
+    # the goal): plan(release_fixed=True)'s goal; the fixed herders may then be left behind.
+    releases_fixed: bool = False
+    # A guided search that timed out: how far along its guidance path [m] (of path_length)
+    # the flock got at the tree's most advanced node, to tell "stuck at the start" from
+    # "stuck half-way".
+    flock_progress: float = 0.0
+    path_length: float = 0.0
+
+    @property
+    def steps(self) -> int:
+        return max(0, len(self.configurations) - 1)
+
+
+class _Tree:
+    """Nodes in flat numpy buffers, for vectorised nearest-neighbour queries."""
+
+    def __init__(self, n: int, m: int, capacity: int = 1024):
+        self.n, self.m, self.size = n, m, 0
+        self.configs = np.empty((capacity, n, 2))
+        self.sheep = np.empty((capacity, m, 2))
+        self.parent = np.empty(capacity, dtype=np.int64)
+        self.margin = np.empty(capacity)
+        self.progress = np.empty(capacity)
+
+    def add(self, config, sheep, parent: int, margin: float, progress: float) -> int:
+        if self.size == len(self.parent):
+            grow = lambda a: np.concatenate([a, np.empty_like(a)])  # noqa: E731
+            self.configs, self.sheep = grow(self.configs), grow(self.sheep)
+            self.parent, self.margin, self.progress = grow(self.parent), grow(self.margin), grow(self.progress)
+        k = self.size
+        self.configs[k], self.sheep[k] = config, sheep
+        self.parent[k], self.margin[k], self.progress[k] = parent, margin, progress
+        self.size += 1
+        return k
+
+    def nearest(self, config) -> tuple[int, float]:
+        diff = self.configs[:self.size] - config
+        d2 = np.einsum("kij,kij->k", diff, diff)
+        k = int(np.argmin(d2))
+        return k, float(math.sqrt(d2[k]))
+
+    def branch(self, k: int) -> list[int]:
+        chain = [k]
+        while self.parent[chain[-1]] >= 0:
+            chain.append(int(self.parent[chain[-1]]))
+        return chain[::-1]
+
+
+class CagingPlanner:
+    """Plans caging paths on one map; reusable for many start/goal pairs."""
+
+    def __init__(self, herding_map: HerdingMap, config: PlannerConfig = PlannerConfig()):
+        self.map = herding_map
+        self.workspace = herding_map.workspace
+        self.config = config
+        self._grid: ClearanceGrid | None = None
+
+    @property
+    def grid(self) -> ClearanceGrid:
+        if self._grid is None:
+            self._grid = ClearanceGrid(self.workspace)
+        return self._grid
+
+    # ------------------------------------------------------------------ the shared checks
+
+    def _in_goal(self, config: np.ndarray, sheep: np.ndarray) -> bool:
+        if self._releasing:
+            return fixed_herders_released(config, sheep, self._fixed, self._floor, self.config.potential)
+        if not self.map.contains_goal(sheep).all():
+            return False
+        return self.config.goal_test == "sheep" or bool(self.map.contains_goal(config).all())
+
+    def _new_vertex(self, tree: _Tree, near: int, target: np.ndarray):
+        """AddVertex (Algorithm 6): (config, sheep, margin) if the edge is admissible, else None."""
+        c0 = tree.configs[near]
+        if self._fixed.any():
+            target = np.where(self._fixed[:, None], c0, target)
+        c1, _ = last_free_configuration(self.workspace, c0, target, grid=self.grid)   # LastBeforeCollision
+        checked = self._safe_and_caging(c0, tree.sheep[near], float(tree.margin[near]), c1)
+        if checked is None or tree.nearest(c1)[1] <= self._epsilon:
+            return None
+        return (c1, *checked)
+
+    def _safe_and_caging(self, c0, f0, margin0: float, c1):
+        """(sheep, margin) at c1 if c0 -> c1 is a safe move that ends in a cage, else None.
+
+        AreSafelyConnected (Proposition 2 at full herder speed, for the sheep f0 at c0),
+        then CageVerification of c1 with the predicted sheep.
+        """
+        eps_r = float(np.linalg.norm(c1 - c0, axis=1).max())
+        if eps_r <= 0.0:
+            return None
+        eps_s = self.config.sheep_speed / self.config.herder_speed * eps_r
+        if not is_safe_step(margin0 - self.config.step_slack, eps_r, eps_s):
+            return None
+        f1 = predict_sheep(f0, c0, c1, self._relaxation, self.config.sheep_spacing)
+        report = verify_cage(c1, f1, self.config.potential)
+        if not report.all_caged or report.min_margin < self._floor:
+            return None
+        return f1, report.min_margin
+
+    # ------------------------------------------------------------------ actions
+
+    def _max_step(self, margin: float) -> float:
+        """The largest herder displacement a step from a node of this margin may use."""
+        ratio = self.config.sheep_speed / self.config.herder_speed
+        return self.config.step_fraction * max(margin - self.config.step_slack, 0.0) / (2.0 + ratio)
+
+    def _best_action(self, c_near, c_rand, margin) -> np.ndarray:
+        """Per herder the discretised move (direction k * delta_phi, length m * delta_d) closest to c_rand."""
+        cfg = self.config
+        delta_d = self._max_step(margin) / cfg.magnitudes
+        wanted = c_rand - c_near
+        angle = np.arctan2(wanted[:, 1], wanted[:, 0])
+        k = np.rint(angle / (2 * np.pi / cfg.directions))
+        m = np.clip(np.rint(np.linalg.norm(wanted, axis=1) / delta_d), 0, cfg.magnitudes)
+        phi = k * 2 * np.pi / cfg.directions
+        return c_near + (m * delta_d)[:, None] * np.c_[np.cos(phi), np.sin(phi)]
+
+    def _random_action(self, c_near, margin, rng) -> np.ndarray:
+        cfg = self.config
+        delta_d = self._max_step(margin) / cfg.magnitudes
+        phi = rng.integers(0, cfg.directions, len(c_near)) * 2 * np.pi / cfg.directions
+        m = rng.integers(0, cfg.magnitudes + 1, len(c_near))
+        return c_near + (m * delta_d)[:, None] * np.c_[np.cos(phi), np.sin(phi)]
+
+    # ------------------------------------------------------------------ samplers
+
+    def _paper_sample(self, tree: _Tree, rng) -> np.ndarray:
+        k = int(rng.integers(tree.size))                       # RandomFromTree
+        c = tree.configs[k]
+        if rng.random() < 0.5:                                 # RandomTranslation
+            phi = rng.uniform(0, 2 * np.pi)
+            return c + rng.uniform(0, self._translation) * np.array([math.cos(phi), math.sin(phi)])
+        phi = rng.uniform(0, 2 * np.pi, len(c))                # RandomPerturbation
+        r = rng.uniform(0, tree.margin[k] / 2.0, len(c))
+        return c + r[:, None] * np.c_[np.cos(phi), np.sin(phi)]
+
+    def _smallest_cage_radius(self, sheep: np.ndarray, n: int) -> float:
+        """The smallest regular n-gon about the flock worth sampling: a little margin left,
+        and neighbouring herders at least two robot radii apart."""
+        spread = float(np.max(np.linalg.norm(sheep - sheep.mean(axis=0), axis=1)))
+        return max((spread + 0.02 * self._diameter) / (1.0 - math.sin(math.pi / n)),
+                   1.05 * self.workspace.robot_radius / math.sin(math.pi / n))
+
+    def _guided_sample(self, tree: _Tree, path: GuidancePath, rng) -> np.ndarray:
+        size = tree.size
+        best = float(tree.progress[:size].max())
+        if rng.random() < 0.6:
+            k = int(np.flatnonzero(tree.progress[:size] >= best - 1e-9)[-1])
+        else:  # a node from the advancing band, so the search can back off a dead end
+            band = np.flatnonzero(tree.progress[:size] >= best - self._band)
+            k = int(rng.choice(band))
+        # Fixed herders (failed, standing in the cage) keep their places; the cage shape
+        # is drawn for the others.
+        free = ~self._fixed
+        full = tree.configs[k]
+        c = full[free]
+        flock = tree.sheep[k].mean(axis=0)
+        # Reshape where the flock is (a wider cage takes longer steps; when releasing, close
+        # the cage about the flock inside the fixed herders) ...
+        if self._releasing or rng.random() < 0.3:
+            centre = flock
+        else:                    # ... or move on along the path
+            centre, _, _ = path.at(tree.progress[k] + rng.uniform(0.2, 1.0) * self._diameter)
+        n = len(c)
+        if self._releasing or rng.random() < 0.6:
+            # The widest cage that fits here: a regular polygon about the flock (for a
+            # given nearest-herder distance the round cage has the shortest chain), as
+            # large as the start formation where there is room, smaller in a passage,
+            # herders in their current cyclic order, turned a little at random.
+            angles = np.arctan2(c[:, 1] - flock[1], c[:, 0] - flock[0])
+            slots = np.empty(n)
+            slots[np.argsort(angles)] = 2 * np.pi * np.arange(n) / n
+            phase = np.angle(np.mean(np.exp(1j * (angles - slots)))) + rng.normal(0.0, 0.15)
+            smallest = self._smallest_cage_radius(tree.sheep[k], n)
+            room = 0.9 * float(self.grid.clearance_at(centre)[0])
+            if self._fixed.any():
+                # A standing (failed) herder inside the ring would stand between the
+                # others and the flock: draw the ring inside it, so the cage can close
+                # in front of it and leave it behind.
+                room = min(room, 0.9 * float(np.linalg.norm(full[self._fixed] - centre, axis=1).min()))
+            radius = float(np.clip(room, smallest, 0.5 * self._diameter))
+            rel = radius * np.c_[np.cos(slots + phase), np.sin(slots + phase)]
+        else:  # or the node's own shape, carried along
+            rel = c - flock
+        # Herders still without room are pulled in towards the flock.
+        scale = np.ones(n)
+        room = 0.5 * self.grid.resolution + 1e-9
+        for _ in range(8):
+            tight = self.grid.clearance_at(centre + rel * scale[:, None]) < room
+            if not tight.any():
+                break
+            scale[tight] *= 0.8
+        sample = full.copy()
+        sample[free] = centre + rel * scale[:, None]
+        return sample
+
+    # ------------------------------------------------------------------ planning
+
+    def plan(self, herders, sheep, fixed=None, time_limit: float | None = None,
+             seed: int | None = None, release_fixed: bool = False) -> PlanResult:
+        """A caging path from ``herders`` (n, 2) around ``sheep`` (m, 2) to the goal.
+
+        ``fixed``: (n,) booleans, herders that cannot move (a failed herder standing in
+        the cage); they keep their positions on the whole path and still count for
+        the cage and for collisions. ``release_fixed`` (guided): plan only until the
+        others cage the flock without the fixed herders, with at least the margin floor
+        (:func:`fixed_herders_released`; no steps if they already do); the result says
+        ``releases_fixed``. The guided sampler then draws rings about the flock inside
+        the fixed herders.
+        """
+        cfg = self.config
+        started = time.perf_counter()
+        limit = cfg.time_limit if time_limit is None else time_limit
+        out_of_time = _Deadline(limit, cfg.time_clock, cfg.wall_time_cap)
+        herders = as_points(herders, "herders")
+        sheep = as_points(sheep, "sheep")
+        self._fixed = np.zeros(len(herders), dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
+        if self._fixed.shape != (len(herders),):
+            raise ValueError(f"fixed must hold one flag per herder ({len(herders)}), got shape {self._fixed.shape}")
+        if np.count_nonzero(~self._fixed) == 0:
+            return self._failure("every herder is fixed: nothing can move", time.perf_counter())
+        rng = np.random.default_rng(cfg.seed if seed is None else seed)
+        report = verify_cage(herders, sheep, cfg.potential)
+        if not report.all_caged:
+            bad = next(s for s in report.sheep if not s.caged) if report.sheep else None
+            return self._failure(f"no initial cage: {bad.reason if bad else 'no sheep'}", started)
+        if not self.workspace.points_free(herders).all():
+            bad = np.flatnonzero(~self.workspace.points_free(herders)).tolist()
+            return self._failure(f"no initial cage: herders {bad} start in collision with the map", started)
+        if not self.workspace.points_free(sheep).all():
+            bad = np.flatnonzero(~self.workspace.points_free(sheep)).tolist()
+            return self._failure(f"sheep {bad} start inside an obstacle or outside the map", started)
+        if closest_approach(herders, herders) < 2.0 * self.workspace.robot_radius:
+            return self._failure("no initial cage: two herders start closer than two robot radii", started)
+
+        if report.min_margin <= cfg.step_slack:
+            return self._failure(f"the start's cage margin {report.min_margin:.3f} m leaves no step above the "
+                                 f"step slack {cfg.step_slack} m", started)
+        # The floor is min_margin, or the start's margin if that is lower: a start near the
+        # fence may use any margin above its own (a floor that rose with every node's own
+        # margin would lock a cage that gained some in a passage out of trading it back).
+        self._floor = min(cfg.min_margin, report.min_margin)
+        # (A start the others already cage alone gives a path of no steps that releases.)
+        self._releasing = bool(release_fixed and self._fixed.any() and cfg.variant == "guided")
+        self._diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
+        # Small: a node of small margin may only take steps of a fraction of its margin.
+        self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter
+        # Every child of the start lies within sqrt(n) first steps of it (configuration
+        # distance): if that is within epsilon, the tree can never grow; say so at once
+        # rather than spend the whole time limit at one node.
+        first_step = self._max_step(report.min_margin)
+        if math.sqrt(len(herders)) * first_step <= self._epsilon:
+            return self._failure(f"the start's cage margin {report.min_margin:.3f} m allows herder steps of "
+                                 f"{1e3 * first_step:.2f} mm at most, too short to leave the start (nodes "
+                                 f"{1e3 * self._epsilon:.2f} mm apart)", started)
+        self._translation = cfg.translation_range if cfg.translation_range is not None else self._diameter
+        self._relaxation = cfg.sheep_relaxation if cfg.sheep_relaxation is not None else 0.1 * self._diameter
+
+        path = None
+        if cfg.variant == "guided":
+            path = guidance_path(self.grid, sheep.mean(axis=0), self.map.goal,
+                                 min_clearance=0.0, preferred_clearance=0.5 * self._diameter)
+            if path is None:
+                return replace(self._failure("goal unreachable: no free path for the flock to the goal region",
+                                             started), unreachable=True)
+
+        tree = _Tree(len(herders), len(sheep))
+        if self._releasing:     # "progress": how near the free herders are to caging alone
+            progress = lambda c, s: _free_cage_score(c, s, self._fixed, cfg.potential)  # noqa: E731
+        elif path is not None:
+            progress = lambda c, s: float(path.progress(s.mean(axis=0))[0])  # noqa: E731
+        else:
+            progress = lambda c, s: 0.0  # noqa: E731
+        tree.add(herders, sheep, -1, report.min_margin, progress(herders, sheep))
+        if self._in_goal(herders, sheep):
+            return self._result(tree, 0, started, 0)
+
+        connect = cfg.connect_steps if cfg.variant == "guided" else 1
+        iterations = 0
+        best_progress, improved_at = 0.0, 0
+        while not out_of_time() and tree.size < cfg.max_nodes:
+            iterations += 1
+            # While the flock makes no headway, explore more (the paper's samplers) and
+            # from a wider band of the tree.
+            stalled = iterations - improved_at
+            guidance = cfg.guidance if stalled < 300 else 0.5 * cfg.guidance
+            self._band = self._diameter * (1.0 + stalled / 300.0)
+            if path is not None and rng.random() < guidance:
+                c_rand = self._guided_sample(tree, path, rng)
+            else:
+                c_rand = self._paper_sample(tree, rng)
+            near, _ = tree.nearest(c_rand)
+            for _ in range(connect):                          # Extend (Algorithm 5)
+                margin = float(tree.margin[near])
+                if rng.random() < cfg.rho:
+                    target = self._random_action(tree.configs[near], margin, rng)
+                else:
+                    target = self._best_action(tree.configs[near], c_rand, margin)
+                vertex = self._new_vertex(tree, near, target)
+                if vertex is None and path is not None:
+                    # Guided: herders blocked by a wall slide along it instead.
+                    vertex = self._new_vertex(tree, near, self.grid.slide(tree.configs[near], target))
+                if vertex is None:
+                    break
+                c_new, f_new, m_new = vertex
+                near = tree.add(c_new, f_new, near, m_new, progress(c_new, f_new))
+                if tree.progress[near] > best_progress + 1e-9:
+                    best_progress, improved_at = float(tree.progress[near]), iterations
+                if self._in_goal(c_new, f_new):
+                    return self._result(tree, near, started, iterations)
+        reason = f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)"
+        if path is None or self._releasing:
+            return self._failure(reason, started, iterations, tree.size)
+        best = float(tree.progress[:tree.size].max())
+        return replace(self._failure(f"{reason}; the flock got {best:.2f} of {path.length:.2f} m along its path",
+                                     started, iterations, tree.size),
+                       flock_progress=best, path_length=path.length)
+
+    # ------------------------------------------------------------------ results
+
+    def _failure(self, reason: str, started: float, iterations: int = 0, size: int = 0) -> PlanResult:
+        return PlanResult(False, reason, planning_time=time.perf_counter() - started,
+                          iterations=iterations, tree_size=size, variant=self.config.variant)
+
+    def _result(self, tree: _Tree, goal: int, started: float, iterations: int) -> PlanResult:
+        chain = tree.branch(goal)
+        configs = tree.configs[chain].copy()
+        sheep = tree.sheep[chain].copy()
+        margins = tree.margin[chain].copy()
+        if self.config.variant == "guided" and self.config.shortcut and len(chain) > 2:
+            configs, sheep, margins = self._shortcut(configs, sheep, margins)
+        eps_r = np.linalg.norm(np.diff(configs, axis=0), axis=2).max(axis=1) if len(configs) > 1 else np.zeros(0)
+        longest = np.where(margins[:-1] - 2 * eps_r > 0,
+                           (margins[:-1] - 2 * eps_r) / self.config.sheep_speed
+                           if self.config.sheep_speed > 0 else np.inf, 0.0)
+        return PlanResult(True, "", configs, sheep, margins, eps_r, eps_r / self.config.herder_speed,
+                          longest, time.perf_counter() - started, iterations, tree.size, self.config.variant,
+                          releases_fixed=self._releasing)
+
+    def _shortcut(self, configs, sheep, margins):
+        """Greedy shortcuts, every edge of the result re-checked like a tree edge.
+
+        From each kept node, jump to the farthest of a few later nodes whose direct
+        edge passes the checks, with the sheep predicted along the new path. If even
+        the next node fails under the new predictions, the original path is kept.
+        """
+        keep = [(configs[0], sheep[0], margins[0])]
+        i, last = 0, len(configs) - 1
+        while i < last:
+            c0, f0, m0 = keep[-1]
+            for jump in (32, 16, 8, 4, 2, 1):
+                j = i + jump
+                if j > last:
+                    continue
+                edge = self._edge(c0, f0, m0, configs[j])
+                if edge is not None:
+                    keep.append((configs[j], *edge))
+                    i = j
+                    break
+            else:
+                return configs, sheep, margins
+        return (np.array([k[0] for k in keep]), np.array([k[1] for k in keep]),
+                np.array([k[2] for k in keep]))
+
+    def _edge(self, c0, f0, margin0, c1):
+        """(sheep, margin) at c1 if the edge c0 -> c1 passes AddVertex's checks, else None."""
+        if not motion_is_free(self.workspace, c0, c1, self.grid):
+            return None
+        return self._safe_and_caging(c0, f0, margin0, c1)
+
+
+class _Deadline:
+    """Whether a planning attempt has used up its time (the planner's time_clock)."""
+
+    def __init__(self, limit: float, clock: str, wall_cap: float | None):
+        self.limit, self.clock, self.wall_cap = limit, clock, wall_cap
+        self.wall0, self.cpu0 = time.perf_counter(), time.process_time()
+
+    def __call__(self) -> bool:
+        wall = time.perf_counter() - self.wall0
+        if self.wall_cap is not None and wall >= self.wall_cap:
+            return True
+        return (time.process_time() - self.cpu0 if self.clock == "cpu" else wall) >= self.limit
+
+    def spent(self) -> str:
+        wall = time.perf_counter() - self.wall0
+        if self.clock == "cpu":
+            return f"{time.process_time() - self.cpu0:.1f} s of CPU ({wall:.1f} s wall)"
+        return f"{wall:.1f} s"
+
+
+def fixed_herders_released(herders, sheep, fixed, min_margin: float = 0.0,
+                           potential: DistancePotential = DEFAULT_POTENTIAL) -> bool:
+    """Whether the herders not ``fixed`` cage every sheep by themselves, with margin
+    >= ``min_margin``, and every sheep is nearer to one of them than to any fixed one.
+
+    Then the fixed herders can be left out of the cage: its fence is the free herders'
+    chain, and a sheep, whose repulsion keeps it from nearing its nearest herder, is
+    not pushed onto that fence by a fixed herder nearer than the fence.
+    """
+    herders, sheep = np.asarray(herders, dtype=float), np.asarray(sheep, dtype=float)
+    fixed = np.asarray(fixed, dtype=bool)
+    if not fixed.any():
+        return True
+    if np.count_nonzero(~fixed) < 3:
+        return False
+    report = verify_cage(herders[~fixed], sheep, potential)
+    if not report.all_caged or report.min_margin < min_margin:
+        return False
+    to_fixed = np.linalg.norm(sheep[:, None] - herders[fixed][None], axis=-1).min(axis=1)
+    return bool(np.all(to_fixed > np.array([c.distance for c in report.sheep])))
+
+
+def _free_cage_score(herders, sheep, fixed, potential) -> float:
+    """How near the free herders are to caging the flock alone: their cage's smallest
+    margin over the sheep (a sheep they do not cage scores its margin if it sits in a
+    hole, else -1)."""
+    report = verify_cage(herders[~fixed], sheep, potential)
+    return min((c.margin if math.isfinite(c.margin) else -1.0) for c in report.sheep)
+

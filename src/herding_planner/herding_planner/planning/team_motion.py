@@ -1,0 +1,73 @@
+"""Collision checking of straight-line team motions (the RRT's GetLinearMotion and
+LastBeforeCollision, paper Algorithm 6).
+
+All herders move at once, each on the straight segment from its position in c0 to
+its position in c1, parameterised by s in [0, 1]. A motion is free when every herder
+disc stays in the workspace's free space and no two herders come closer than two
+robot radii at any s. Positions in metres, arrays (n, 2).
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from herding_planner.planning.workspace import Workspace
+
+
+@lru_cache(maxsize=32)
+def _pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.triu_indices(n, 1)
+
+
+def closest_approach(c0: np.ndarray, c1: np.ndarray, s_max: float = 1.0) -> float:
+    """Smallest distance between any two herders over s in [0, s_max] [m]."""
+    n = len(c0)
+    if n < 2:
+        return np.inf
+    i, j = _pairs(n)
+    d0 = c0[i] - c0[j]                       # relative position at s = 0
+    dv = (c1[i] - c0[i]) - (c1[j] - c0[j])   # its change per unit s
+    dv2 = np.einsum("ij,ij->i", dv, dv)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        s = np.where(dv2 > 0, -np.einsum("ij,ij->i", d0, dv) / dv2, 0.0)
+    s = np.clip(s, 0.0, s_max)
+    closest = d0 + s[:, None] * dv
+    return float(np.sqrt(np.min(np.einsum("ij,ij->i", closest, closest))))
+
+
+def motion_is_free(workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid=None) -> bool:
+    """Is the whole straight-line team motion c0 -> c1 collision-free?
+
+    c0 must itself be free (the planner's tree nodes are). Herders that stay put need
+    no check. With a :class:`~herding_planner.planning.guidance.ClearanceGrid`, a herder whose
+    whole move lies within the safe clearance at its start is
+    free without asking shapely; every other moving herder's segment must lie in the
+    free space.
+    """
+    step = np.linalg.norm(c1 - c0, axis=1)
+    moving = step > 0
+    if grid is not None and moving.any():
+        moving &= grid.safe_clearance_at(c0) < step
+    if moving.any() and not workspace.lines_free(c0[moving], c1[moving]).all():
+        return False
+    return closest_approach(c0, c1) >= 2.0 * workspace.robot_radius
+
+
+def last_free_configuration(workspace: Workspace, c0: np.ndarray, c1: np.ndarray,
+                            iterations: int = 8, grid=None) -> tuple[np.ndarray, float]:
+    """(c, s): the configuration farthest along c0 -> c1 reachable without collision.
+
+    s = 1 when the whole motion is free, 0 when not even a small step is (c = c0).
+    Found by bisection on s, ``iterations`` halvings (s to within 2**-iterations).
+    """
+    if motion_is_free(workspace, c0, c1, grid):
+        return c1, 1.0
+    lo, hi = 0.0, 1.0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if motion_is_free(workspace, c0, c0 + mid * (c1 - c0), grid):
+            lo = mid
+        else:
+            hi = mid
+    return c0 + lo * (c1 - c0), lo

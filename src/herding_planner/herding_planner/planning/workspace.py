@@ -1,0 +1,82 @@
+"""The planar workspace: bounds, polygonal obstacles and the herders' footprint.
+
+Herders are discs of radius ``robot_radius``; a herder position is free when the
+disc lies inside the bounds and touches no obstacle, i.e. when the centre lies in
+the bounds shrunk by the radius minus the obstacles grown by it. Straight motions
+are checked by sweeping the disc along the segment. Coordinates in metres in the
+world frame. Geometry is shapely 2, vectorised over arrays of points and segments.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon, box
+from shapely.geometry.base import BaseGeometry
+
+from herding_planner.caging.points import as_points, non_negative
+
+
+@dataclass(frozen=True)
+class Workspace:
+    bounds: Polygon
+    obstacles: tuple[Polygon, ...] = ()
+    robot_radius: float = 0.12
+    free: BaseGeometry = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        non_negative(self.robot_radius, "robot_radius")
+        if not self.bounds.is_valid or self.bounds.area <= 0:
+            raise ValueError(f"workspace bounds are not a valid polygon: {shapely.is_valid_reason(self.bounds)}")
+        for i, obstacle in enumerate(self.obstacles):
+            if not obstacle.is_valid:
+                raise ValueError(f"obstacle {i} is not a valid polygon: {shapely.is_valid_reason(obstacle)}")
+        free = self.bounds.buffer(-self.robot_radius) if self.robot_radius else self.bounds
+        if self.obstacles:
+            free = free.difference(shapely.union_all(self.obstacles).buffer(self.robot_radius))
+        if free.is_empty:
+            raise ValueError("the workspace has no free space for a herder of this radius")
+        shapely.prepare(free)
+        object.__setattr__(self, "free", free)
+
+    @classmethod
+    def rectangle(cls, xmin: float, ymin: float, xmax: float, ymax: float,
+                  obstacles: Sequence[Polygon] = (), robot_radius: float = 0.12) -> "Workspace":
+        if not (xmax > xmin and ymax > ymin):
+            raise ValueError(f"empty rectangle [{xmin}, {xmax}] x [{ymin}, {ymax}]")
+        return cls(box(xmin, ymin, xmax, ymax), tuple(obstacles), robot_radius)
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """(xmin, ymin, xmax, ymax) of the bounds [m]."""
+        return tuple(self.bounds.bounds)
+
+    @property
+    def diameter(self) -> float:
+        xmin, ymin, xmax, ymax = self.extent
+        return float(np.hypot(xmax - xmin, ymax - ymin))
+
+    def points_free(self, points) -> np.ndarray:
+        """Per point: may a herder stand there (touching an obstacle counts as free)? (bool array)"""
+        pts = as_points(points, "points")
+        return shapely.intersects_xy(self.free, pts[:, 0], pts[:, 1]) if len(pts) else np.zeros(0, bool)
+
+    def segments_free(self, starts, ends) -> np.ndarray:
+        """Per segment: can a herder drive straight from start to end? (bool array)"""
+        a = as_points(starts, "starts")
+        b = as_points(ends, "ends")
+        if a.shape != b.shape:
+            raise ValueError(f"starts and ends differ in shape: {a.shape} vs {b.shape}")
+        if not len(a):
+            return np.zeros(0, bool)
+        moving = np.any(a != b, axis=1)
+        result = self.points_free(a) & self.points_free(b)
+        if moving.any():
+            result[moving] &= self.lines_free(a[moving], b[moving])
+        return result
+
+    def lines_free(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """Per segment (float (k, 2) arrays, start != end, no checks): inside the free space?"""
+        return shapely.covers(self.free, shapely.linestrings(np.stack([starts, ends], axis=1)))
