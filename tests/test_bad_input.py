@@ -24,9 +24,9 @@ def planner_argv(*params):
 
 
 @pytest.mark.parametrize("params, problem", [
-    (["herder_speed:=-0.2"], "herder_speed must be a finite number > 0"),
+    (["herder_speed:=-0.2"], "herder_speed is outside its range [0.001, 10.0]"),
     (["sheep_speed:=0.0"], "sheep_speed must be a finite number > 0"),
-    (["repulsion_ratio:=0.0"], "repulsion_ratio (t_R/t_H) must be a finite number > 0"),
+    (["repulsion_ratio:=0.0"], "repulsion_ratio is outside its range"),
     (["safety_margin:=50.0"], "larger than the map"),
     (["sheep_names:=[h0]"], "subject names must be unique"),
     (["herder_names:=[h0, h1]"], "at least 3 herders"),
@@ -35,11 +35,13 @@ def planner_argv(*params):
     (["map:={walled}"], "goal is covered by obstacles"),
     (["map:={broken}"], "not valid YAML"),
     (["goal_region:=[7.0, 7.0, 8.0, 8.0]"], "goal is not inside the map's bounds"),
-    (["acquisition_mode:=biggest"], "acquisition must be one of"),
-    (["recovery_margin:=-0.1"], "recovery_margin must be a finite number >= 0"),
-    (["widening_reserve:=-0.01"], "widening_reserve must be a finite number >= 0"),
-    (["herder_lost_timeout:=-1.0"], "herder_lost_timeout must be a number >= 0"),
-    (["mission_record_max_age:=0.0"], "mission_record_max_age must be a positive number"),
+    (["acquisition_mode:=biggest"], "acquisition_mode must be one of smallest_cage, fewest_herders"),
+    (["recovery_margin:=-0.1"], "recovery_margin is outside its range"),
+    (["widening_reserve:=-0.01"], "widening_reserve is outside its range"),
+    (["herder_lost_timeout:=-1.0"], "herder_lost_timeout is outside its range"),
+    (["mission_record_max_age:=0.0"], "mission_record_max_age is outside its range"),
+    (["frame_id:=''"], "frame_id is empty"),
+    (["planning_time_limit:=30.0", "planning_wall_limit:=20.0"], "must be at least planning_time_limit"),
 ])
 def test_parameters_it_cannot_work_with_stop_it_with_the_reason(launch, tmp_path, params, problem):
     (tmp_path / "bowtie.yaml").write_text(BOWTIE)
@@ -65,6 +67,27 @@ def test_poses_outside_the_map_or_not_finite_hold_the_herders_with_the_reason(ro
     phases.wait_for(lambda m: m.phase == Phase.HOLDING and "no fresh pose of s0" in m.reason, timeout=10)
     positions["s0"] = (float("nan"), 1.5)
     planner.wait_for_log("pose of s0 ignored: pose has a NaN or infinite value")
+    assert planner.running
+
+
+def test_poses_in_another_frame_are_refused_with_the_reason(ros, launch):
+    planner = launch(planner_argv())
+    node = ros.node("frame_test")
+    positions = dict(HERDERS, s0=(1.0, 1.5))
+    streams = stream_poses(node, positions)
+    phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    phases.wait_for(lambda m: m.step > 0 and "planning" in m.reason or m.phase == Phase.HERDING, timeout=60)
+    sheep_stream = streams[list(positions).index("s0")]
+    make = sheep_stream.make
+
+    def in_map_frame():
+        msg = make()
+        msg.header.frame_id = "map"
+        return msg
+
+    sheep_stream.make = in_map_frame
+    planner.wait_for_log("pose of s0 ignored: it is in frame 'map', not 'world'")
+    phases.wait_for(lambda m: m.phase == Phase.HOLDING and "no fresh pose of s0" in m.reason, timeout=10)
     assert planner.running
 
 

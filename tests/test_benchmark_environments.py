@@ -5,7 +5,7 @@ import pathlib
 import numpy as np
 import pytest
 
-from herding_planner.planning.maps import MapError, load_benchmark_environment
+from herding_planner.planning.maps import MapError, MapRepairWarning, load_benchmark_environment, load_map
 from herding_planner.planning.path_verification import path_problems
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_planner.planning.statistics_mode import DIAMETER, random_start
@@ -57,3 +57,58 @@ def test_two_and_three_sheep_starts_are_caged():
     for count in (2, 3):
         herders, sheep = random_start(env, 6, count, np.random.default_rng(count))
         assert sheep.shape == (count, 2) and verify_cage(herders, sheep).all_caged
+
+
+def _winding(ring: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The winding number of the closed ``ring`` about each point (crossing count with sign)."""
+    winding = np.zeros(len(points), dtype=int)
+    for (x0, y0), (x1, y1) in zip(ring, np.roll(ring, -1, axis=0)):
+        side = (x1 - x0) * (points[:, 1] - y0) - (points[:, 0] - x0) * (y1 - y0)
+        up = (y0 <= points[:, 1]) & (y1 > points[:, 1]) & (side > 0)
+        down = (y0 > points[:, 1]) & (y1 <= points[:, 1]) & (side < 0)
+        winding += up.astype(int) - down.astype(int)
+    return winding
+
+
+def _crossings(ring: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """How often a ray from each point towards +x crosses the ring (odd: inside, even-odd rule)."""
+    count = np.zeros(len(points), dtype=int)
+    for (x0, y0), (x1, y1) in zip(ring, np.roll(ring, -1, axis=0)):
+        straddles = (y0 > points[:, 1]) != (y1 > points[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_at = x0 + (points[:, 1] - y0) * (x1 - x0) / (y1 - y0)
+        count += (straddles & (points[:, 0] < x_at)).astype(int)
+    return count
+
+
+def test_outlines_that_touch_or_cross_themselves_are_repaired_without_shrinking_an_obstacle():
+    import json
+
+    import shapely
+
+    path = ENVS / "malformed" / "self_touching_rings.json"
+    with pytest.warns(MapRepairWarning) as caught:
+        env = load_benchmark_environment(path)
+    said = " ".join(str(w.message) for w in caught)
+    assert "obstacle 0" in said and "obstacle 1" in said and "Self-intersection" in said
+    obstacles = shapely.unary_union(list(env.workspace.obstacles))
+    rng = np.random.default_rng(0)
+    for outline in json.loads(path.read_text())["obstacles_inner_filled"]:
+        ring = np.asarray(outline["exterior"], dtype=float)[:-1]
+        lo, hi = ring.min(axis=0), ring.max(axis=0)
+        points = rng.uniform(lo, hi, size=(5000, 2))
+        inside = (_winding(ring, points) != 0) | (_crossings(ring, points) % 2 == 1)
+        assert inside.sum() > 1000
+        covered = shapely.contains_xy(obstacles, points[:, 0], points[:, 1]) | \
+            shapely.intersects_xy(obstacles.boundary, points[:, 0], points[:, 1])
+        assert covered[inside].all(), f"{(~covered[inside]).sum()} points inside an outline are free"
+    # Both halves of the bow-tie are obstacles (a plain buffer(0) keeps one).
+    for centre in ([24.0, -22.5], [31.0, -22.5]):
+        assert obstacles.contains(shapely.Point(centre))
+
+
+def test_our_own_yaml_maps_stay_strict(tmp_path):
+    bowtie = tmp_path / "bowtie.yaml"
+    bowtie.write_text("bounds: [0, 0, 4, 3]\ngoal: [3, 1, 3.8, 2]\nobstacles:\n  - [[1, 1], [2, 2], [2, 1], [1, 2]]\n")
+    with pytest.raises(MapError, match="invalid polygon"):
+        load_map(bowtie)

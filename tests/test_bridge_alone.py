@@ -13,8 +13,8 @@ from node_io import Streamer, phase_msg, pose_msg, waypoints_msg
 from ros_harness import node_executable, python_node
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-HERDER_RUNTIME = {"rclpy", "rcl_interfaces", "std_msgs", "geometry_msgs", "herding_msgs", "herding_common",
-                  "python3-numpy"}
+HERDER_RUNTIME = {"rclpy", "rcl_interfaces", "diagnostic_msgs", "std_msgs", "geometry_msgs", "herding_msgs",
+                  "herding_common", "python3-numpy"}
 MESSAGE_PACKAGES = {"std_msgs", "geometry_msgs", "builtin_interfaces", "action_msgs", "unique_identifier_msgs"}
 
 

@@ -6,11 +6,12 @@ import time
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from herding_msgs.msg import Phase, TeamWaypoints, WheelSpeeds
+from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
 from rclpy.qos import qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import ColorRGBA
+from std_msgs.msg import Bool, ColorRGBA
 
 from herding_common.qos import PLAN_QOS
 from node_io import Streamer, phase_msg, pose_msg, waypoints_msg
@@ -214,3 +215,78 @@ def test_a_restarted_bridge_rejoins_by_itself(ros, launch):
     n = len(cmds.messages)
     launch(argv, name="bridge_restarted")
     cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30, since=n)
+
+
+def test_an_operator_stop_holds_every_wheel_until_it_is_released(ros, bridge):
+    node = ros.node("bridge_operator_stop_test")
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 8), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, 8, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    leds = ros.collect(node, ColorRGBA, "/h0/led", PLAN_QOS)
+    statuses = ros.collect(node, BridgeStatus, "/h0/bridge_status")
+    diagnostics = ros.collect(node, DiagnosticArray, "/diagnostics")
+    stop = node.create_publisher(Bool, "/herding/operator_stop", PLAN_QOS)
+    driving = lambda m: m.twist.linear.x > 0.1  # noqa: E731
+    cmds.wait_for(driving, timeout=30)
+
+    # The planner goes on commanding HERDING; the operator's stop wins.
+    stop.publish(Bool(data=True))
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: m.twist.linear.x == 0.0, timeout=5, since=n)
+    leds.wait_for(lambda m: (m.r, m.g, m.b) == (1.0, 0.0, 1.0))
+    statuses.wait_for(lambda m: "operator stop" in m.fault and not m.driving, timeout=5)
+    bridge.wait_for_log("operator stop on /herding/operator_stop")
+    report = diagnostics.wait_for(lambda a: any(kv.key == "operator stop" and kv.value == "True"
+                                                for s in a.status for kv in s.values), timeout=5)
+    assert report.status[0].level == DiagnosticStatus.WARN and report.status[0].hardware_id == "h0"
+    n = len(cmds.received())
+    time.sleep(0.5)
+    held = cmds.received()[n:]
+    assert held and all(m.twist.linear.x == 0.0 for m in held)
+
+    stop.publish(Bool(data=False))
+    n = len(cmds.messages)
+    cmds.wait_for(driving, timeout=5, since=n)
+    leds.wait_for(lambda m: (m.r, m.g, m.b) == (0.0, 1.0, 0.0), since=len(leds.received()))
+
+
+def test_a_bridge_that_starts_while_the_operator_stop_is_set_does_not_drive(ros, launch):
+    node = ros.node("bridge_operator_stop_latched_test")
+    stop = node.create_publisher(Bool, "/herding/operator_stop", PLAN_QOS)
+    stop.publish(Bool(data=True))      # latched: the bridge below gets it when it joins
+    Streamer(node, PoseStamped, "/vicon/h1/h1", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 2), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, 2, {"h1": (3.0, 1.0)}), PLAN_QOS)
+    statuses = ros.collect(node, BridgeStatus, "/h1/bridge_status")
+    cmds = ros.collect(node, TwistStamped, "/h1/cmd_vel")
+    late = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
+                   "-r", "__ns:=/h1", "-p", "robot_names:=[h1]"])
+    statuses.wait_for(lambda m: "operator stop" in m.fault, timeout=30)
+    time.sleep(1.0)
+    commands = cmds.received()
+    assert commands and all(m.twist.linear.x == 0.0 for m in commands)
+    assert late.running
+
+
+def test_a_pose_in_another_frame_stops_the_robot(ros, bridge):
+    node = ros.node("bridge_frame_test")
+    state = {"frame": "world"}
+
+    def make_pose():
+        msg = pose_msg(node, 1.0, 1.0, 0.0)
+        msg.header.frame_id = state["frame"]
+        return msg
+
+    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, make_pose, qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 9), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, 9, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
+    state["frame"] = "map"
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: m.twist.linear.x == 0.0, timeout=5, since=n)
+    bridge.wait_for_log("pose is in frame 'map', not 'world'")

@@ -8,6 +8,7 @@ import time
 import numpy as np
 import pytest
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Point32, PoseStamped
 from herding_msgs.action import Herd
 from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
@@ -39,6 +40,7 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
     waypoints = ros.collect(node, TeamWaypoints, "/herding/waypoints", PLAN_QOS)
     status = ros.collect(node, CageStatus, "/herding/cage_status")
+    diagnostics = ros.collect(node, DiagnosticArray, "/diagnostics")
     client = ActionClient(node, Herd, "/herding/herd")
     assert client.wait_for_server(timeout_sec=30)
 
@@ -85,6 +87,14 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     cage = status.wait_for(lambda s: s.all_caged)
     assert cage.sheep[0].sheep_name == "s0" and sorted(cage.sheep[0].chain) == sorted(HERDERS)
     assert cage.min_margin > 0 and cage.p_max > 0
+    assert cage.header.frame_id == "world"
+    # /diagnostics: the mission with its planning attempts, the cage, the pose rates.
+    report = diagnostics.wait_for(lambda a: any(s.name.endswith(": cage") and s.level == DiagnosticStatus.OK
+                                                for s in a.status), timeout=10)
+    entries = {s.name.split(": ")[-1]: {kv.key: kv.value for kv in s.values} for s in report.status}
+    assert int(entries["mission"]["planning attempts"]) >= 1
+    assert float(entries["cage"]["min margin [m]"]) > 0
+    assert float(entries["motion capture"]["h0 [Hz]"]) > 10     # streamed at 50 Hz
     _wait(ros, handle.cancel_goal_async())
     result = _wait(ros, handle.get_result_async()).result
     assert not result.success and "cancelled" in result.reason

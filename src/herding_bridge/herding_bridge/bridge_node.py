@@ -15,6 +15,8 @@ publishes
   /<r>/led                  std_msgs/ColorRGBA, the phase colour (magenta: stopped by the watchdog or the operator)
   /<r>/bridge_status        herding_msgs/BridgeStatus at ``status_rate`` (wall time) and on changes:
                             the planner's sign that this bridge is alive; the fault, if any
+  /diagnostics              diagnostic_msgs/DiagnosticArray at 1 Hz: per robot, the accepted pose
+                            rate, driving or not, the watchdog's fault, the operator stop
 
 In ACQUIRING and HERDING the robot drives to its waypoint of the current step; in every
 other phase, and whenever the pose is invalid or stale or the plan is stale, it commands
@@ -32,6 +34,7 @@ import re
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from herding_msgs.msg import BridgeStatus, Phase, TeamWaypoints, WheelSpeeds
 from rclpy.clock import Clock, ClockType
@@ -43,6 +46,9 @@ from std_msgs.msg import Bool, ColorRGBA
 from herding_bridge.omni_kinematics import OmniBase
 from herding_bridge.phase_lights import phase_colour
 from herding_bridge.waypoint_control import WaypointController
+from herding_common import diagnostics
+from herding_common.diagnostics import DIAGNOSTICS_TOPIC, RateCounter
+from herding_common.diagnostics import PERIOD as DIAGNOSTICS_PERIOD
 from herding_common.frames import WORLD_FRAME
 from herding_common.node_runner import run_node
 from herding_common.parameters import Param, declare_parameters
@@ -149,6 +155,9 @@ class MocapBridge(Node):
         self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
         self.create_timer(1.0 / p["control_rate"], self._watchdog_tick, clock=self.steady)
         self.create_timer(1.0 / p["status_rate"], self._publish_status, clock=self.steady)
+        self.pose_rates = RateCounter(self.robots)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self.steady)
         self.get_logger().info(f"bridging {', '.join(self.robots)}: wheels at {p['wheel_angles_deg']} deg, "
                                f"v_r {p['max_speed']} m/s, pose timeout {p['pose_timeout']} s")
 
@@ -213,6 +222,7 @@ class MocapBridge(Node):
             self._stop(robot, problem)
             return
         robot.received = self._steady_now()
+        self.pose_rates.count(robot.name)
         self._command(robot)
 
     def _watchdog_tick(self):
@@ -336,6 +346,20 @@ class MocapBridge(Node):
             status.step = self.phase.step if self.phase is not None else 0
             status.fault = r.stopped_because if r.stopped_because != "starting" else ""
             r.status_pub.publish(status)
+
+    def _publish_diagnostics(self):
+        rates = self.pose_rates.rates(self._steady_now())
+        statuses = []
+        for r in self.robots.values():
+            fault = r.stopped_because if r.stopped_because != "starting" else ""
+            level = diagnostics.WARN if fault else diagnostics.OK
+            message = f"stopped: {fault}" if fault else ("driving" if r.driving else "holding")
+            statuses.append(diagnostics.status(
+                f"{self.get_fully_qualified_name()}: {r.name}", r.name, level, message,
+                {"accepted poses [Hz]": rates.get(r.name, 0.0), "driving": r.driving,
+                 "phase step": self.phase.step if self.phase is not None else "none",
+                 "operator stop": self.operator_stop, "watchdog": fault or "ok"}))
+        self.diagnostics_pub.publish(diagnostics.array(self.get_clock().now().to_msg(), statuses))
 
     def _show_phase(self, robot: _Robot, always: bool = False, now: float | None = None):
         """The LED shows the phase being acted on (magenta: stopped by the watchdog); sent

@@ -80,7 +80,7 @@ def declare_parameters(node, specs: tuple[Param, ...]) -> dict:
         try:
             value = node.declare_parameter(spec.name, spec.default, descriptor(spec)).value
         except InvalidParameterValueException as exc:
-            raise ValueError(f"parameter {spec.name}: {exc} (allowed: {spec.range_text()})") from None
+            raise ValueError(f"{spec.name} is outside its range {spec.range_text()}: {exc}") from None
         except InvalidParameterTypeException as exc:
             raise ValueError(f"parameter {spec.name} has the wrong type: {exc}") from None
         problem = spec.problem(value)

@@ -69,9 +69,18 @@ def test_fewest_herders_uses_no_more_than_the_smallest_cage_team():
     assert plan.feasible, plan.reason
     assert plan.team_size == 3            # the paper's Table 1, ratio 0.10, one sheep
     assert_plan_cages_the_reachable_disc(plan, problem)
+    smallest_cage = acquire_smallest_cage(problem)        # Algorithm 1, the whole team
+    assert smallest_cage.feasible and plan.team_size <= smallest_cage.team_size == len(STANDBY)
+    for size in range(3, len(STANDBY) + 1):                 # and any team Algorithm 1 can be given
+        assert plan.team_size <= acquire_smallest_cage(problem, team_size=size).team_size
+
+
+def test_more_and_faster_sheep_need_no_fewer_herders():
+    slow = AcquisitionProblem(STANDBY, SHEEP[:1], sheep_speed=0.02, herder_speed=0.2,
+                              safety_margin=0.05, workspace=FIELD)
     faster = AcquisitionProblem(STANDBY, SHEEP, sheep_speed=0.08, herder_speed=0.2,
                                 safety_margin=0.05, workspace=FIELD)
-    assert acquire_fewest_herders(faster).team_size >= plan.team_size
+    assert acquire_fewest_herders(faster).team_size >= acquire_fewest_herders(slow).team_size
 
 
 def test_team_size_for_algorithm_1_picks_the_best_subset():

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from herding_common.phase import Phase
-from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.mission.phase_scheduler import EventKind, MissionConfig, MissionScheduler
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
 
@@ -28,7 +28,7 @@ def test_a_flock_not_yet_caged_is_acquired_then_planned_for():
     scheduler.update(0.1, herders, sheep)
     assert s.phase == Phase.ACQUIRING
     scheduler.update(0.2, targets, sheep)
-    assert s.phase == Phase.HOLDING and any("cage acquired" in e for e in s.events)
+    assert s.phase == Phase.HOLDING and any(e.kind == EventKind.CAGE_ACQUIRED for e in s.events)
     scheduler.update(0.3, targets, sheep)
     request = scheduler.take_plan_request()
     assert request is not None and np.allclose(request[0], targets)
@@ -40,7 +40,7 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
     scheduler = MissionScheduler(MAP, len(herders), config)
     scheduler.start()
     scheduler.update(0.0, herders, sheep)            # already caged: plan next
-    assert any("already caged" in e for e in scheduler.state.events)
+    assert any(e.kind == EventKind.ALREADY_CAGED for e in scheduler.state.events)
     scheduler.update(0.05, herders, sheep)
     request = scheduler.take_plan_request()
     assert request is not None and scheduler.state.phase == Phase.HOLDING
@@ -164,7 +164,7 @@ def test_a_failed_herder_standing_still_stays_in_the_cage_and_the_others_move_ar
     assert scheduler.available == [0, 1, 3, 4] and scheduler.members(herders) == [0, 1, 2, 3, 4]
     scheduler.update(0.35, herders, sheep)          # the cage still holds: re-form by planning
     scheduler.update(0.4, herders, sheep)
-    assert any("re-forming from the cage that still holds" in e for e in s.events)
+    assert any(e.kind == EventKind.REFORMING for e in s.events)
     members, flock, fixed = scheduler.take_plan_request()
     assert fixed.tolist() == [False, False, True, False, False]
     planner_config = PlannerConfig(min_margin=0.1, step_slack=MissionConfig().path_slack)
@@ -231,13 +231,13 @@ def test_a_thin_cage_is_widened_in_safe_moves_before_planning():
     assert config.step_slack < start < 0.05
     scheduler.start()
     scheduler.update(0.0, herders, sheep)
-    assert any("already caged" in e for e in scheduler.state.events)
+    assert any(e.kind == EventKind.ALREADY_CAGED for e in scheduler.state.events)
     (members, flock, fixed), widened = _widen_until_plan_request(scheduler, herders, sheep, 0.05)
     assert np.allclose(members, widened) and np.allclose(flock, sheep)
     assert scheduler.monitor(widened, sheep).min_margin >= config.recovery_margin
     events = scheduler.state.events
-    assert any("widening the cage before planning" in e for e in events)
-    assert any("cage widened in" in e for e in events)
+    assert any(e.kind == EventKind.WIDENING for e in events)
+    assert any(e.kind == EventKind.CAGE_WIDENED for e in events)
     # Without widening the same cage is planned from as it stands.
     plain = MissionScheduler(MAP, len(herders), MissionConfig(safety_margin=0.03, recovery_margin=0.0))
     plain.start()
@@ -266,15 +266,15 @@ def test_a_cage_too_thin_to_widen_or_plan_from_holds_for_the_flock_to_settle_the
     # No move beats Proposition 2 by the slack here: the herders hold, nothing is planned.
     assert s.phase == Phase.REPULSION and "too thin to widen or plan from" in s.reason and s.targets is None
     assert scheduler.take_plan_request() is None
-    assert any("holding for the flock to settle" in e for e in s.events)
+    assert any(e.kind == EventKind.SETTLING for e in s.events)
     # Repelled, the sheep moves towards the ring's middle: then the cage is widened in moves.
     settled = sheep + [0.05, 0.0]
     assert config.step_slack + 0.03 < scheduler.monitor(herders, settled).min_margin < config.recovery_margin
     t = 0.05 + s.phase_duration
     _, widened = _widen_until_plan_request(scheduler, herders, settled, t)
     assert scheduler.monitor(widened, settled).min_margin >= config.recovery_margin
-    assert any("widening the cage before planning" in e for e in s.events)
-    assert any("cage widened in" in e for e in s.events)
+    assert any(e.kind == EventKind.WIDENING for e in s.events)
+    assert any(e.kind == EventKind.CAGE_WIDENED for e in s.events)
 
 
 def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_holds():
@@ -294,7 +294,7 @@ def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_ho
         raise AssertionError("no plan request")
     assert holds == config.max_recovery_steps
     # The streak of holds is one event in the mission log, not one per hold.
-    assert sum("holding for the flock to settle" in e for e in scheduler.state.events) == 1
+    assert sum(e.kind == EventKind.SETTLING for e in scheduler.state.events) == 1
 
 
 def _stepping_off_centre(offset, step):
@@ -328,7 +328,7 @@ def test_partial_steps_the_herders_do_not_follow_end_in_a_re_plan(herders_follow
         if "re-planning" in s.reason:
             break
     if herders_follow:        # step 1 is taken in part steps (step 2 is unsafe whole)
-        assert s.path_index >= 1 and not any("did not follow" in e for e in s.events)
+        assert s.path_index >= 1 and not any(e.kind == EventKind.PARTIAL_STEPS_NOT_FOLLOWED for e in s.events)
     else:
         assert s.path_index == 0 and s.replans == 1
         assert f"did not follow {scheduler.config.max_holds + 1} partial moves of step 1" in s.reason
@@ -346,7 +346,7 @@ def test_the_widening_reserve_is_kept_only_where_the_cage_has_room_above_it():
         # 20 cm of margin keeps the reserve for later widening; 2.7 cm, below it, would
         # leave the path no step at all: that path plans and steps with step_slack alone.
         assert scheduler.plan_slack == slack
-        assert any("step_slack alone" in e for e in scheduler.state.events) == (slack < config.path_slack)
+        assert any(e.kind == EventKind.SLACK_ONLY for e in scheduler.state.events) == (slack < config.path_slack)
 
 
 def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle():
@@ -369,7 +369,7 @@ def test_a_failed_herder_the_cage_no_longer_needs_is_left_behind_as_an_obstacle(
     scheduler.update(0.5, herders, sheep)
     scheduler.update(0.55, herders, sheep)
     # ... and herder 4 leaves the cage.
-    assert any("the cage no longer needs failed herder 4" in e for e in scheduler.state.events)
+    assert any(e.kind == EventKind.LEFT_BEHIND and e.herder == 4 for e in scheduler.state.events)
     members, flock, fixed = scheduler.take_plan_request()
     assert np.allclose(members, herders[:4]) and not fixed.any()
     # The planner keeps the others clear of it.

@@ -9,6 +9,7 @@ Metres, seconds.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -39,3 +40,15 @@ class CageMonitor:
         self.max_p = max(self.max_p, report.p_max)
         self.last = report
         return report
+
+
+def reindexed(report: CageReport, herders: list[int]) -> CageReport:
+    """``report`` of a subset of the herders, its chains in the indices of all of them."""
+    if herders == list(range(len(herders))):
+        return report
+
+    def full(cage):
+        segment = cage.weakest_segment
+        return cage._replace(chain=tuple(herders[i] for i in cage.chain),
+                             weakest_segment=None if segment is None else tuple(herders[i] for i in segment))
+    return replace(report, sheep=tuple(full(c) for c in report.sheep))

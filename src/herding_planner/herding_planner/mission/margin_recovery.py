@@ -23,6 +23,7 @@ Metres; arrays (n, 2) of herders, (m, 2) of sheep.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -31,6 +32,9 @@ from scipy.optimize import linprog
 from herding_planner.caging.cage_verification import CageReport, verify_cage
 from herding_planner.caging.points import as_points, positive
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
+from herding_planner.caging.safe_moves import check_move
+from herding_planner.mission.mission_state import PLANNING_ROOM, MissionConfig
+from herding_planner.mission.step_timing import herding_duration
 from herding_planner.planning.team_motion import motion_is_free
 from herding_planner.planning.workspace import Workspace
 
@@ -136,3 +140,41 @@ def widening_move(herders, sheep, max_step: float, workspace: Workspace, movable
         if not movable.any():
             return None
     return best
+
+
+@dataclass(frozen=True)
+class WideningAction:
+    """What to do with a measured cage before planning: nothing (wide enough, or as wide
+    as moves make it), a widening move as a herding phase of ``duration``, or a hold for the
+    flock to settle (too thin to move or to plan from)."""
+    kind: str                              # "none", "move" or "hold"
+    configuration: np.ndarray | None = None
+    duration: float = 0.0                  # [s]
+    why: str = ""
+
+
+def next_widening(c0, sheep, report: CageReport, config: MissionConfig, sheep_age: float, workspace: Workspace,
+                  movable) -> WideningAction:
+    """One widening move of the cage ``c0`` (measured, ``report`` its verification) if it is
+    below ``recovery_margin``, checked like a path step with ``step_slack`` alone."""
+    cfg = config
+    if not report.all_caged or report.min_margin >= cfg.recovery_margin:
+        return WideningAction("none")
+    # The largest eps_r with eps_r / v_r < T_max (step_timing.herding_duration), a little inside it.
+    budget = 0.9 * ((report.min_margin - cfg.step_slack - cfg.sheep_speed * sheep_age)
+                    / (2.0 + cfg.sheep_speed / cfg.herder_speed))
+    # No move this short can widen the cage.
+    move = (widening_move(c0, sheep, budget, workspace, movable=movable, report=report)
+            if 2.0 * budget >= MIN_GAIN else None)
+    duration = None
+    if move is not None:
+        safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)
+        duration = herding_duration(safety, cfg.step_slack, cfg, sheep_age) if safety.safe else None
+    if duration is None:
+        if report.min_margin > cfg.step_slack + PLANNING_ROOM:
+            return WideningAction("none")       # as wide as moves make it, and wide enough to plan from
+        # Too thin to move or to plan from: the still herders repel the flock towards the
+        # cage's middle, which widens it.
+        return WideningAction("hold", why=f"cage too thin to widen or plan from (margin {report.min_margin:.3f} m, "
+                                          f"sheep poses {sheep_age:.2f} s old)")
+    return WideningAction("move", move.configuration, duration)

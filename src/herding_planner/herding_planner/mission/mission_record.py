@@ -100,3 +100,64 @@ class MissionRecord:
         if not (math.isfinite(mission.planning_time_limit) and mission.planning_time_limit > 0):
             raise MissionRecordError(f"mission record {self.path}: planning_time_limit must be > 0")
         return mission
+
+
+TOUCH_PERIOD = 1.0    # [s] of wall time between touches of the running mission's record
+
+
+class RecordKeeper:
+    """The planner's use of its record: what to resume at start-up, and the record kept
+    while a mission runs. A record that cannot be written (a full disk, a read-only path)
+    is reported through ``log_error`` once, not fatal: the mission goes on without it."""
+
+    def __init__(self, record: MissionRecord, log_error, log_warning):
+        self.record = record
+        self._log_error, self._log_warning = log_error, log_warning
+        self._touched = -math.inf
+        self._failed = False
+
+    def resumable(self, herding_map, with_goal):
+        """(``herding_map`` with the recorded goal, the record) of a mission to resume, or
+        None (none recorded, or one that cannot be resumed here: logged)."""
+        try:
+            mission = self.record.pending()
+        except MissionRecordError as exc:
+            self._log_error(str(exc))
+            return None
+        if mission is None:
+            return None
+        if mission.map_name != herding_map.name:
+            self._log_error(f"the mission in {self.record.path} was on map '{mission.map_name}', this "
+                            f"planner runs '{herding_map.name}': not resumed")
+            return None
+        try:
+            resumed_map = with_goal(herding_map, mission.goal)
+        except ValueError as exc:
+            self._log_error(f"the mission in {self.record.path} is not resumed: {exc}")
+            return None
+        begun = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(mission.begun))
+        self._log_warning(f"resuming the mission begun {begun} (recorded in {self.record.path}): "
+                          f"the planner was restarted mid-mission; it starts once every subject is seen")
+        return resumed_map, mission
+
+    def _keep(self, action, what: str) -> None:
+        try:
+            action()
+            self._failed = False
+        except OSError as exc:
+            if not self._failed:
+                self._log_error(f"mission record {self.record.path}: cannot {what}: {exc}")
+            self._failed = True
+
+    def begun(self, mission: RecordedMission, now: float) -> None:
+        """A mission began (``now``: steady clock [s])."""
+        self._keep(lambda: self.record.save(mission), "write it")
+        self._touched = now
+
+    def running(self, now: float) -> None:
+        if self.record.enabled and now - self._touched >= TOUCH_PERIOD:
+            self._touched = now
+            self._keep(self.record.touch, "touch it")
+
+    def ended(self) -> None:
+        self._keep(self.record.clear, "delete it")

@@ -1,5 +1,6 @@
 """Planner node: cage acquisition, the RRT caging planner, the phase scheduler and the
-live cage monitor, over DDS. The logic is in phase_scheduler.py; this is the shell.
+live cage monitor, over DDS. The logic is in herding_planner.mission (phase_scheduler.py,
+herder_watch.py, mission_record.py); this is the shell.
 
 subscribes  /vicon/<name>/<name>    geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
             /<herder>/bridge_status herding_msgs/BridgeStatus from each herder's bridge: its sign of
@@ -9,7 +10,8 @@ publishes   /herding/phase          herding_msgs/Phase, on every change and at `
                                     (bridges stop when it goes stale); reliable, transient local
             /herding/waypoints      herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
             /herding/cage_status    herding_msgs/CageStatus at ``monitor_rate``: the measured cage, P_max
-            /herding/markers        visualization_msgs/MarkerArray for RViz (frame ``world``)
+            /herding/markers        visualization_msgs/MarkerArray for RViz (frame ``frame_id``)
+            /diagnostics            diagnostic_msgs/DiagnosticArray at 1 Hz: mission, cage, pose rates
 serves      /herding/herd           herding_msgs/action/Herd: a mission to a goal region
             /herding/declare_herder_failed  herding_msgs/srv/DeclareHerderFailed
 
@@ -20,33 +22,36 @@ Run with ``use_sim_time: true`` against the simulated world.
 """
 from __future__ import annotations
 
-import math
 import sys
 import threading
 import time
 
-import numpy as np
-from geometry_msgs.msg import Point, PoseStamped
-from herding_msgs.action import Herd
-from herding_msgs.msg import BridgeStatus, CageStatus, Phase, SheepCage, TeamWaypoints
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
 from herding_msgs.srv import DeclareHerderFailed
-from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from std_msgs.msg import ColorRGBA
-from visualization_msgs.msg import Marker, MarkerArray
+from std_msgs.msg import Header
+from visualization_msgs.msg import MarkerArray
 
+from herding_common.diagnostics import DIAGNOSTICS_TOPIC, RateCounter
+from herding_common.diagnostics import PERIOD as DIAGNOSTICS_PERIOD
 from herding_common.node_runner import run_node
-from herding_common.phase import phase_name
+from herding_common.phase import MOVING_PHASES, phase_name
 from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
 from herding_common.subject_poses import SubjectPoses
 from herding_planner.mission.bridge_watch import BridgeWatch
-from herding_planner.mission.mission_record import MissionRecord, MissionRecordError, RecordedMission
+from herding_planner.mission.herder_watch import HerderWatch
+from herding_planner.mission.mission_record import MissionRecord, RecordedMission, RecordKeeper
 from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.node.herd_action import HerdAction
+from herding_planner.node.planner_diagnostics import planner_diagnostics
+from herding_planner.node.planner_messages import cage_markers, cage_status, team_waypoints
 from herding_planner.node.planner_params import NODE_NAME, PlannerParams
 from herding_planner.planning.background_planning import BackgroundPlanner
 from herding_planner.planning.maps import MapError, map_from_spec, with_goal
@@ -54,7 +59,6 @@ from herding_planner.planning.rrt_caging_planner import PlannerConfig
 
 SILENCE_CONFIRM = 0.5    # [s] a bridge's silence must last this much beyond bridge_timeout (bridge_watch.py)
 
-RECORD_TOUCH_PERIOD = 1.0    # [s] of wall time between touches of the running mission's record
 
 
 def _polygon_from_flat(values):
@@ -91,16 +95,13 @@ class PlannerNode(Node):
         self.sheep_spacing = float(p.sheep_spacing)
         self.min_cage_margin = float(p.min_cage_margin)
         self.autostart = bool(p.autostart)
-        self.record = MissionRecord(p.mission_record, p.mission_record_max_age)
-        self._record_touched = -math.inf
-        self._record_failed = False
-        self._resume = self._recorded_mission()
+        self.record = RecordKeeper(MissionRecord(p.mission_record, p.mission_record_max_age),
+                                   self.get_logger().error, self.get_logger().warning)
+        self._resume = self.record.resumable(self.map, with_goal)
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
         self.poses = SubjectPoses(names, p.pose_timeout, self.map.workspace.extent, frame_id=p.frame_id)
         self.lock = threading.RLock()
         self._shutting_down = False
-        self._action_loop_idle = threading.Event()     # no action is in its wait loop
-        self._action_loop_idle.set()
         self.planning = BackgroundPlanner()
         self._published_sequence = -1
         self._phase_msg: Phase | None = None      # the last phase flag sent
@@ -112,9 +113,10 @@ class PlannerNode(Node):
         self._events_logged = 0
         self._last_problem = ""
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.bridges = BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
-        self._declared_silent: dict[str, bool] = {}   # failed because its bridge went silent
-        self._declared_lost: dict[str, bool] = {}     # failed because the mocap lost it
+        watch = BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
+        self.herder_watch = HerderWatch(self.herder_names, watch, self.herder_lost_timeout)
+        self.pose_rates = RateCounter(names)
+        self.planning_attempts = 0
 
         control = MutuallyExclusiveCallbackGroup()
         # Poses in a group of their own: a long control tick (an acquisition, a cage
@@ -134,6 +136,8 @@ class PlannerNode(Node):
         self.waypoint_pub = self.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
         self.status_pub = self.create_publisher(CageStatus, "/herding/cage_status", 10, **NO_EVENTS_PUB)
         self.marker_pub = self.create_publisher(MarkerArray, "/herding/markers", 10, **NO_EVENTS_PUB)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, callback_group=control, clock=self.steady)
         self.create_timer(1.0 / p.control_rate, self._control_tick, callback_group=control)
         self.create_timer(1.0 / p.monitor_rate, self._monitor_tick, callback_group=control)
         # The phase flag is the bridges' sign of a live link: sent on wall time, so it keeps
@@ -142,53 +146,10 @@ class PlannerNode(Node):
         # back past the bridges' link_timeout (0.2 s) and stop every herder.
         self.create_timer(1.0 / p.heartbeat_rate, self._heartbeat, callback_group=MutuallyExclusiveCallbackGroup(),
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.action_server = ActionServer(self, Herd, "/herding/herd", self._execute,
-                                          goal_callback=self._on_goal, cancel_callback=lambda _: CancelResponse.ACCEPT,
-                                          callback_group=ReentrantCallbackGroup())
+        self.herd_action = HerdAction(self)
         self.get_logger().info(f"map '{self.map.name}', herders {self.herder_names}, sheep {self.sheep_names}, "
                                f"v_r {p.herder_speed} m/s, v_s {p.sheep_speed} m/s, "
                                f"t_R/t_H {p.repulsion_ratio}, autostart {self.autostart}")
-
-    # ------------------------------------------------------------------ the mission record
-
-    def _recorded_mission(self):
-        """(map with the recorded goal, record) of a mission to resume, or None."""
-        try:
-            mission = self.record.pending()
-        except MissionRecordError as exc:
-            self.get_logger().error(str(exc))
-            return None
-        if mission is None:
-            return None
-        if mission.map_name != self.map.name:
-            self.get_logger().error(f"the mission in {self.record.path} was on map '{mission.map_name}', this "
-                                    f"planner runs '{self.map.name}': not resumed")
-            return None
-        try:
-            herding_map = with_goal(self.map, mission.goal)
-        except MapError as exc:
-            self.get_logger().error(f"the mission in {self.record.path} is not resumed: {exc}")
-            return None
-        begun = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(mission.begun))
-        self.get_logger().warning(f"resuming the mission begun {begun} (recorded in {self.record.path}): "
-                                  f"the planner was restarted mid-mission; it starts once every subject is seen")
-        return herding_map, mission
-
-    def _keep_record(self, action, what: str):
-        """Run a record operation; a full disk or a read-only path is logged, not fatal."""
-        try:
-            action()
-            self._record_failed = False
-        except OSError as exc:
-            if not self._record_failed:
-                self.get_logger().error(f"mission record {self.record.path}: cannot {what}: {exc}")
-            self._record_failed = True
-
-    def _touch_record(self):
-        now = self._steady_now()
-        if self.record.enabled and self.scheduler.active and now - self._record_touched >= RECORD_TOUCH_PERIOD:
-            self._record_touched = now
-            self._keep_record(self.record.touch, "touch it")
 
     # ------------------------------------------------------------------ time and poses
 
@@ -196,6 +157,7 @@ class PlannerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_pose(self, name: str, msg: PoseStamped):
+        self.pose_rates.count(name)
         problem = self.poses.offer_msg(name, msg)
         if problem and problem != self._last_problem:
             self._last_problem = problem
@@ -224,50 +186,28 @@ class PlannerNode(Node):
 
     def _on_bridge(self, name: str):
         with self.lock:
-            self.bridges.heard(name, self._steady_now())
-            i = self.herder_names.index(name)
-            if i in self.scheduler.failed and self._declared_silent.get(name):
-                self._declared_silent[name] = False
-                self.get_logger().info(f"the bridge of {name} is back")
-                self.scheduler.declare_recovered(i, self._now())
+            change = self.herder_watch.bridge_heard(name, self._steady_now(), self.scheduler.failed)
+            if change is not None:
+                self._apply(change, self._now())
 
-    def _check_bridges(self):
-        """Herders whose bridge has fallen silent while others' still speak have failed
-        (the rules: bridge_watch.py)."""
-        if self.bridges is None:
-            return
-        failed = {self.herder_names[i] for i in self.scheduler.failed}
-        for name, silence in self.bridges.check(self._steady_now(), failed):
-            why = f"its bridge has been silent for {silence:.1f} s"
-            self.get_logger().error(f"herder {name} failed: {why}")
-            self._declared_silent[name] = True
-            self.scheduler.declare_failed(self.herder_names.index(name), self._now(), f"{name}: {why}",
-                                          self._position_of(name))
+    def _apply(self, change, now: float):
+        """A herder out of the team (failed) or back in it (may rejoin at the next acquisition)."""
+        name = self.herder_names[change.herder]
+        if change.failed:
+            self.get_logger().error(f"herder {name} failed: {change.reason}")
+            self.scheduler.declare_failed(change.herder, now, f"{name}: {change.reason}", self._position_of(name))
+        else:
+            self.get_logger().info(change.reason)
+            self.scheduler.declare_recovered(change.herder, now)
 
-    def _check_lost_herders(self, now: float):
-        """A herder the mocap has lost for ``herder_lost_timeout`` in a mission has failed
-        (its bridge stopped it where it was last seen); shorter occlusions only hold the
-        mission. If no subject at all is seen, the mocap itself is down: nobody fails, the
-        cage holds. A lost herder seen again may rejoin at the next acquisition."""
-        if self.herder_lost_timeout <= 0:
-            return
+    def _check_team(self, now: float):
+        """Failed and recovered herders, by the rules of herder_watch.py."""
+        for change in self.herder_watch.silent_bridges(self._steady_now(), self.scheduler.failed):
+            self._apply(change, now)
         ages = {name: self.poses.age(name, now) for name in self.poses.names}
-        if min(ages.values()) > self.poses.timeout:
-            return
-        for i, name in enumerate(self.herder_names):
-            if i in self.scheduler.failed:
-                if self._declared_lost.get(name) and ages[name] <= self.poses.timeout:
-                    self._declared_lost[name] = False
-                    self.get_logger().info(f"herder {name} is seen again")
-                    self.scheduler.declare_recovered(i, now)
-            # Lost time counts from the mission's start at the earliest: a pose the
-            # planner has not had yet (discovery still going on) is no failure.
-            elif self.scheduler.active and min(ages[name], self._mission_time(now)) > self.herder_lost_timeout:
-                why = (f"never seen in {self._mission_time(now):.1f} s of mission" if math.isinf(ages[name])
-                       else f"no pose for {ages[name]:.1f} s")
-                self.get_logger().error(f"herder {name} failed: {why}")
-                self._declared_lost[name] = True
-                self.scheduler.declare_failed(i, now, f"{name}: {why}")
+        for change in self.herder_watch.lost_herders(ages, self.poses.timeout, self._mission_time(now),
+                                                     self.scheduler.failed, self.scheduler.active):
+            self._apply(change, now)
 
     def _on_declare_failed(self, request, response):
         with self.lock:
@@ -298,8 +238,7 @@ class PlannerNode(Node):
             now = self._now()
             if self._mission_started_at is None and self.scheduler.active and now > 0:
                 self._mission_started_at = now
-            self._check_bridges()
-            self._check_lost_herders(now)
+            self._check_team(now)
             herders, sheep, missing = self._measured(now)
             if not self.scheduler.active and not self.scheduler.state.finished and not missing:
                 if self._resume is not None:
@@ -310,7 +249,8 @@ class PlannerNode(Node):
                 elif self.autostart:
                     self.autostart = False
                     self._begin(now)
-            self._touch_record()
+            if self.scheduler.active:
+                self.record.running(self._steady_now())
             if missing:
                 self.scheduler.hold_for_poses(now, f"no fresh pose of {', '.join(missing)}")
             else:
@@ -334,8 +274,8 @@ class PlannerNode(Node):
 
     def _log_events(self):
         events = self.scheduler.state.events
-        for text in events[self._events_logged:]:
-            self.get_logger().info(text)
+        for event in events[self._events_logged:]:
+            self.get_logger().info(str(event))
         self._events_logged = len(events)
 
     def _begin(self, now, herding_map=None, begun=None):
@@ -344,8 +284,7 @@ class PlannerNode(Node):
         goal = [[float(x), float(y)] for x, y in list(self.scheduler.map.goal.exterior.coords)[:-1]]
         mission = RecordedMission(self.map.name, goal, float(self.planning_time_limit),
                                   time.time() if begun is None else begun)
-        self._keep_record(lambda: self.record.save(mission), "write it")
-        self._record_touched = self._steady_now()
+        self.record.begun(mission, self._steady_now())
         self._events_logged = 0
         self._mission_started_at = now if now > 0 else None
         self._reported_finish = False
@@ -361,6 +300,7 @@ class PlannerNode(Node):
                                sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
                                step_slack=self.scheduler.plan_slack)
         self.planning.start(self.scheduler.planning_map, config, herders, sheep, fixed)
+        self.planning_attempts += 1
 
     def request_stop(self):
         """Ends a running action's wait loop (herding_common.node_runner.run_node calls this first)."""
@@ -370,7 +310,7 @@ class PlannerNode(Node):
         self.request_stop()
         # The loop runs in the executor's pool: let it end (and abort its goal) before the
         # action server goes.
-        self._action_loop_idle.wait(1.0)
+        self.herd_action.idle.wait(1.0)
         self.planning.stop()
         if self.context.ok():
             # The bridges stop at once, not a plan_timeout later.
@@ -386,7 +326,7 @@ class PlannerNode(Node):
         if s.finished and not self._reported_finish:
             self._reported_finish = True
             if not self._shutting_down:     # a stopped planner keeps it: see mission_record.py
-                self._keep_record(self.record.clear, "delete it")
+                self.record.ended()
             m = self.scheduler.monitor_
             text = (f"{'SUCCESS' if s.success else 'FAILED'}: {s.reason}; {s.steps} herding steps, "
                     f"{s.replans} re-plans, smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
@@ -404,15 +344,9 @@ class PlannerNode(Node):
             msg.phase, msg.step, msg.duration, msg.reason = s.phase, s.sequence, float(s.phase_duration), s.reason
             if s.sequence != self._published_sequence:
                 self._published_sequence = s.sequence
-                if s.phase in (Phase.HERDING, Phase.ACQUIRING) and s.targets is not None:
-                    wp = TeamWaypoints()
-                    wp.header = msg.header
-                    wp.step = s.sequence
-                    wp.herder_names = self.herder_names
-                    wp.targets = [Point(x=float(x), y=float(y)) for x, y in s.targets]
-                    wp.herding_duration = float(s.herding_duration)
-                    wp.max_speed = float(self.mission_config.herder_speed)
-                    self.waypoint_pub.publish(wp)
+                if s.phase in MOVING_PHASES and s.targets is not None:
+                    self.waypoint_pub.publish(team_waypoints(msg.header, s.sequence, self.herder_names, s.targets,
+                                                             s.herding_duration, self.mission_config.herder_speed))
                 self.get_logger().info(f"[{s.sequence}] {phase_name(s.phase)} "
                                        f"{s.phase_duration:.2f} s: {s.reason}")
             with self._phase_send_lock:
@@ -444,124 +378,15 @@ class PlannerNode(Node):
             if missing:
                 return
             report = self.scheduler.monitor(herders, sheep)
-            status = CageStatus()
-            status.header.stamp = self.get_clock().now().to_msg()
-            status.header.frame_id = self.params.frame_id
-            status.step = self.scheduler.state.sequence
-            status.all_caged = report.all_caged
-            status.min_margin = float(report.min_margin)
-            status.p_max = float(report.p_max)
-            for name, cage in zip(self.sheep_names, report.sheep):
-                status.sheep.append(SheepCage(
-                    sheep_name=name, caged=cage.caged, chain=[self.herder_names[i] for i in cage.chain],
-                    chain_width=float(cage.chain_width), distance_to_nearest_herder=float(cage.distance),
-                    margin=float(cage.margin), fence_potential=float(cage.fence_potential),
-                    potential=float(cage.potential), reason=cage.reason))
-            self.status_pub.publish(status)
-            self.marker_pub.publish(self._markers(herders, report, status.header))
+            header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self.params.frame_id)
+            self.status_pub.publish(cage_status(header, self.scheduler.state.sequence, report, self.herder_names,
+                                                self.sheep_names))
+            self.marker_pub.publish(cage_markers(header, self.map, self.scheduler.map.goal,
+                                                 self.scheduler.state.targets, herders, report))
 
-    def _markers(self, herders, report, header) -> MarkerArray:
-        out = MarkerArray()
-
-        def strip(ns, idx, points, colour, width=0.03):
-            m = Marker(header=header, ns=ns, id=idx, type=Marker.LINE_STRIP, action=Marker.ADD)
-            m.scale.x = width
-            m.color = ColorRGBA(r=colour[0], g=colour[1], b=colour[2], a=1.0)
-            m.points = [Point(x=float(x), y=float(y)) for x, y in points]
-            m.pose.orientation.w = 1.0
-            out.markers.append(m)
-
-        for i, obstacle in enumerate(self.map.workspace.obstacles):
-            strip("obstacles", i, obstacle.exterior.coords, (0.4, 0.4, 0.4))
-        strip("goal", 0, self.scheduler.map.goal.exterior.coords, (0.0, 0.8, 0.0))
-        targets = self.scheduler.state.targets
-        if targets is not None:
-            m = Marker(header=header, ns="targets", id=0, type=Marker.SPHERE_LIST, action=Marker.ADD)
-            m.scale.x = m.scale.y = m.scale.z = 0.08
-            m.color = ColorRGBA(r=0.0, g=0.4, b=1.0, a=0.8)
-            m.pose.orientation.w = 1.0
-            m.points = [Point(x=float(x), y=float(y)) for x, y in targets]
-            out.markers.append(m)
-        for k, cage in enumerate(report.sheep):
-            if not cage.chain:
-                continue
-            # Coloured by margin: green with room to spare, through yellow, to red at none.
-            level = float(np.clip(cage.margin / 0.3, 0.0, 1.0)) if math.isfinite(cage.margin) else 0.0
-            chain = [herders[i] for i in cage.chain] + [herders[cage.chain[0]]]
-            strip("cage", k, chain, (min(1.0, 2 * (1 - level)), min(1.0, 2 * level), 0.0), 0.02)
-        return out
-
-    # ------------------------------------------------------------------ the herding action
-
-    def _on_goal(self, goal_request) -> GoalResponse:
+    def _publish_diagnostics(self):
         with self.lock:
-            if self.scheduler.active:
-                self.get_logger().error("herding request refused: a mission is running")
-                return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
-
-    def _execute(self, goal_handle):
-        request = goal_handle.request
-        result = Herd.Result()
-        with self.lock:
-            try:
-                herding_map = self.map
-                points = [(p.x, p.y) for p in request.goal_region.points]
-                if points:
-                    herding_map = with_goal(self.map, points)
-            except MapError as exc:
-                self.get_logger().error(f"herding request refused: {exc}")
-                result.success, result.reason = False, f"invalid goal region: {exc}"
-                goal_handle.abort()
-                return result
-            if self.scheduler.active:
-                result.success, result.reason = False, "a mission is running"
-                goal_handle.abort()
-                return result
-            if request.planning_time_limit > 0:
-                self.planning_time_limit = float(request.planning_time_limit)
-            self.autostart, self._resume = False, None
-            self._begin(self._now(), herding_map)
-            self._action_loop_idle.clear()
-        try:
-            return self._wait_for_mission(goal_handle, result)
-        finally:
-            self._action_loop_idle.set()
-
-    def _wait_for_mission(self, goal_handle, result):
-        """The action's wait loop: feedback until the mission ends, then its result."""
-        while True:
-            time.sleep(0.1)
-            if self._shutting_down:
-                result.success, result.reason = False, "the planner shut down"
-                goal_handle.abort()
-                return result
-            with self.lock:
-                s = self.scheduler.state
-                monitor = self.scheduler.monitor_
-                if goal_handle.is_cancel_requested:
-                    self.scheduler.stop(self._now(), "cancelled by the client")
-                    self._log_events()
-                if s.finished:
-                    result.success, result.reason = s.success, "" if s.success else s.reason
-                    result.steps, result.replans = s.steps, s.replans
-                    result.min_margin = float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
-                    result.p_max = float(monitor.max_p)
-                    result.elapsed = self._mission_time(self._now())
-                    if goal_handle.is_cancel_requested:
-                        goal_handle.canceled()
-                    elif s.success:
-                        goal_handle.succeed()
-                    else:
-                        goal_handle.abort()
-                    return result
-                fb = Herd.Feedback()
-                fb.phase, fb.step, fb.total_steps = s.phase, s.path_index, s.path_length
-                fb.progress = float(s.path_index / s.path_length) if s.path_length else 0.0
-                last = monitor.last
-                fb.cage_margin = float(last.min_margin) if last is not None and math.isfinite(last.min_margin) else 0.0
-                fb.p_max = float(last.p_max) if last is not None else 0.0
-            goal_handle.publish_feedback(fb)
+            self.diagnostics_pub.publish(planner_diagnostics(self))
 
 
 def main(args=None):

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import pathlib
+import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -174,12 +175,47 @@ def shipped_map(name: str) -> HerdingMap:
 BENCHMARK_ROBOT_RADIUS = 0.28   # the authors' 0.5 x 0.25 box robots, as a disc around the box
 
 
+class MapRepairWarning(UserWarning):
+    """A benchmark environment's obstacle outline was repaired on loading."""
+
+
+def covered_region(outline) -> list[Polygon]:
+    """The region an obstacle outline that touches or crosses itself encloses, as simple
+    polygons: every bounded face of the noded outline. That contains every point inside
+    the outline under any fill rule (even-odd or non-zero winding), so a repair never
+    shrinks an obstacle; ``buffer(0)`` would drop half of a bow-tie. Faces that touch at a
+    point stay separate polygons."""
+    ring = np.asarray(outline, dtype=float)
+    lines = shapely.unary_union(shapely.LineString(np.vstack([ring, ring[:1]])))   # noded at every crossing
+    faces = shapely.unary_union(list(shapely.polygonize([lines]).geoms))
+    return [g for g in getattr(faces, "geoms", [faces]) if g.area > 0]
+
+
+def _repaired_obstacles(outlines, source: str) -> list:
+    obstacles = []
+    for i, outline in enumerate(outlines):
+        if len(outline) >= 3 and Polygon(outline).is_valid:
+            obstacles.append(outline)
+            continue
+        parts = covered_region(outline)
+        reason = shapely.is_valid_reason(Polygon(outline)) if len(outline) >= 3 else "fewer than 3 corners"
+        warnings.warn(MapRepairWarning(
+            f"{source}: obstacle {i} has an invalid outline ({reason}); repaired into {len(parts)} simple "
+            f"polygon(s) covering every point inside it (area {Polygon(outline).area:.3g} -> "
+            f"{sum(p.area for p in parts):.3g})"), stacklevel=3)
+        obstacles += [list(p.exterior.coords)[:-1] for p in parts]
+    return obstacles
+
+
 def load_benchmark_environment(path, goal=None, robot_radius: float = BENCHMARK_ROBOT_RADIUS) -> HerdingMap:
     """An environment of the paper's own implementation (``shared/envs/*.json``).
 
     The free interior is the walls' inner box; the obstacles are ``obstacles_inner_filled``
     (holes inside obstacles are unreachable). ``goal`` is an [x1, y1, x2, y2] rectangle,
     by default the file's first statistics-mode goal. Units are that implementation's.
+    Some of those files have outlines that touch or cross themselves: they are repaired
+    (:func:`covered_region`) with a :class:`MapRepairWarning` naming the obstacle and the
+    repair. Our own YAML maps stay strict.
     """
     path = pathlib.Path(path)
     try:
@@ -193,7 +229,7 @@ def load_benchmark_environment(path, goal=None, robot_radius: float = BENCHMARK_
         if not goals:
             raise MapError(f"{path}: the file names no goal; pass one")
         goal = goals[0]
-    return build_map({"bounds": [xmin, ymin, xmax, ymax], "obstacles": obstacles,
+    return build_map({"bounds": [xmin, ymin, xmax, ymax], "obstacles": _repaired_obstacles(obstacles, str(path)),
                       "robot_radius": robot_radius, "goal": list(goal)}, path.stem, str(path))
 
 

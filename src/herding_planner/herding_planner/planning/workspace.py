@@ -2,12 +2,20 @@
 
 Herders are discs of radius ``robot_radius``; a herder position is free when the
 disc lies inside the bounds and touches no obstacle, i.e. when the centre lies in
-the bounds shrunk by the radius minus the obstacles grown by it. Straight motions
+the bounds shrunk by the radius minus the obstacles grown by it. Growing a polygon
+rounds its corners with polygonal arcs whose corners lie on the circle, so the chords
+between them cut inside it: the grown shape would let a centre come closer than the
+radius (0.15 mm for a 12 cm robot at obstacle corners). GEOS divides an arc into
+``round(angle / quantum)`` equal steps, quantum = pi / (2 quad_segs), so one step spans
+at most 1.5 quanta; polygons are therefore grown by ``r / cos(1.5 quantum / 2)``, which
+puts every chord outside the circle of radius r: the free-space test is conservative,
+never closer than the radius, and straight edges keep 0.33 mm extra. Straight motions
 are checked by sweeping the disc along the segment. Coordinates in metres in the
 world frame. Geometry is shapely 2, vectorised over arrays of points and segments.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -17,6 +25,8 @@ from shapely.geometry import Polygon, box
 from shapely.geometry.base import BaseGeometry
 
 from herding_planner.caging.points import as_points, non_negative
+
+QUAD_SEGS = 16     # segments per quarter circle of a grown corner
 
 
 @dataclass(frozen=True)
@@ -33,9 +43,10 @@ class Workspace:
         for i, obstacle in enumerate(self.obstacles):
             if not obstacle.is_valid:
                 raise ValueError(f"obstacle {i} is not a valid polygon: {shapely.is_valid_reason(obstacle)}")
-        free = self.bounds.buffer(-self.robot_radius) if self.robot_radius else self.bounds
+        grow = self.robot_radius / math.cos(1.5 * math.pi / (4 * QUAD_SEGS))
+        free = self.bounds.buffer(-grow, quad_segs=QUAD_SEGS) if self.robot_radius else self.bounds
         if self.obstacles:
-            free = free.difference(shapely.union_all(self.obstacles).buffer(self.robot_radius))
+            free = free.difference(shapely.union_all(self.obstacles).buffer(grow, quad_segs=QUAD_SEGS))
         if free.is_empty:
             raise ValueError("the workspace has no free space for a herder of this radius")
         shapely.prepare(free)

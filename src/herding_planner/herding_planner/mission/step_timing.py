@@ -1,0 +1,89 @@
+"""How long a herding phase may last, and whether the herders follow the partial moves
+they are sent (no ROS). Metres, seconds, metres per second."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from herding_planner.caging.safe_moves import check_move
+from herding_planner.mission.mission_state import MIN_PROGRESS, MissionConfig
+
+
+def herding_duration(move, slack: float, config: MissionConfig, sheep_age: float) -> float | None:
+    """T of a herding phase for a safe move (safe_moves.check_move's result), or None if
+    no T keeps ``slack`` [m].
+
+    Proposition 2 with the slack: margin - 2 eps_r - v_s (age + T) > slack, for the phase as
+    it is commanded (the herders' settling time included), not only for the move at full
+    speed; ``sheep_age`` is the measured sheep poses' (they may have wandered since).
+    """
+    shortest = move.shortest_phase
+    longest = (move.min_margin - 2.0 * move.max_displacement - slack) / config.sheep_speed - sheep_age
+    if longest <= shortest:
+        return None
+    return min(shortest + config.settle_time, shortest + 0.9 * (longest - shortest))
+
+
+class PartialStepWatch:
+    """Partial moves of one path step that the herders did not follow: each left every
+    herder within ``MIN_PROGRESS`` of where it stood (they stand within their controllers'
+    arrival tolerance of the target, or are blocked)."""
+
+    def __init__(self, max_in_a_row: int):
+        self.max_in_a_row = max_in_a_row
+        self._last: tuple[int, np.ndarray] | None = None   # (path index, the team's positions when sent)
+        self._unfollowed = 0
+
+    def reset(self) -> None:
+        self._last, self._unfollowed = None, 0
+
+    def not_followed(self, path_index: int, c0) -> bool:
+        """Count a partial move of step ``path_index`` the herders, now at ``c0``, did not
+        follow; True once more than ``max_in_a_row`` in a row were not (then it starts over)."""
+        last = self._last
+        if last is not None and last[0] == path_index and last[1].shape == c0.shape \
+                and np.max(np.hypot(*(c0 - last[1]).T)) < MIN_PROGRESS:
+            self._unfollowed += 1
+        else:
+            self._unfollowed = 0
+        if self._unfollowed > self.max_in_a_row:
+            self.reset()
+            return True
+        return False
+
+    def sent(self, path_index: int, c0, partial: bool) -> None:
+        """A move of step ``path_index`` went out from ``c0``; a full one clears the count."""
+        if partial:
+            self._last = (path_index, np.array(c0, dtype=float))
+        else:
+            self.reset()
+
+
+STEP_FRACTIONS = (1.0, 0.5, 0.25)   # of a path step, tried in turn when the full one is unsafe
+
+
+@dataclass(frozen=True)
+class StepChoice:
+    """The move to send toward the next path configuration, or why there is none."""
+    configuration: np.ndarray | None    # (k, 2) targets of the team, None if no safe move
+    fraction: float = 0.0               # of the path step
+    duration: float = 0.0               # T of the herding phase [s]
+    not_caged: str = ""                 # the measured flock is not caged: why
+    why_unsafe: str = ""                # no fraction is safe: the last one's reason
+
+
+def choose_step(c0, target, sheep, slack: float, config: MissionConfig, sheep_age: float) -> StepChoice:
+    """The longest of the full, half and quarter move from the team's measured ``c0``
+    toward ``target`` that Proposition 2 allows for the measured ``sheep`` with ``slack``."""
+    move = None
+    for fraction in STEP_FRACTIONS:
+        c1 = c0 + fraction * (target - c0)
+        move = check_move(c0, c1, sheep, config.herder_speed, config.sheep_speed)
+        if not move.safe and "does not cage" in move.reason:
+            return StepChoice(None, not_caged=move.reason)
+        duration = herding_duration(move, slack, config, sheep_age)
+        if move.safe and duration is not None:
+            return StepChoice(c1, fraction, duration)
+    return StepChoice(None, why_unsafe=move.reason or (f"slack {move.slack:.3f} m at full speed leaves no phase "
+                                                       f"above the path's slack {slack} m"))

@@ -1,0 +1,65 @@
+"""The free-space test is conservative: no free position is closer than the robot radius to
+an obstacle or to the bounds, also at obstacle corners, where grown polygons round off."""
+import numpy as np
+import shapely
+from shapely.geometry import Polygon, box
+
+from herding_planner.planning.maps import shipped_map
+from herding_planner.planning.workspace import Workspace
+
+
+def _boundary_points(workspace: Workspace, spacing: float = 0.002) -> np.ndarray:
+    """Points along the free space's edge, every ``spacing`` m: the closest a centre may come."""
+    edge = workspace.free.boundary
+    distances = np.arange(0.0, edge.length, spacing)
+    return shapely.get_coordinates(shapely.line_interpolate_point(edge, distances))
+
+
+def _clearance(workspace: Workspace, points: np.ndarray) -> np.ndarray:
+    walls = workspace.bounds.exterior
+    solid = shapely.union_all(list(workspace.obstacles)) if workspace.obstacles else None
+    out = []
+    for x, y in points:
+        p = shapely.Point(x, y)
+        d = p.distance(walls)
+        if solid is not None:
+            d = min(d, p.distance(solid))
+        out.append(d)
+    return np.array(out)
+
+
+def test_no_free_position_is_closer_than_the_radius_to_a_corner():
+    # Convex and reflex corners, acute ones among them, and a rotated square.
+    triangle = Polygon([(1.0, 1.0), (1.6, 1.1), (1.2, 1.5)])
+    diamond = shapely.affinity.rotate(box(2.5, 0.5, 3.0, 1.0), 30)
+    notch = Polygon([(0, 0), (4, 0), (4, 3), (2, 3), (2, 2), (1.8, 2), (1.8, 3), (0, 3)])  # bounds with reflex corners
+    workspace = Workspace(notch, (triangle, diamond), robot_radius=0.12)
+    points = _boundary_points(workspace)
+    assert len(points) > 1000
+    clearance = _clearance(workspace, points)
+    assert clearance.min() >= 0.12 - 1e-9, f"{0.12 - clearance.min():.2e} m inside the robot radius"
+    # ... and conservative by no more than the rounding allowance on straight edges.
+    assert np.median(clearance) < 0.12 + 4e-4
+
+
+def test_the_shipped_maps_keep_the_radius_everywhere():
+    for name in ("lab_narrow_passage", "lab_clutter"):
+        workspace = shipped_map(name).workspace
+        clearance = _clearance(workspace, _boundary_points(workspace, spacing=0.01))
+        assert clearance.min() >= workspace.robot_radius - 1e-9, name
+
+
+def test_random_obstacles_of_every_corner_angle_keep_the_radius():
+    rng = np.random.default_rng(1)
+    obstacles = []
+    for k in range(12):
+        centre = np.array([0.6 + 0.6 * (k % 6), 0.8 + 1.4 * (k // 6)])
+        angles = np.sort(rng.uniform(0, 2 * np.pi, 3 + k % 4))
+        radii = rng.uniform(0.05, 0.25, len(angles))
+        outline = centre + np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+        polygon = Polygon(outline)
+        if polygon.is_valid:
+            obstacles.append(polygon)
+    workspace = Workspace(box(0, 0, 4.2, 3.2), tuple(obstacles), robot_radius=0.12)
+    clearance = _clearance(workspace, _boundary_points(workspace, spacing=0.003))
+    assert clearance.min() >= 0.12 - 1e-9
