@@ -8,7 +8,8 @@ from shapely.geometry import box
 from herding_planner.caging.cage_verification import verify_cage
 from herding_planner.planning.maps import build_map, shipped_map
 from herding_planner.planning.path_verification import path_problems
-from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, _Deadline, fixed_herders_released
+from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, fixed_herders_released
+from herding_planner.planning.rrt_tree import Deadline
 from herding_planner.planning.sheep_prediction import predict_sheep
 
 LAB = dict(herder_speed=0.2, sheep_speed=0.08, time_limit=60.0)
@@ -85,14 +86,14 @@ def test_failures_say_why():
 def test_a_cpu_time_limit_counts_the_search_not_the_wait():
     # The planner node plans on CPU time: on a machine busy with other processes the
     # search gets its budget all the same, and the wall-clock cap bounds the wait.
-    cpu = _Deadline(0.2, "cpu", wall_cap=None)
+    cpu = Deadline(0.2, "cpu", wall_cap=None)
     time.sleep(0.3)                       # waiting uses no CPU
     assert not cpu()
     busy = time.process_time() + 0.25
     while time.process_time() < busy:
         pass
     assert cpu() and "s of CPU" in cpu.spent()
-    capped = _Deadline(10.0, "cpu", wall_cap=0.2)
+    capped = Deadline(10.0, "cpu", wall_cap=0.2)
     time.sleep(0.3)
     assert capped()
     herding_map = shipped_map("lab_empty")

@@ -32,6 +32,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from herding_planner.caging.assignment import bottleneck_assignment, has_assignment_within
 from herding_planner.caging.cage_verification import CageReport, verify_cage
@@ -115,7 +116,7 @@ def caging_circle_radius(sheep_radius: float, safety_margin: float, team_size: i
     return (sheep_radius + safety_margin) / (1.0 - math.sin(math.pi / team_size))
 
 
-def polygon_vertices(centre, radius: float, team_size: int, orientations: np.ndarray) -> np.ndarray:
+def polygon_vertices(centre: ArrayLike, radius: float, team_size: int, orientations: np.ndarray) -> np.ndarray:
     """Vertices (K, k, 2) of the regular k-gons of the given orientations [rad]."""
     angles = np.asarray(orientations, dtype=float)[:, None] + 2.0 * np.pi * np.arange(team_size) / team_size
     return np.asarray(centre)[None, None, :] + radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1)
@@ -159,7 +160,7 @@ class _Sizer:
 
     def works(self, r_sheep: float) -> bool:
         _, times, t_sheep = self.times(r_sheep)
-        quick = (times <= t_sheep).any(axis=1).all(axis=1)   # every vertex has a herder in time
+        quick = np.all(np.any(times <= t_sheep, axis=1), axis=1)   # every vertex has a herder in time
         return any(has_assignment_within(times[o], t_sheep) for o in np.flatnonzero(quick))
 
     def smallest_working_radius(self, r_max: float) -> float | None:

@@ -26,6 +26,7 @@ from typing import NamedTuple
 
 import gudhi
 import numpy as np
+from numpy.typing import ArrayLike
 
 from herding_planner.caging.points import as_points
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
@@ -142,7 +143,7 @@ class HoleComplex:
             members[r1] = []
         return birth
 
-    def locate(self, y) -> int:
+    def locate(self, y: tuple[float, float]) -> int:
         """Index of a Delaunay triangle holding point y (its boundary included), or -1."""
         x0, y0 = y
         points = self.points
@@ -248,7 +249,7 @@ def _canonical(cycle: list[int]) -> tuple[int, ...]:
     return tuple(cycle[k:] + cycle[:k])
 
 
-def verify_cage(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL) -> CageReport:
+def verify_cage(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL) -> CageReport:
     """Which sheep the herders cage, and by which optimal chain (Algorithm 3).
 
     ``herders``: (n, 2) positions [m]; ``sheep``: (m, 2) positions [m]. Coincident
@@ -357,6 +358,6 @@ def _distinct(points: list) -> list[int]:
     return [first.setdefault(row, i) for i, row in enumerate(rows) if row not in first]
 
 
-def is_caging(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL) -> bool:
+def is_caging(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL) -> bool:
     """True if the herders cage every sheep."""
     return verify_cage(herders, sheep, potential).all_caged

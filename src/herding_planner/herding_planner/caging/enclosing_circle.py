@@ -9,6 +9,7 @@ import math
 import random
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from herding_planner.caging.points import as_points
 
@@ -40,7 +41,7 @@ def _inside(circle, p) -> bool:
     return math.hypot(p[0] - cx, p[1] - cy) <= r * (1.0 + _EPS) + _EPS
 
 
-def smallest_enclosing_circle(points, seed: int = 0) -> tuple[np.ndarray, float]:
+def smallest_enclosing_circle(points: ArrayLike, seed: int = 0) -> tuple[np.ndarray, float]:
     """(centre (2,), radius) of the smallest circle holding every point [m].
 
     Welzl's randomised incremental algorithm, expected linear time; ``seed`` fixes the

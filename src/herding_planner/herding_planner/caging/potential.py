@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Callable, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from herding_planner.caging.points import as_points, positive
 
@@ -65,7 +66,7 @@ def checked_potential(function: Callable) -> DistancePotential:
 DEFAULT_POTENTIAL = ExponentialPotential()
 
 
-def nearest_herder_distance(herders, points) -> np.ndarray:
+def nearest_herder_distance(herders: ArrayLike, points: ArrayLike) -> np.ndarray:
     """d_c(x) for every row x of ``points``: distance to the nearest herder [m]."""
     herders = as_points(herders, "herders")
     points = as_points(points, "points")
@@ -75,12 +76,13 @@ def nearest_herder_distance(herders, points) -> np.ndarray:
     return np.sqrt(np.min(np.einsum("ijk,ijk->ij", diff, diff), axis=1))
 
 
-def sheep_potentials(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL) -> np.ndarray:
+def sheep_potentials(herders: ArrayLike, sheep: ArrayLike,
+                     potential: DistancePotential = DEFAULT_POTENTIAL) -> np.ndarray:
     """p_c(y) of every sheep."""
     return np.asarray(potential(nearest_herder_distance(herders, sheep)), dtype=float)
 
 
-def p_max(herders, sheep, potential: DistancePotential = DEFAULT_POTENTIAL) -> float:
+def p_max(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL) -> float:
     """The paper's P_max: the largest potential any sheep feels from any herder.
 
     As p_d decreases with distance this is p_d of the smallest sheep-herder distance.

@@ -19,13 +19,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from herding_planner.caging.cage_verification import CageReport, verify_cage
 from herding_planner.caging.points import as_points, non_negative, positive
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
 
 
-def max_displacement(c0, c1) -> float:
+def max_displacement(c0: ArrayLike, c1: ArrayLike) -> float:
     """eps_r: the largest straight-line herder displacement from c0 to c1 [m]."""
     c0 = as_points(c0, "c0")
     c1 = as_points(c1, "c1")
@@ -74,7 +75,7 @@ class MoveSafety:
         return self.min_margin - 2.0 * self.max_displacement - self.sheep_travel
 
 
-def check_move(c0, c1, sheep0, herder_speed: float, sheep_speed: float,
+def check_move(c0: ArrayLike, c1: ArrayLike, sheep0: ArrayLike, herder_speed: float, sheep_speed: float,
                potential: DistancePotential = DEFAULT_POTENTIAL,
                report: CageReport | None = None) -> MoveSafety:
     """Is the move c0 -> c1 safe for sheep measured at ``sheep0``, and how long may it take?
@@ -109,7 +110,7 @@ def check_move(c0, c1, sheep0, herder_speed: float, sheep_speed: float,
         f"(largest herder move {eps_r:.3g} m)"))
 
 
-def are_safely_connected(c0, c1, sheep0, herder_speed: float, sheep_speed: float,
+def are_safely_connected(c0: ArrayLike, c1: ArrayLike, sheep0: ArrayLike, herder_speed: float, sheep_speed: float,
                          potential: DistancePotential = DEFAULT_POTENTIAL) -> bool:
     """Algorithm 7 (AreSafelyConnected) with Proposition 2's speeds."""
     return check_move(c0, c1, sheep0, herder_speed, sheep_speed, potential).safe

@@ -10,10 +10,11 @@ still passes the caging and safety checks. Lengths in metres.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
+from numpy.typing import ArrayLike
 from scipy import ndimage, sparse
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
@@ -48,23 +49,23 @@ class ClearanceGrid:
         with np.errstate(invalid="ignore", divide="ignore"):
             self._away = np.where(norm[..., None] > 0, np.stack([gx, gy], axis=-1) / norm[..., None], 0.0)
 
-    def cell(self, points) -> tuple[np.ndarray, np.ndarray]:
+    def cell(self, points: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         ij = np.rint((np.asarray(points, dtype=float).reshape(-1, 2) - self.origin) / self.resolution).astype(int)
         return (np.clip(ij[:, 0], 0, self.shape[0] - 1), np.clip(ij[:, 1], 0, self.shape[1] - 1))
 
-    def clearance_at(self, points) -> np.ndarray:
+    def clearance_at(self, points: ArrayLike) -> np.ndarray:
         """Estimated clearance [m] at each point (nearest cell)."""
         return self.clearance[self.cell(points)]
 
-    def safe_clearance_at(self, points) -> np.ndarray:
+    def safe_clearance_at(self, points: ArrayLike) -> np.ndarray:
         """A clearance [m] at each point such that the disc of that radius about it is free."""
         return self.safe_clearance[self.cell(points)]
 
-    def away_from_obstacles(self, points) -> np.ndarray:
+    def away_from_obstacles(self, points: ArrayLike) -> np.ndarray:
         """Unit vectors (k, 2) pointing up the clearance, away from the nearest obstacle."""
         return self._away[self.cell(points)]
 
-    def slide(self, starts, ends) -> np.ndarray:
+    def slide(self, starts: ArrayLike, ends: ArrayLike) -> np.ndarray:
         """The moves starts -> ends with their components into nearby obstacles removed.
 
         A herder blocked by a wall then slides along it instead of stopping.
@@ -85,6 +86,7 @@ class GuidancePath:
     points: np.ndarray        # (L, 2) from the start to inside the goal [m]
     arclength: np.ndarray     # (L,) [m]
     clearance: np.ndarray     # (L,) clearance along the path [m]
+    _tree: cKDTree = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         object.__setattr__(self, "_tree", cKDTree(self.points))
@@ -93,7 +95,7 @@ class GuidancePath:
     def length(self) -> float:
         return float(self.arclength[-1])
 
-    def progress(self, points) -> np.ndarray:
+    def progress(self, points: ArrayLike) -> np.ndarray:
         """Arc length [m] of the path point nearest to each point."""
         _, index = self._tree.query(np.asarray(points, dtype=float).reshape(-1, 2))
         return self.arclength[index]
@@ -111,7 +113,7 @@ class GuidancePath:
             float(min(self.clearance[k - 1], self.clearance[k]))
 
 
-def guidance_path(grid: ClearanceGrid, start, goal: Polygon, min_clearance: float,
+def guidance_path(grid: ClearanceGrid, start: ArrayLike, goal: Polygon, min_clearance: float,
                   preferred_clearance: float) -> GuidancePath | None:
     """Clearance-weighted shortest path from ``start`` to the goal, or None if there is none."""
     ok = grid.free & (grid.clearance >= min_clearance)

@@ -26,6 +26,7 @@ environments (``shared/envs/*.json``, in that implementation's world units).
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 import warnings
 from dataclasses import dataclass, replace
@@ -33,6 +34,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import shapely
 import yaml
+from numpy.typing import ArrayLike
 from shapely.geometry import Point, Polygon, box
 
 from herding_planner.planning.workspace import Workspace
@@ -51,7 +53,7 @@ class HerdingMap:
     start_herders: np.ndarray | None = None   # (n, 2) [m], if the file gives a scenario
     start_sheep: np.ndarray | None = None     # (m, 2) [m]
 
-    def contains_goal(self, points) -> np.ndarray:
+    def contains_goal(self, points: ArrayLike) -> np.ndarray:
         """Per point: inside the goal region (its boundary included)?"""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         return shapely.intersects_xy(self.goal, pts[:, 0], pts[:, 1])
@@ -136,7 +138,7 @@ def build_map(data: dict, name: str, source: str = "map") -> HerdingMap:
                       herders, sheep)
 
 
-def load_map(path) -> HerdingMap:
+def load_map(path: str | os.PathLike) -> HerdingMap:
     """Read a YAML map file."""
     path = pathlib.Path(path)
     try:
@@ -179,7 +181,7 @@ class MapRepairWarning(UserWarning):
     """A benchmark environment's obstacle outline was repaired on loading."""
 
 
-def covered_region(outline) -> list[Polygon]:
+def covered_region(outline: ArrayLike) -> list[Polygon]:
     """The region an obstacle outline that touches or crosses itself encloses, as simple
     polygons: every bounded face of the noded outline. That contains every point inside
     the outline under any fill rule (even-odd or non-zero winding), so a repair never
@@ -207,7 +209,8 @@ def _repaired_obstacles(outlines, source: str) -> list:
     return obstacles
 
 
-def load_benchmark_environment(path, goal=None, robot_radius: float = BENCHMARK_ROBOT_RADIUS) -> HerdingMap:
+def load_benchmark_environment(path: str | os.PathLike, goal: ArrayLike | None = None,
+                               robot_radius: float = BENCHMARK_ROBOT_RADIUS) -> HerdingMap:
     """An environment of the paper's own implementation (``shared/envs/*.json``).
 
     The free interior is the walls' inner box; the obstacles are ``obstacles_inner_filled``
@@ -230,7 +233,8 @@ def load_benchmark_environment(path, goal=None, robot_radius: float = BENCHMARK_
             raise MapError(f"{path}: the file names no goal; pass one")
         goal = goals[0]
     return build_map({"bounds": [xmin, ymin, xmax, ymax], "obstacles": _repaired_obstacles(obstacles, str(path)),
-                      "robot_radius": robot_radius, "goal": list(goal)}, path.stem, str(path))
+                      "robot_radius": robot_radius, "goal": np.asarray(goal, dtype=float).tolist()}, path.stem,
+                     str(path))
 
 
 def map_from_spec(spec: str) -> HerdingMap:
@@ -244,7 +248,7 @@ def map_from_spec(spec: str) -> HerdingMap:
     return shipped_map(spec)
 
 
-def with_goal(herding_map: HerdingMap, goal) -> HerdingMap:
+def with_goal(herding_map: HerdingMap, goal: ArrayLike) -> HerdingMap:
     """The map with another goal region: [xmin, ymin, xmax, ymax] or [[x, y], ...].
 
     The same rules as in a map file: a simple polygon inside the bounds, not covered by
@@ -258,7 +262,7 @@ def with_goal(herding_map: HerdingMap, goal) -> HerdingMap:
     return replace(herding_map, goal=polygon)
 
 
-def with_robot_obstacles(herding_map: HerdingMap, positions) -> HerdingMap:
+def with_robot_obstacles(herding_map: HerdingMap, positions: ArrayLike) -> HerdingMap:
     """The map with a disc of the robot radius at each position (n, 2) [m] as an
     obstacle: robots that stand still and are not part of the team (a failed herder
     left behind), so the planner keeps the others clear of them."""

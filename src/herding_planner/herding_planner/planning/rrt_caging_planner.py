@@ -43,148 +43,33 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from herding_planner.caging.cage_verification import verify_cage
-from herding_planner.caging.points import as_points, non_negative, positive
+from herding_planner.caging.points import as_points
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
 from herding_planner.caging.safe_moves import is_safe_step
-from herding_planner.planning.guidance import ClearanceGrid, GuidancePath, guidance_path
+from herding_planner.planning.guidance import ClearanceGrid, guidance_path
 from herding_planner.planning.maps import HerdingMap
+from herding_planner.planning.planner_config import GOAL_TESTS, TIME_CLOCKS, VARIANTS, PlannerConfig, PlanResult
+from herding_planner.planning.rrt_samplers import GuidedSampler, PaperSampler
+from herding_planner.planning.rrt_tree import Deadline, SearchTree
 from herding_planner.planning.sheep_prediction import predict_sheep
 from herding_planner.planning.team_motion import closest_approach, last_free_configuration, motion_is_free
 
-VARIANTS = ("paper", "guided")
-GOAL_TESTS = ("sheep", "sheep_and_herders")
-TIME_CLOCKS = ("wall", "cpu")
-
-
-@dataclass(frozen=True)
-class PlannerConfig:
-    herder_speed: float = 0.2           # v_r [m/s]
-    sheep_speed: float = 0.08           # v_s: the sheep's speed bound while herding [m/s]
-    variant: str = "guided"
-    goal_test: str = "sheep"            # "sheep_and_herders": the authors' code's test
-    time_limit: float = 30.0            # [s] of planning (wall clock, or CPU: time_clock)
-    # "wall", or "cpu": the planning process's own CPU time, so that a machine busy with
-    # other work does not cut the search short; then wall_time_cap bounds the wait.
-    time_clock: str = "wall"
-    wall_time_cap: float | None = None  # [s] of wall clock at most, whatever time_clock says
-    seed: int | None = 0
-    rho: float = 0.05                   # probability of a random action (Proposition 3)
-    directions: int = 16                # action directions: delta_phi = 2 pi / directions
-    magnitudes: int = 4                 # action lengths m * delta_d, m = 0..magnitudes
-    step_fraction: float = 0.9          # share of the safe displacement bound one step may use
-    min_node_distance: float | None = None   # epsilon; default 0.1 % of the formation's diameter
-    translation_range: float | None = None   # random translations up to this; default the diameter
-    guidance: float = 0.7               # guided: probability of a guided sample
-    connect_steps: int = 12             # guided: actions per extension
-    shortcut: bool = True               # guided: shortcut the path (same checks)
-    sheep_relaxation: float | None = None    # repulsion travel of the prediction [m]; default 10 % of the diameter
-    sheep_spacing: float = 0.0          # predicted sheep keep this far apart [m]
-    # Cages of the path keep this margin [m], or the start's margin if that is lower
-    # (a start near the fence).
-    min_margin: float = 0.0
-    # Every step must beat Proposition 2 by this much [m], as the running system demands
-    # of a step before it executes it (phase_scheduler.MissionConfig.step_slack).
-    step_slack: float = 0.0
-    potential: DistancePotential = DEFAULT_POTENTIAL
-    max_nodes: int = 500_000
-
-    def __post_init__(self):
-        positive(self.herder_speed, "herder_speed")
-        non_negative(self.sheep_speed, "sheep_speed")
-        non_negative(self.min_margin, "min_margin")
-        non_negative(self.step_slack, "step_slack")
-        positive(self.time_limit, "time_limit")
-        if self.time_clock not in TIME_CLOCKS:
-            raise ValueError(f"time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}")
-        if self.wall_time_cap is not None:
-            positive(self.wall_time_cap, "wall_time_cap")
-        if self.variant not in VARIANTS:
-            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
-        if self.goal_test not in GOAL_TESTS:
-            raise ValueError(f"goal_test must be one of {GOAL_TESTS}, got {self.goal_test!r}")
-        if not 0.0 < self.rho <= 1.0:
-            raise ValueError(f"rho must be in (0, 1] to keep probabilistic completeness, got {self.rho}")
-        if not 0.0 < self.step_fraction <= 1.0:
-            raise ValueError(f"step_fraction must be in (0, 1], got {self.step_fraction}")
-        if self.directions < 3 or self.magnitudes < 1:
-            raise ValueError("directions must be >= 3 and magnitudes >= 1")
-
-
-@dataclass(frozen=True)
-class PlanResult:
-    """A caging path from the start to the goal, or why there is none."""
-
-    success: bool
-    reason: str
-    configurations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))   # (L, n, 2)
-    sheep: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))            # (L, m, 2)
-    margins: np.ndarray = field(default_factory=lambda: np.zeros(0))        # (L,) cage margin [m]
-    step_displacement: np.ndarray = field(default_factory=lambda: np.zeros(0))   # (L-1,) eps_r [m]
-    step_shortest_phase: np.ndarray = field(default_factory=lambda: np.zeros(0))  # eps_r / v_r [s]
-    step_longest_phase: np.ndarray = field(default_factory=lambda: np.zeros(0))   # sup of safe T [s]
-    planning_time: float = 0.0
-    iterations: int = 0
-    tree_size: int = 0
-    variant: str = ""
-    unreachable: bool = False   # no free path for the flock to the goal at all: trying again will not help
-    # The path ends where the free herders cage the flock without the fixed ones (not in
-    # the goal): plan(release_fixed=True)'s goal; the fixed herders may then be left behind.
-    releases_fixed: bool = False
-    # A guided search that timed out: how far along its guidance path [m] (of path_length)
-    # the flock got at the tree's most advanced node, to tell "stuck at the start" from
-    # "stuck half-way".
-    flock_progress: float = 0.0
-    path_length: float = 0.0
-
-    @property
-    def steps(self) -> int:
-        return max(0, len(self.configurations) - 1)
-
-
-class _Tree:
-    """Nodes in flat numpy buffers, for vectorised nearest-neighbour queries."""
-
-    def __init__(self, n: int, m: int, capacity: int = 1024):
-        self.n, self.m, self.size = n, m, 0
-        self.configs = np.empty((capacity, n, 2))
-        self.sheep = np.empty((capacity, m, 2))
-        self.parent = np.empty(capacity, dtype=np.int64)
-        self.margin = np.empty(capacity)
-        self.progress = np.empty(capacity)
-
-    def add(self, config, sheep, parent: int, margin: float, progress: float) -> int:
-        if self.size == len(self.parent):
-            grow = lambda a: np.concatenate([a, np.empty_like(a)])  # noqa: E731
-            self.configs, self.sheep = grow(self.configs), grow(self.sheep)
-            self.parent, self.margin, self.progress = grow(self.parent), grow(self.margin), grow(self.progress)
-        k = self.size
-        self.configs[k], self.sheep[k] = config, sheep
-        self.parent[k], self.margin[k], self.progress[k] = parent, margin, progress
-        self.size += 1
-        return k
-
-    def nearest(self, config) -> tuple[int, float]:
-        diff = self.configs[:self.size] - config
-        d2 = np.einsum("kij,kij->k", diff, diff)
-        k = int(np.argmin(d2))
-        return k, float(math.sqrt(d2[k]))
-
-    def branch(self, k: int) -> list[int]:
-        chain = [k]
-        while self.parent[chain[-1]] >= 0:
-            chain.append(int(self.parent[chain[-1]]))
-        return chain[::-1]
+# The configuration and the result are this module's API too.
+__all__ = ["GOAL_TESTS", "TIME_CLOCKS", "VARIANTS", "CagingPlanner", "PlanResult", "PlannerConfig",
+           "fixed_herders_released"]
 
 
 class CagingPlanner:
     """Plans caging paths on one map; reusable for many start/goal pairs."""
 
-    def __init__(self, herding_map: HerdingMap, config: PlannerConfig = PlannerConfig()):
+    def __init__(self, herding_map: HerdingMap, config: PlannerConfig | None = None):
+        config = config or PlannerConfig()
         self.map = herding_map
         self.workspace = herding_map.workspace
         self.config = config
@@ -199,17 +84,17 @@ class CagingPlanner:
     # ------------------------------------------------------------------ the shared checks
 
     def _in_goal(self, config: np.ndarray, sheep: np.ndarray) -> bool:
-        if self._releasing:
-            return fixed_herders_released(config, sheep, self._fixed, self._floor, self.config.potential)
+        if self.releasing:
+            return fixed_herders_released(config, sheep, self.fixed_herders, self._floor, self.config.potential)
         if not self.map.contains_goal(sheep).all():
             return False
         return self.config.goal_test == "sheep" or bool(self.map.contains_goal(config).all())
 
-    def _new_vertex(self, tree: _Tree, near: int, target: np.ndarray):
+    def _new_vertex(self, tree: SearchTree, near: int, target: np.ndarray):
         """AddVertex (Algorithm 6): (config, sheep, margin) if the edge is admissible, else None."""
         c0 = tree.configs[near]
-        if self._fixed.any():
-            target = np.where(self._fixed[:, None], c0, target)
+        if self.fixed_herders.any():
+            target = np.where(self.fixed_herders[:, None], c0, target)
         c1, _ = last_free_configuration(self.workspace, c0, target, grid=self.grid)   # LastBeforeCollision
         checked = self._safe_and_caging(c0, tree.sheep[near], float(tree.margin[near]), c1)
         if checked is None or tree.nearest(c1)[1] <= self._epsilon:
@@ -259,82 +144,10 @@ class CagingPlanner:
         m = rng.integers(0, cfg.magnitudes + 1, len(c_near))
         return c_near + (m * delta_d)[:, None] * np.c_[np.cos(phi), np.sin(phi)]
 
-    # ------------------------------------------------------------------ samplers
-
-    def _paper_sample(self, tree: _Tree, rng) -> np.ndarray:
-        k = int(rng.integers(tree.size))                       # RandomFromTree
-        c = tree.configs[k]
-        if rng.random() < 0.5:                                 # RandomTranslation
-            phi = rng.uniform(0, 2 * np.pi)
-            return c + rng.uniform(0, self._translation) * np.array([math.cos(phi), math.sin(phi)])
-        phi = rng.uniform(0, 2 * np.pi, len(c))                # RandomPerturbation
-        r = rng.uniform(0, tree.margin[k] / 2.0, len(c))
-        return c + r[:, None] * np.c_[np.cos(phi), np.sin(phi)]
-
-    def _smallest_cage_radius(self, sheep: np.ndarray, n: int) -> float:
-        """The smallest regular n-gon about the flock worth sampling: a little margin left,
-        and neighbouring herders at least two robot radii apart."""
-        spread = float(np.max(np.linalg.norm(sheep - sheep.mean(axis=0), axis=1)))
-        return max((spread + 0.02 * self._diameter) / (1.0 - math.sin(math.pi / n)),
-                   1.05 * self.workspace.robot_radius / math.sin(math.pi / n))
-
-    def _guided_sample(self, tree: _Tree, path: GuidancePath, rng) -> np.ndarray:
-        size = tree.size
-        best = float(tree.progress[:size].max())
-        if rng.random() < 0.6:
-            k = int(np.flatnonzero(tree.progress[:size] >= best - 1e-9)[-1])
-        else:  # a node from the advancing band, so the search can back off a dead end
-            band = np.flatnonzero(tree.progress[:size] >= best - self._band)
-            k = int(rng.choice(band))
-        # Fixed herders (failed, standing in the cage) keep their places; the cage shape
-        # is drawn for the others.
-        free = ~self._fixed
-        full = tree.configs[k]
-        c = full[free]
-        flock = tree.sheep[k].mean(axis=0)
-        # Reshape where the flock is (a wider cage takes longer steps; when releasing, close
-        # the cage about the flock inside the fixed herders) ...
-        if self._releasing or rng.random() < 0.3:
-            centre = flock
-        else:                    # ... or move on along the path
-            centre, _, _ = path.at(tree.progress[k] + rng.uniform(0.2, 1.0) * self._diameter)
-        n = len(c)
-        if self._releasing or rng.random() < 0.6:
-            # The widest cage that fits here: a regular polygon about the flock (for a
-            # given nearest-herder distance the round cage has the shortest chain), as
-            # large as the start formation where there is room, smaller in a passage,
-            # herders in their current cyclic order, turned a little at random.
-            angles = np.arctan2(c[:, 1] - flock[1], c[:, 0] - flock[0])
-            slots = np.empty(n)
-            slots[np.argsort(angles)] = 2 * np.pi * np.arange(n) / n
-            phase = np.angle(np.mean(np.exp(1j * (angles - slots)))) + rng.normal(0.0, 0.15)
-            smallest = self._smallest_cage_radius(tree.sheep[k], n)
-            room = 0.9 * float(self.grid.clearance_at(centre)[0])
-            if self._fixed.any():
-                # A standing (failed) herder inside the ring would stand between the
-                # others and the flock: draw the ring inside it, so the cage can close
-                # in front of it and leave it behind.
-                room = min(room, 0.9 * float(np.linalg.norm(full[self._fixed] - centre, axis=1).min()))
-            radius = float(np.clip(room, smallest, 0.5 * self._diameter))
-            rel = radius * np.c_[np.cos(slots + phase), np.sin(slots + phase)]
-        else:  # or the node's own shape, carried along
-            rel = c - flock
-        # Herders still without room are pulled in towards the flock.
-        scale = np.ones(n)
-        room = 0.5 * self.grid.resolution + 1e-9
-        for _ in range(8):
-            tight = self.grid.clearance_at(centre + rel * scale[:, None]) < room
-            if not tight.any():
-                break
-            scale[tight] *= 0.8
-        sample = full.copy()
-        sample[free] = centre + rel * scale[:, None]
-        return sample
-
     # ------------------------------------------------------------------ planning
 
-    def plan(self, herders, sheep, fixed=None, time_limit: float | None = None,
-             seed: int | None = None, release_fixed: bool = False) -> PlanResult:
+    def plan(self, herders: ArrayLike, sheep: ArrayLike, fixed: ArrayLike | None = None,
+             time_limit: float | None = None, seed: int | None = None, release_fixed: bool = False) -> PlanResult:
         """A caging path from ``herders`` (n, 2) around ``sheep`` (m, 2) to the goal.
 
         ``fixed``: (n,) booleans, herders that cannot move (a failed herder standing in
@@ -348,13 +161,14 @@ class CagingPlanner:
         cfg = self.config
         started = time.perf_counter()
         limit = cfg.time_limit if time_limit is None else time_limit
-        out_of_time = _Deadline(limit, cfg.time_clock, cfg.wall_time_cap)
+        out_of_time = Deadline(limit, cfg.time_clock, cfg.wall_time_cap)
         herders = as_points(herders, "herders")
         sheep = as_points(sheep, "sheep")
-        self._fixed = np.zeros(len(herders), dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
-        if self._fixed.shape != (len(herders),):
-            raise ValueError(f"fixed must hold one flag per herder ({len(herders)}), got shape {self._fixed.shape}")
-        if np.count_nonzero(~self._fixed) == 0:
+        self.fixed_herders = np.zeros(len(herders), dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
+        if self.fixed_herders.shape != (len(herders),):
+            raise ValueError(f"fixed must hold one flag per herder ({len(herders)}), "
+                             f"got shape {self.fixed_herders.shape}")
+        if np.count_nonzero(~self.fixed_herders) == 0:
             return self._failure("every herder is fixed: nothing can move", time.perf_counter())
         rng = np.random.default_rng(cfg.seed if seed is None else seed)
         report = verify_cage(herders, sheep, cfg.potential)
@@ -362,11 +176,11 @@ class CagingPlanner:
             bad = next(s for s in report.sheep if not s.caged) if report.sheep else None
             return self._failure(f"no initial cage: {bad.reason if bad else 'no sheep'}", started)
         if not self.workspace.points_free(herders).all():
-            bad = np.flatnonzero(~self.workspace.points_free(herders)).tolist()
-            return self._failure(f"no initial cage: herders {bad} start in collision with the map", started)
+            blocked = np.flatnonzero(~self.workspace.points_free(herders)).tolist()
+            return self._failure(f"no initial cage: herders {blocked} start in collision with the map", started)
         if not self.workspace.points_free(sheep).all():
-            bad = np.flatnonzero(~self.workspace.points_free(sheep)).tolist()
-            return self._failure(f"sheep {bad} start inside an obstacle or outside the map", started)
+            blocked = np.flatnonzero(~self.workspace.points_free(sheep)).tolist()
+            return self._failure(f"sheep {blocked} start inside an obstacle or outside the map", started)
         if closest_approach(herders, herders) < 2.0 * self.workspace.robot_radius:
             return self._failure("no initial cage: two herders start closer than two robot radii", started)
 
@@ -378,10 +192,10 @@ class CagingPlanner:
         # margin would lock a cage that gained some in a passage out of trading it back).
         self._floor = min(cfg.min_margin, report.min_margin)
         # (A start the others already cage alone gives a path of no steps that releases.)
-        self._releasing = bool(release_fixed and self._fixed.any() and cfg.variant == "guided")
-        self._diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
+        self.releasing = bool(release_fixed and self.fixed_herders.any() and cfg.variant == "guided")
+        self.diameter = float(np.max(np.linalg.norm(herders[:, None] - herders[None], axis=-1)))
         # Small: a node of small margin may only take steps of a fraction of its margin.
-        self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self._diameter
+        self._epsilon = cfg.min_node_distance if cfg.min_node_distance is not None else 1e-3 * self.diameter
         # Every child of the start lies within sqrt(n) first steps of it (configuration
         # distance): if that is within epsilon, the tree can never grow; say so at once
         # rather than spend the whole time limit at one node.
@@ -390,20 +204,20 @@ class CagingPlanner:
             return self._failure(f"the start's cage margin {report.min_margin:.3f} m allows herder steps of "
                                  f"{1e3 * first_step:.2f} mm at most, too short to leave the start (nodes "
                                  f"{1e3 * self._epsilon:.2f} mm apart)", started)
-        self._translation = cfg.translation_range if cfg.translation_range is not None else self._diameter
-        self._relaxation = cfg.sheep_relaxation if cfg.sheep_relaxation is not None else 0.1 * self._diameter
+        self.translation = cfg.translation_range if cfg.translation_range is not None else self.diameter
+        self._relaxation = cfg.sheep_relaxation if cfg.sheep_relaxation is not None else 0.1 * self.diameter
 
         path = None
         if cfg.variant == "guided":
             path = guidance_path(self.grid, sheep.mean(axis=0), self.map.goal,
-                                 min_clearance=0.0, preferred_clearance=0.5 * self._diameter)
+                                 min_clearance=0.0, preferred_clearance=0.5 * self.diameter)
             if path is None:
                 return replace(self._failure("goal unreachable: no free path for the flock to the goal region",
                                              started), unreachable=True)
 
-        tree = _Tree(len(herders), len(sheep))
-        if self._releasing:     # "progress": how near the free herders are to caging alone
-            progress = lambda c, s: _free_cage_score(c, s, self._fixed, cfg.potential)  # noqa: E731
+        tree = SearchTree(len(herders), len(sheep))
+        if self.releasing:     # "progress": how near the free herders are to caging alone
+            progress = lambda c, s: _free_cage_score(c, s, self.fixed_herders, cfg.potential)  # noqa: E731
         elif path is not None:
             progress = lambda c, s: float(path.progress(s.mean(axis=0))[0])  # noqa: E731
         else:
@@ -412,6 +226,7 @@ class CagingPlanner:
         if self._in_goal(herders, sheep):
             return self._result(tree, 0, started, 0)
 
+        sampler = GuidedSampler(self, path) if path is not None else PaperSampler(self)
         connect = cfg.connect_steps if cfg.variant == "guided" else 1
         iterations = 0
         best_progress, improved_at = 0.0, 0
@@ -421,11 +236,8 @@ class CagingPlanner:
             # from a wider band of the tree.
             stalled = iterations - improved_at
             guidance = cfg.guidance if stalled < 300 else 0.5 * cfg.guidance
-            self._band = self._diameter * (1.0 + stalled / 300.0)
-            if path is not None and rng.random() < guidance:
-                c_rand = self._guided_sample(tree, path, rng)
-            else:
-                c_rand = self._paper_sample(tree, rng)
+            self.band = self.diameter * (1.0 + stalled / 300.0)
+            c_rand = sampler.choose(tree, rng, guidance)
             near, _ = tree.nearest(c_rand)
             for _ in range(connect):                          # Extend (Algorithm 5)
                 margin = float(tree.margin[near])
@@ -446,7 +258,7 @@ class CagingPlanner:
                 if self._in_goal(c_new, f_new):
                     return self._result(tree, near, started, iterations)
         reason = f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)"
-        if path is None or self._releasing:
+        if path is None or self.releasing:
             return self._failure(reason, started, iterations, tree.size)
         best = float(tree.progress[:tree.size].max())
         return replace(self._failure(f"{reason}; the flock got {best:.2f} of {path.length:.2f} m along its path",
@@ -459,7 +271,7 @@ class CagingPlanner:
         return PlanResult(False, reason, planning_time=time.perf_counter() - started,
                           iterations=iterations, tree_size=size, variant=self.config.variant)
 
-    def _result(self, tree: _Tree, goal: int, started: float, iterations: int) -> PlanResult:
+    def _result(self, tree: SearchTree, goal: int, started: float, iterations: int) -> PlanResult:
         chain = tree.branch(goal)
         configs = tree.configs[chain].copy()
         sheep = tree.sheep[chain].copy()
@@ -472,7 +284,7 @@ class CagingPlanner:
                            if self.config.sheep_speed > 0 else np.inf, 0.0)
         return PlanResult(True, "", configs, sheep, margins, eps_r, eps_r / self.config.herder_speed,
                           longest, time.perf_counter() - started, iterations, tree.size, self.config.variant,
-                          releases_fixed=self._releasing)
+                          releases_fixed=self.releasing)
 
     def _shortcut(self, configs, sheep, margins):
         """Greedy shortcuts, every edge of the result re-checked like a tree edge.
@@ -506,27 +318,7 @@ class CagingPlanner:
         return self._safe_and_caging(c0, f0, margin0, c1)
 
 
-class _Deadline:
-    """Whether a planning attempt has used up its time (the planner's time_clock)."""
-
-    def __init__(self, limit: float, clock: str, wall_cap: float | None):
-        self.limit, self.clock, self.wall_cap = limit, clock, wall_cap
-        self.wall0, self.cpu0 = time.perf_counter(), time.process_time()
-
-    def __call__(self) -> bool:
-        wall = time.perf_counter() - self.wall0
-        if self.wall_cap is not None and wall >= self.wall_cap:
-            return True
-        return (time.process_time() - self.cpu0 if self.clock == "cpu" else wall) >= self.limit
-
-    def spent(self) -> str:
-        wall = time.perf_counter() - self.wall0
-        if self.clock == "cpu":
-            return f"{time.process_time() - self.cpu0:.1f} s of CPU ({wall:.1f} s wall)"
-        return f"{wall:.1f} s"
-
-
-def fixed_herders_released(herders, sheep, fixed, min_margin: float = 0.0,
+def fixed_herders_released(herders: ArrayLike, sheep: ArrayLike, fixed: ArrayLike, min_margin: float = 0.0,
                            potential: DistancePotential = DEFAULT_POTENTIAL) -> bool:
     """Whether the herders not ``fixed`` cage every sheep by themselves, with margin
     >= ``min_margin``, and every sheep is nearer to one of them than to any fixed one.

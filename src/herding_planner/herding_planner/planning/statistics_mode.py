@@ -15,11 +15,12 @@ import shapely
 from shapely.geometry import MultiPoint
 
 from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.planning.maps import HerdingMap
 
 BOX_X, BOX_Y, DIAMETER = (20.0, 50.0), (-50.0, -20.0), 10.0
 
 
-def random_start(herding_map, n: int, sheep_count: int, rng: np.random.Generator,
+def random_start(herding_map: HerdingMap, n: int, sheep_count: int, rng: np.random.Generator,
                  tries: int = 50000):
     obstacles = shapely.union_all(herding_map.workspace.obstacles) if herding_map.workspace.obstacles else None
     for _ in range(tries):

@@ -9,10 +9,14 @@ robot radii at any s. Positions in metres, arrays (n, 2).
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from herding_planner.planning.workspace import Workspace
+
+if TYPE_CHECKING:
+    from herding_planner.planning.guidance import ClearanceGrid
 
 
 @lru_cache(maxsize=32)
@@ -36,7 +40,7 @@ def closest_approach(c0: np.ndarray, c1: np.ndarray, s_max: float = 1.0) -> floa
     return float(np.sqrt(np.min(np.einsum("ij,ij->i", closest, closest))))
 
 
-def motion_is_free(workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid=None) -> bool:
+def motion_is_free(workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid: ClearanceGrid | None = None) -> bool:
     """Is the whole straight-line team motion c0 -> c1 collision-free?
 
     c0 must itself be free (the planner's tree nodes are). Herders that stay put need

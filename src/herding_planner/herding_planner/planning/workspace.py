@@ -21,6 +21,7 @@ from typing import Sequence
 
 import numpy as np
 import shapely
+from numpy.typing import ArrayLike
 from shapely.geometry import Polygon, box
 from shapely.geometry.base import BaseGeometry
 
@@ -69,12 +70,12 @@ class Workspace:
         xmin, ymin, xmax, ymax = self.extent
         return float(np.hypot(xmax - xmin, ymax - ymin))
 
-    def points_free(self, points) -> np.ndarray:
+    def points_free(self, points: ArrayLike) -> np.ndarray:
         """Per point: may a herder stand there (touching an obstacle counts as free)? (bool array)"""
         pts = as_points(points, "points")
         return shapely.intersects_xy(self.free, pts[:, 0], pts[:, 1]) if len(pts) else np.zeros(0, bool)
 
-    def segments_free(self, starts, ends) -> np.ndarray:
+    def segments_free(self, starts: ArrayLike, ends: ArrayLike) -> np.ndarray:
         """Per segment: can a herder drive straight from start to end? (bool array)"""
         a = as_points(starts, "starts")
         b = as_points(ends, "ends")
