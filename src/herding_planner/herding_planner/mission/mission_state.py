@@ -50,6 +50,11 @@ class MissionConfig:
     widening_reserve: float = 0.01
 
     @property
+    def hold_time(self) -> float:
+        """A repulsion phase with the herders still, for the flock to settle [s]."""
+        return self.repulsion_ratio * max(self.settle_time, 0.5)
+
+    @property
     def path_slack(self) -> float:
         """What a path step must beat Proposition 2 by [m]."""
         return self.step_slack + self.widening_reserve

@@ -2,40 +2,31 @@
 
     wait for poses -> acquire a cage -> plan -> (HERDING step, REPULSION) ... -> DONE
 
-The scheduler moves through its stages (mission_state.Stage), one handler each:
-ACQUIRE keeps a measured cage that already holds with margin >= d_CSM (or, re-forming
-after a failure, any cage that still holds) or gives the team Algorithm 1 or 2's targets;
-ACQUIRING drives there and verifies the cage on arrival; PLAN widens a cage measured
-below ``recovery_margin`` in safe moves (margin_recovery.py) and asks for a caging path
-(PLANNING: HOLDING while the node's background planner runs); STEP checks each path step
-*for the measured herders and sheep* with Proposition 2 (safe_moves.check_move), with
-``step_slack`` plus ``widening_reserve`` to spare and the sheep poses' age counted, and
-sends it as a HERDING phase (step_timing.herding_duration) followed by a REPULSION phase of
-t_R = ratio * T with the herders still; an unsafe step is shortened (half, quarter) or held
-for, and after ``max_holds`` holds, or partial moves the herders do not follow, the path
-is re-planned from the measured state; ``max_replans`` in a row end the mission. A cage
-lost in a herding phase stops the herders and sends the mission back to ACQUIRE. DONE when
-every measured sheep is in the goal region. A failed herder (team_membership.py) that
-stands still stays in the cage as a fixed member until the others cage the flock without
-it; then it is left behind, an obstacle of :attr:`MissionScheduler.planning_map`. With
-fewer than three herders left the herders hold and the mission ends with the reason.
-docs/design.md tells the whole story, with the reasons for each rule.
+One handler per stage (mission_state.Stage): ACQUIRE keeps the measured cage or drives
+to a new one (acquisition_choice.py); ACQUIRING verifies it on arrival; PLAN widens a
+worn cage in safe moves (margin_recovery.py), then asks for a caging path (PLANNING:
+HOLDING while the node's background planner runs); STEP sends each path step that
+Proposition 2 allows *for the measured herders and sheep* (step_timing.py: the full step,
+else a half or quarter one, else a hold) as a HERDING phase, then a REPULSION phase of
+t_R = ratio * T with the herders still; it re-plans after ``max_holds`` holds or partial
+moves not followed, and gives up after ``max_replans`` in a row. A cage lost in a herding
+phase sends the mission back to ACQUIRE; failed herders (team_membership.py) stay in the
+cage while they stand still, until it closes without them. DONE when every measured sheep
+is in the goal region. docs/design.md tells the whole story, with each rule's reason.
 
-``sequence`` numbers the phase commands: waypoints belong to the phase of the same number.
-Every step is reported as a :class:`MissionEvent` in ``state.events``. Metres, seconds,
-metres per second.
+``sequence`` numbers the phase commands (waypoints belong to the phase of the same
+number); every step is a :class:`MissionEvent` in ``state.events``. Metres, seconds.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from herding_common.phase import Phase
-from herding_planner.caging.cage_acquisition import AcquisitionProblem, acquire_fewest_herders, acquire_smallest_cage
 from herding_planner.caging.cage_verification import CageReport, verify_cage
+from herding_planner.mission.acquisition_choice import choose_acquisition
 from herding_planner.mission.cage_monitor import CageMonitor, reindexed
 from herding_planner.mission.margin_recovery import next_widening
-from herding_planner.mission.mission_state import (  # noqa: F401  (ACQUISITION_MODES: the scheduler's API)
-    ACQUISITION_MODES,
+from herding_planner.mission.mission_state import (
     MIN_PROGRESS,
     PLANNING_ROOM,
     EventKind,
@@ -44,10 +35,10 @@ from herding_planner.mission.mission_state import (  # noqa: F401  (ACQUISITION_
     MissionState,
     Stage,
 )
-from herding_planner.mission.step_timing import PartialStepWatch, choose_step
+from herding_planner.mission.step_timing import PartialStepWatch, arrived, choose_step
 from herding_planner.mission.team_membership import TeamMembership
 from herding_planner.planning.maps import HerdingMap, with_robot_obstacles
-from herding_planner.planning.rrt_caging_planner import PlanResult, fixed_herders_released
+from herding_planner.planning.rrt_caging_planner import PlanResult
 
 
 class MissionScheduler:
@@ -56,7 +47,6 @@ class MissionScheduler:
         if n_herders < 3:
             raise ValueError(f"a cage needs at least 3 herders, got {n_herders}")
         self.map = herding_map
-        self.n = n_herders
         self.config = config
         self.monitor_ = CageMonitor()
         self.state = MissionState()
@@ -76,8 +66,6 @@ class MissionScheduler:
         # One handler per stage that acts on measurements (update); the others wait.
         self._handlers = {Stage.ACQUIRE: self._acquire, Stage.ACQUIRING: self._check_acquired,
                           Stage.PLAN: self._plan_stage, Stage.STEP: self._next_phase}
-
-    # ------------------------------------------------------------------ control
 
     @property
     def active(self) -> bool:
@@ -137,7 +125,7 @@ class MissionScheduler:
                                          f"{result.reason}")
             else:   # the flock settles away from the herders before the next attempt
                 self._stage = Stage.PLAN
-                self._set(Phase.REPULSION, self._hold_time, f"planning failed, holding: {result.reason}", now)
+                self._set(Phase.REPULSION, self.config.hold_time, f"planning failed, holding: {result.reason}", now)
 
     @property
     def failed(self) -> set[int]:
@@ -204,9 +192,7 @@ class MissionScheduler:
         if not self.active or (self.state.phase == Phase.HOLDING and self.state.reason == why):
             return
         self._event(now, EventKind.HOLDING_FOR_POSES, f"holding: {why}")
-        # Once they are back, the next step is checked against the measured state again
-        # (a lost cage sends the mission back to acquisition, an unsafe step to a re-plan).
-        self._set(Phase.HOLDING, 0.0, why, now)
+        self._set(Phase.HOLDING, 0.0, why, now)     # once they are back, the next step is checked again
 
     def update(self, now: float, herders: np.ndarray, sheep: np.ndarray, sheep_age: float = 0.0) -> None:
         """Advance with fresh measured positions (every herder and sheep, no NaN);
@@ -222,7 +208,8 @@ class MissionScheduler:
                 self._stage = Stage.ACQUIRE
                 self._set(Phase.HOLDING, 0.0, "cage lost: re-acquiring", now)
                 return
-        if s.phase_duration > 0 and now < s.phase_start + s.phase_duration and not self._arrived(herders):
+        early = s.phase == Phase.ACQUIRING and arrived(s.targets, herders, self.config.arrival_tolerance)
+        if s.phase_duration > 0 and now < s.phase_start + s.phase_duration and not early:
             return
         if s.phase_duration == 0 and s.phase not in (Phase.HOLDING, Phase.REPULSION):
             return
@@ -259,77 +246,29 @@ class MissionScheduler:
         self._stage = Stage.PLANNING
         self._set(Phase.HOLDING, 0.0, "planning a caging path", now)
 
-    @property
-    def _hold_time(self) -> float:
-        """A repulsion phase with the herders still, for the flock to settle [s]."""
-        return self.config.repulsion_ratio * max(self.config.settle_time, 0.5)
-
-    def _arrived(self, herders) -> bool:
-        """Acquisition ends early once every herder is at its target."""
-        s = self.state
-        if s.phase != Phase.ACQUIRING or s.targets is None:
-            return False
-        return bool(np.all(np.hypot(*(s.targets - herders).T) <= self.config.arrival_tolerance))
-
-    # ------------------------------------------------------------------ stages
-
     def _acquire(self, now, herders, sheep):
-        s, cfg = self.state, self.config
-        if self.map.contains_goal(sheep).all():
-            self._finish(now, True, "every sheep is in the goal region")
-            return
-        available, members = self.available, self.members(herders)
-        report = verify_cage(herders[members], sheep)
-        if report.all_caged and self._reforming and report.min_margin > cfg.step_slack:
-            # Re-forming after a failure: acquisition would open the cage while the herders
-            # regroup; the planner reshapes the one that still holds instead.
-            self._plan_from_this_cage(now, EventKind.REFORMING, f"re-forming from the cage that still holds "
-                                           f"(margin {report.min_margin:.3f} m)", "re-forming the cage by planning")
-            return
-        if report.all_caged and report.min_margin >= cfg.safety_margin:
-            self._plan_from_this_cage(now, EventKind.ALREADY_CAGED,
-                                      f"already caged (margin {report.min_margin:.3f} m >= d_CSM "
-                                      f"{cfg.safety_margin} m)", "cage acquired")
-            return
-        s.acquisitions += 1
-        if s.acquisitions > cfg.max_acquisitions:
-            self._finish(now, False, f"cage not acquired after {cfg.max_acquisitions} attempts")
-            return
-        problem = AcquisitionProblem(herders[available], sheep, cfg.sheep_speed, cfg.herder_speed,
-                                     cfg.safety_margin, self.map.workspace)
-        plan = (acquire_smallest_cage(problem) if cfg.acquisition == "smallest_cage"
-                else acquire_fewest_herders(problem))
-        if not plan.feasible:
-            if report.all_caged and report.min_margin > cfg.step_slack:
-                # No better cage in reach, but the flock is caged: herd with the margin it has
-                # (the planner reshapes the cage on the way).
-                self._plan_from_this_cage(now, EventKind.CAGED_BELOW_D_CSM,
-                                          f"acquisition infeasible ({plan.reason}); the flock is caged "
-                                          f"(margin {report.min_margin:.3f} m): herding with this cage",
-                                          "caged below d_CSM")
-                return
-            self._finish(now, False, f"cage acquisition infeasible: {plan.reason}")
-            return
-        chosen = [available[i] for i in plan.herders]
-        targets = herders.copy()
-        targets[chosen] = plan.targets
-        s.team = tuple(sorted(chosen))
-        self._event(now, EventKind.ACQUIRING, f"acquiring with {plan.team_size} herders, cage radius "
-                                              f"{plan.cage_radius:.2f} m, arrival in {plan.arrival_time:.1f} s")
-        self._stage = Stage.ACQUIRING
-        self._set(Phase.ACQUIRING, plan.arrival_time + cfg.settle_time + 1.0, "acquiring the cage", now,
-                  targets, plan.arrival_time)
+        s = self.state
+        choice = choose_acquisition(herders, sheep, self.members(herders), self.available, self._reforming,
+                                    s.acquisitions, self.config, self.map)
+        s.acquisitions += choice.attempted
+        if choice.kind == "finish":
+            self._finish(now, choice.success, choice.reason)
+        elif choice.kind == "keep":
+            self._plan_from_this_cage(now, choice.event, choice.text, choice.reason)
+        else:
+            s.team = choice.team
+            self._event(now, EventKind.ACQUIRING, choice.text)
+            self._stage = Stage.ACQUIRING
+            self._set(Phase.ACQUIRING, choice.arrival_time + self.config.settle_time + 1.0, choice.reason, now,
+                      choice.targets, choice.arrival_time)
 
     def _leave_behind(self, now, herders, sheep):
         """Failed herders standing in the cage leave it after a path that closed the cage
         without them, if the others still cage the measured flock alone
         (rrt_caging_planner.fixed_herders_released); they stay obstacles."""
-        if not self.team.standing or self._plan is None or not self._plan.releases_fixed:
-            return
-        members = self.members(herders)
-        fixed = self.team.fixed(members)
-        if fixed.any() and fixed_herders_released(herders[members], sheep, fixed, self.config.step_slack):
-            for i in self.team.leave_behind_standing():
+        if self._plan is not None and self._plan.releases_fixed:
+            members = self.members(herders)
+            for i in self.team.release_standing(herders[members], sheep, members, self.config.step_slack):
                 self._event(now, EventKind.LEFT_BEHIND,
                             f"the cage no longer needs failed herder {i}: it is left behind", i)
 
@@ -359,7 +298,7 @@ class MissionScheduler:
                 self._event(now, EventKind.SETTLING, f"{action.why}: holding for the flock to settle before planning")
             self._widening_held = True
             s.widenings += 1
-            self._set(Phase.REPULSION, self._hold_time, f"{action.why}: holding", now)
+            self._set(Phase.REPULSION, self.config.hold_time, f"{action.why}: holding", now)
             return True
         if s.widenings == 0 or self._widening_held:     # the first move, or the first after holds
             self._event(now, EventKind.WIDENING, f"widening the cage before planning (margin "
@@ -410,7 +349,7 @@ class MissionScheduler:
             if s.holds > cfg.max_holds:
                 self._replan(now, f"step {s.path_index + 1} stayed unsafe for the measured sheep ({choice.why_unsafe})")
                 return
-            self._set(Phase.REPULSION, self._hold_time,
+            self._set(Phase.REPULSION, self.config.hold_time,
                       f"holding: step {s.path_index + 1} unsafe for the measured sheep", now)
             return
         c1, fraction, duration = choice.configuration, choice.fraction, choice.duration

@@ -60,6 +60,11 @@ class PartialStepWatch:
             self.reset()
 
 
+def arrived(targets, herders, tolerance: float) -> bool:
+    """Every herder within ``tolerance`` [m] of its target (an acquisition ends early)."""
+    return targets is not None and bool(np.all(np.hypot(*(targets - herders).T) <= tolerance))
+
+
 STEP_FRACTIONS = (1.0, 0.5, 0.25)   # of a path step, tried in turn when the full one is unsafe
 
 

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from herding_planner.planning.rrt_caging_planner import fixed_herders_released
+
 
 class TeamMembership:
     def __init__(self, n_herders: int, standing_tolerance: float):
@@ -64,8 +66,13 @@ class TeamMembership:
         self.left_behind.pop(herder, None)
         return True
 
-    def leave_behind_standing(self) -> list[int]:
-        """Every standing failed herder leaves the cage (it stays an obstacle)."""
+    def release_standing(self, cage, sheep, members, min_margin: float) -> list[int]:
+        """The standing failed herders leave the cage (they stay obstacles) once the others
+        cage the measured flock alone (rrt_caging_planner.fixed_herders_released); which left.
+        ``cage``: the members' measured positions."""
+        fixed = self.fixed(members)
+        if not fixed.any() or not fixed_herders_released(cage, sheep, fixed, min_margin):
+            return []
         left = sorted(self.standing)
         for i in left:
             self.left_behind[i] = self.standing.pop(i)

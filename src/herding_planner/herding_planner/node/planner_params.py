@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass
 
 from herding_common.parameters import Param, declare_parameters
-from herding_planner.mission.phase_scheduler import ACQUISITION_MODES
+from herding_planner.mission.mission_state import ACQUISITION_MODES
 
 NODE_NAME = "herding_planner"
 
