@@ -44,6 +44,9 @@ def parse_args():
     parser.add_argument("--min-cage-margin", type=float, default=0.12, help="[m], as the planner node's")
     parser.add_argument("--fail", default="", metavar="HERDER:TIME", help="declare herder HERDER failed at TIME s")
     parser.add_argument("--time-limit", type=float, default=1500.0, help="simulated seconds")
+    parser.add_argument("--max-nodes", type=int, default=None,
+                        help="a node budget per planning attempt instead of 10 s of wall time: the same seed then "
+                             "gives the same mission on every run and machine")
     return parser.parse_args()
 
 
@@ -76,7 +79,8 @@ def main() -> int:
         request = scheduler.take_plan_request()
         if request is not None:
             planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
-                herder_speed=config.herder_speed, sheep_speed=config.sheep_speed, time_limit=10.0,
+                herder_speed=config.herder_speed, sheep_speed=config.sheep_speed,
+                time_limit=10.0 if args.max_nodes is None else 1e9, max_nodes=args.max_nodes or 500_000,
                 seed=args.seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=args.min_cage_margin,
                 step_slack=scheduler.plan_slack))
             scheduler.accept_plan(planner.plan(*request, release_fixed=True), t)

@@ -29,6 +29,9 @@ class ClearanceGrid:
     def __init__(self, workspace: Workspace, cells_across: int = 200):
         xmin, ymin, xmax, ymax = workspace.extent
         self.resolution = max(xmax - xmin, ymax - ymin) / cells_across
+        if workspace.robot_radius > 0:
+            # The safe bound below needs the robot radius to be at least half a cell diagonal.
+            self.resolution = min(self.resolution, np.sqrt(2.0) * workspace.robot_radius)
         self.origin = np.array([xmin, ymin])
         self.shape = (int(np.ceil((xmax - xmin) / self.resolution)) + 1,
                       int(np.ceil((ymax - ymin) / self.resolution)) + 1)
@@ -40,10 +43,16 @@ class ClearanceGrid:
         # for shaping cages and the flock's path...
         distance = ndimage.distance_transform_edt(self.free) * self.resolution
         self.clearance = np.where(self.free, np.maximum(distance - 0.5 * self.resolution, 0.0), 0.0)
-        # ...and a safe bound for collision checks: the free space's edge may lie up to
-        # half a cell diagonal nearer, and a query point up to half a cell diagonal from
-        # its cell's centre, so a disc of radius safe_clearance_at(p) about p is free.
-        self.safe_clearance = np.where(self.free, np.maximum(distance - np.sqrt(2.0) * self.resolution, 0.0), 0.0)
+        # ...and a safe bound for collision checks. The blocked region (obstacles and walls
+        # grown by the robot radius) holds a disc of at least half a cell diagonal (rho)
+        # tangent at each point of its edge, so its edge lies within 2 rho of a blocked
+        # cell centre; a query point lies within rho of its cell's centre. So a disc of
+        # radius safe_clearance_at(p) = distance - 3 rho about p is free. (Half a diagonal
+        # less, the bound this had, let moves past rounded corners by up to 3 mm.)
+        rho = 0.5 * np.sqrt(2.0) * self.resolution
+        self.safe_clearance = np.where(self.free, np.maximum(distance - 3.0 * rho, 0.0), 0.0)
+        # Where a move counts as nearing a wall, for sliding along it (a sampling heuristic).
+        self._wall_near = np.where(self.free, np.maximum(distance - 2.0 * rho, 0.0), 0.0)
         gx, gy = np.gradient(self.clearance)
         norm = np.hypot(gx, gy)
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -74,7 +83,7 @@ class ClearanceGrid:
         move = np.asarray(ends, dtype=float) - starts
         away = self.away_from_obstacles(starts)
         into = np.minimum(np.einsum("ij,ij->i", move, away), 0.0)
-        near = self.safe_clearance_at(starts) < np.linalg.norm(move, axis=1) + self.resolution
+        near = self._wall_near[self.cell(starts)] < np.linalg.norm(move, axis=1) + self.resolution
         return starts + move - np.where(near, into, 0.0)[:, None] * away
 
     def centre_of(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:

@@ -45,7 +45,7 @@ class Workspace:
             if not obstacle.is_valid:
                 raise ValueError(f"obstacle {i} is not a valid polygon: {shapely.is_valid_reason(obstacle)}")
         grow = self.robot_radius / math.cos(1.5 * math.pi / (4 * QUAD_SEGS))
-        free = self.bounds.buffer(-grow, quad_segs=QUAD_SEGS) if self.robot_radius else self.bounds
+        free = self.bounds.buffer(-grow, quad_segs=QUAD_SEGS) if grow else self.bounds
         if self.obstacles:
             free = free.difference(shapely.union_all(self.obstacles).buffer(grow, quad_segs=QUAD_SEGS))
         if free.is_empty:
