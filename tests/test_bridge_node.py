@@ -26,6 +26,16 @@ def bridge(launch):
     return process
 
 
+def herd_towards(node, robot: str, step: int, make_pose=None, target=(3.0, 1.0)) -> None:
+    """Stream what a herding robot gets: its pose (by default still at (1, 1)), a HERDING
+    phase flag of ``step`` and that step's waypoint."""
+    Streamer(node, PoseStamped, f"/vicon/{robot}/{robot}", 100.0,
+             make_pose or (lambda: pose_msg(node, 1.0, 1.0, 0.0)), qos_profile_sensor_data)
+    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, step), PLAN_QOS)
+    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+             lambda: waypoints_msg(node, step, {robot: target}), PLAN_QOS)
+
+
 def test_drives_to_its_waypoint_in_the_body_frame_and_stops_on_bad_poses(ros, bridge):
     node = ros.node("bridge_test")
     state = {"pose": (1.0, 1.0, math.pi / 2), "phase": Phase.HERDING, "send_pose": True, "nan": False}
@@ -173,10 +183,7 @@ def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, la
 def test_a_stopped_bridge_leaves_its_wheels_at_zero(ros, bridge, stop_signal):
     # SIGTERM is what systemd sends by default, SIGINT what Ctrl-C sends.
     node = ros.node("bridge_stop_test")
-    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 5), PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
-             lambda: waypoints_msg(node, 5, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    herd_towards(node, "h0", 5)
     wheels = ros.collect(node, WheelSpeeds, "/h0/wheel_speeds")
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
     wheels.wait_for(lambda m: max(map(abs, m.speeds)) > 1.0, timeout=30)
@@ -219,10 +226,7 @@ def test_a_restarted_bridge_rejoins_by_itself(ros, launch):
 
 def test_an_operator_stop_holds_every_wheel_until_it_is_released(ros, bridge):
     node = ros.node("bridge_operator_stop_test")
-    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 8), PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
-             lambda: waypoints_msg(node, 8, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    herd_towards(node, "h0", 8)
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
     leds = ros.collect(node, ColorRGBA, "/h0/led", PLAN_QOS)
     statuses = ros.collect(node, BridgeStatus, "/h0/bridge_status")
@@ -256,10 +260,7 @@ def test_a_bridge_that_starts_while_the_operator_stop_is_set_does_not_drive(ros,
     node = ros.node("bridge_operator_stop_latched_test")
     stop = node.create_publisher(Bool, "/herding/operator_stop", PLAN_QOS)
     stop.publish(Bool(data=True))      # latched: the bridge below gets it when it joins
-    Streamer(node, PoseStamped, "/vicon/h1/h1", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 2), PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
-             lambda: waypoints_msg(node, 2, {"h1": (3.0, 1.0)}), PLAN_QOS)
+    herd_towards(node, "h1", 2)
     statuses = ros.collect(node, BridgeStatus, "/h1/bridge_status")
     cmds = ros.collect(node, TwistStamped, "/h1/cmd_vel")
     late = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
@@ -280,10 +281,7 @@ def test_a_pose_in_another_frame_stops_the_robot(ros, bridge):
         msg.header.frame_id = state["frame"]
         return msg
 
-    Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, make_pose, qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, 9), PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
-             lambda: waypoints_msg(node, 9, {"h0": (3.0, 1.0)}), PLAN_QOS)
+    herd_towards(node, "h0", 9, make_pose)
     cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
     cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
     state["frame"] = "map"

@@ -89,12 +89,16 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     assert cage.min_margin > 0 and cage.p_max > 0
     assert cage.header.frame_id == "world"
     # /diagnostics: the mission with its planning attempts, the cage, the pose rates.
-    report = diagnostics.wait_for(lambda a: any(s.name.endswith(": cage") and s.level == DiagnosticStatus.OK
-                                                for s in a.status), timeout=10)
-    entries = {s.name.split(": ")[-1]: {kv.key: kv.value for kv in s.values} for s in report.status}
-    assert int(entries["mission"]["planning attempts"]) >= 1
-    assert float(entries["cage"]["min margin [m]"]) > 0
-    assert float(entries["motion capture"]["h0 [Hz]"]) > 10     # streamed at 50 Hz
+    def entries(report):
+        return {s.name.split(": ")[-1]: {kv.key: kv.value for kv in s.values} for s in report.status}
+
+    def caged_and_seen(report):      # a full second of poses (the first report's may be cut by discovery)
+        e, levels = entries(report), {s.name.split(": ")[-1]: s.level for s in report.status}
+        return levels.get("cage") == DiagnosticStatus.OK and float(e["motion capture"]["h0 [Hz]"]) > 10
+
+    report = entries(diagnostics.wait_for(caged_and_seen, timeout=10))     # poses streamed at 50 Hz
+    assert int(report["mission"]["planning attempts"]) >= 1
+    assert float(report["cage"]["min margin [m]"]) > 0
     _wait(ros, handle.cancel_goal_async())
     result = _wait(ros, handle.get_result_async()).result
     assert not result.success and "cancelled" in result.reason

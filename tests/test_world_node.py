@@ -17,7 +17,7 @@ def test_world_moves_robots_publishes_vicon_poses_and_the_clock(ros, launch):
     launch([node_executable("herding_sheep_sim", "simulated_world"), "--ros-args",
             "-p", "map:=lab_empty", "-p", "herder_names:=[h0]", "-p", "sheep_names:=[s0]",
             "-p", "herder_start:=[1.0, 1.0]", "-p", "sheep_start:=[3.0, 4.7]",
-            "-p", "mocap_faults:=['s0:origin:1.0:1.5']"])
+            "-p", "mocap_faults:=['s0:origin:5.0:5.5']"])   # late enough that discovery is done
     node = ros.node("world_test")
     clock = ros.collect(node, Clock, "/clock")
     herder = ros.collect(node, PoseStamped, "/vicon/h0/h0", qos_profile_sensor_data)
@@ -49,13 +49,13 @@ def test_world_moves_robots_publishes_vicon_poses_and_the_clock(ros, launch):
     tick = clock.wait_for(lambda c: _seconds(c.clock) >= _seconds(late.header.stamp))
     assert _seconds(tick.clock) > 2.0
     # The sheep stops at the wall: centre no closer than its radius (0.12 m).
-    sheep.wait_for(lambda m: _seconds(m.header.stamp) > 4.0, timeout=30)
+    sheep.wait_for(lambda m: _seconds(m.header.stamp) > 6.0, timeout=30)
     ys = [m.pose.position.y for m in sheep.messages if m.pose.position.y != 0.0]
     assert max(ys) == pytest.approx(5.0 - 0.12, abs=0.002)
     # The scheduled occlusion: reported at the origin with an identity orientation.
-    occluded = [m for m in sheep.messages if 1.0 <= _seconds(m.header.stamp) < 1.5]
+    occluded = [m for m in sheep.messages if 5.0 <= _seconds(m.header.stamp) < 5.5]
     assert occluded and all(m.pose.position.x == 0.0 and m.pose.position.y == 0.0 for m in occluded)
-    assert all(m.pose.position.x != 0.0 for m in sheep.messages if _seconds(m.header.stamp) >= 1.5)
+    assert all(m.pose.position.x != 0.0 for m in sheep.messages if _seconds(m.header.stamp) >= 5.5)
 
 
 def test_world_refuses_a_start_inside_an_obstacle(launch):

@@ -155,7 +155,7 @@ class MocapBridge(Node):
         self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
         self.create_timer(1.0 / p["control_rate"], self._watchdog_tick, clock=self.steady)
         self.create_timer(1.0 / p["status_rate"], self._publish_status, clock=self.steady)
-        self.pose_rates = RateCounter(self.robots)
+        self.pose_rates = RateCounter(self.robots, self._steady_now())
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self.steady)
         self.get_logger().info(f"bridging {', '.join(self.robots)}: wheels at {p['wheel_angles_deg']} deg, "

@@ -14,18 +14,19 @@ OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.E
 
 
 class RateCounter:
-    """Events per second per name, over the time between two ``rates`` calls."""
+    """Events per second per name, over the time since the last ``rates`` call (the first
+    time: since ``start``, the steady-clock time [s] it was made at)."""
 
-    def __init__(self, names):
+    def __init__(self, names, start: float):
         self._counts = dict.fromkeys(names, 0)
-        self._since: float | None = None
+        self._since = start
 
     def count(self, name: str) -> None:
         self._counts[name] = self._counts.get(name, 0) + 1
 
     def rates(self, now: float) -> dict[str, float]:
-        elapsed = None if self._since is None else now - self._since
-        rates = {name: (n / elapsed if elapsed else 0.0) for name, n in self._counts.items()}
+        elapsed = now - self._since
+        rates = {name: (n / elapsed if elapsed > 0 else 0.0) for name, n in self._counts.items()}
         self._counts = dict.fromkeys(self._counts, 0)
         self._since = now
         return rates

@@ -65,36 +65,32 @@ def test_random_obstacles_of_every_corner_angle_keep_the_radius():
     assert clearance.min() >= 0.12 - 1e-9
 
 
-def test_the_guidance_grid_quick_accept_stays_inside_the_conservative_free_space():
+def _assert_quick_accept_is_free(workspace: Workspace, samples: int, seed: int) -> int:
+    """Discs of the guidance grid's safe clearance about random points lie in the free space;
+    how many were checked."""
     from herding_planner.planning.guidance import ClearanceGrid
 
-    workspace = shipped_map("lab_clutter").workspace
     grid = ClearanceGrid(workspace)
-    rng = np.random.default_rng(2)
+    rng = np.random.default_rng(seed)
     xmin, ymin, xmax, ymax = workspace.extent
-    centres = rng.uniform([xmin, ymin], [xmax, ymax], size=(4000, 2))
+    centres = rng.uniform([xmin, ymin], [xmax, ymax], size=(samples, 2))
     safe = grid.safe_clearance_at(centres)
     centres, safe = centres[safe > 0], safe[safe > 0]
-    assert len(centres) > 1000
     angles = np.linspace(0, 2 * np.pi, 24, endpoint=False)
     rim = (centres[:, None, :] + safe[:, None, None] * np.stack([np.cos(angles), np.sin(angles)], -1)).reshape(-1, 2)
     assert workspace.points_free(rim).all()
+    return len(centres)
+
+
+def test_the_guidance_grid_quick_accept_stays_inside_the_conservative_free_space():
+    assert _assert_quick_accept_is_free(shipped_map("lab_clutter").workspace, 4000, seed=2) > 1000
 
 
 def test_the_quick_accept_holds_on_a_benchmark_environment_with_coarse_cells():
     import pathlib
 
-    from herding_planner.planning.guidance import ClearanceGrid
     from herding_planner.planning.maps import load_benchmark_environment
 
     envs = pathlib.Path(__file__).resolve().parents[4] / "shared" / "envs"
     workspace = load_benchmark_environment(envs / "random_polygons_really_planar.json").workspace
-    grid = ClearanceGrid(workspace)
-    rng = np.random.default_rng(3)
-    xmin, ymin, xmax, ymax = workspace.extent
-    centres = rng.uniform([xmin, ymin], [xmax, ymax], size=(3000, 2))
-    safe = grid.safe_clearance_at(centres)
-    centres, safe = centres[safe > 0], safe[safe > 0]
-    angles = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    rim = (centres[:, None, :] + safe[:, None, None] * np.stack([np.cos(angles), np.sin(angles)], -1)).reshape(-1, 2)
-    assert workspace.points_free(rim).all()
+    assert _assert_quick_accept_is_free(workspace, 3000, seed=3) > 1000

@@ -120,7 +120,9 @@ class SimulatedWorld(Node):
 
     def _tick(self):
         self.world.step(self.dt)
-        now = self.world.time
+        # Times to the nanosecond of the stamps: a fault scheduled to end at 5.5 s must not be
+        # active at 5.4999999999 s (summed steps) in a pose stamped 5.5 s.
+        now = round(self.world.time, 9)
         self.clock_pub.publish(ClockMsg(clock=to_time(now)))
         self.mocap.capture(now, {n: (b.x, b.y, b.yaw) for n, b in self.world.bodies.items()})
         for sample in self.mocap.deliver(now):

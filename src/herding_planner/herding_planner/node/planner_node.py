@@ -115,7 +115,7 @@ class PlannerNode(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         watch = BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
         self.herder_watch = HerderWatch(self.herder_names, watch, self.herder_lost_timeout)
-        self.pose_rates = RateCounter(names)
+        self.pose_rates = RateCounter(names, self._steady_now())
         self.planning_attempts = 0
 
         control = MutuallyExclusiveCallbackGroup()
