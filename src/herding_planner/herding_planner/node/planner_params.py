@@ -3,7 +3,6 @@ from), and :class:`PlannerParams`, the checked values the node runs with. Units:
 seconds, m/s, Hz."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from herding_common.parameters import Param, declare_parameters
@@ -108,7 +107,4 @@ class PlannerParams:
         if p.planning_wall_limit < p.planning_time_limit:
             raise ValueError(f"planning_wall_limit ({p.planning_wall_limit} s) must be at least "
                              f"planning_time_limit ({p.planning_time_limit} s)")
-        for name in ("herder_speed", "sheep_speed", "safety_margin", "min_cage_margin", "sheep_spacing"):
-            if not math.isfinite(getattr(p, name)):
-                raise ValueError(f"{name} must be finite")
         return p
