@@ -4,7 +4,9 @@
 #   1. a project-local virtual environment (.venv, or $HERDING_VENV),
 #   2. the pinned ROS 2 Jazzy wheels and Python dependencies (requirements.txt),
 #   3. the wheels' CMake exports repaired to this interpreter's include paths,
-#   4. `colcon build` of the packages under src/.
+#   4. `colcon build` of the packages under src/,
+#   5. the planner's numba kernels compiled into the per-user cache (herding_planner/jit.py;
+#      a minute or two once per machine and kernel version, seconds after that).
 # Each step is skipped when what it depends on has not changed, so a second run
 # finishes in seconds. Step output goes to log/bootstrap/<step>.log; on failure the
 # script names the step, the first error lines and the log, and exits non-zero.
@@ -108,4 +110,20 @@ if [ $FORCE = 1 ] || [ ! -f "$ROOT/install/setup.bash" ] || [ "$(cat "$build_sta
 else
     say "the colcon build in install/ is up to date"
 fi
+
+# --- 5. the planner's compiled kernels ---------------------------------------------------
+(
+    cd "$ROOT"
+    # shellcheck disable=SC1091
+    . "$VENV/bin/activate"
+    set +u
+    # shellcheck disable=SC1091
+    . "$ROOT/install/setup.bash"
+    set -u
+    if ! python -c "import sys; from herding_planner.jit import kernels_compiled; sys.exit(not kernels_compiled())"; then
+        say "compiling the planner's kernels with numba (once per machine; a minute or two)"
+    fi
+    run_step kernels python -m herding_planner.jit
+)
+say "$(tail -n 1 "$LOGDIR/kernels.log")"
 say "ready"

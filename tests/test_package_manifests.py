@@ -13,7 +13,8 @@ PYTHON_PACKAGES = sorted(p.parent.name for p in ROOT.glob("src/*/setup.py"))
 # rosdep keys of the third-party Python modules we import (Ubuntu 24.04's python3-* packages;
 # gudhi has none there: the README's pip step installs it).
 ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "shapely": "python3-shapely",
-               "gudhi": "python3-gudhi", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib"}
+               "gudhi": "python3-gudhi", "yaml": "python3-yaml", "matplotlib": "python3-matplotlib",
+               "numba": "python3-numba"}
 ROS_PACKAGES = {"rclpy", "std_msgs", "geometry_msgs", "visualization_msgs", "rosgraph_msgs", "builtin_interfaces",
                 "rcl_interfaces", "ament_index_python", "diagnostic_msgs", "herding_msgs", "herding_common",
                 "herding_planner", "herding_sheep_sim", "herding_bridge", "herding_bringup"}

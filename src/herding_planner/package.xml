@@ -3,7 +3,7 @@
 <package format="3">
   <name>herding_planner</name>
   <version>0.1.0</version>
-  <description>Planner for herding by caging: cage verification, cage acquisition, the RRT caging planner, the phase scheduler and the live cage monitor.</description>
+  <description>Planner for herding by caging: cage verification, cage acquisition, the RRT caging planner (its hot path compiled with numba), the phase scheduler and the live cage monitor.</description>
   <maintainer email="herding@example.org">Herding by caging maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -20,6 +20,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-shapely</exec_depend>
   <exec_depend>python3-gudhi</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>

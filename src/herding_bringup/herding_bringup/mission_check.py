@@ -1,9 +1,10 @@
 """Escapes, checked from a mission log with the caging core alone (no ROS).
 
 Independent of what the planner claims: every logged pose record is verified with
-verify_cage. From the first instant at which every sheep is caged (the cage is
-acquired) until the end, a sheep found outside every cage is an *escape* instant.
-The count is of such instants per sheep, and of sheep that ever escaped.
+verify_cage_reference (gudhi, not the planner's compiled kernel). From the first
+instant at which every sheep is caged (the cage is acquired) until the end, a sheep
+found outside every cage is an *escape* instant. The count is of such instants per
+sheep, and of sheep that ever escaped.
 """
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from herding_bringup.mission_log import MissionLog
-from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.caging.cage_verification import verify_cage_reference
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,7 @@ def check_escapes(log: MissionLog) -> EscapeCheck:
     for t, herders, sheep in zip(log.times, log.herders, log.sheep):
         if np.isnan(herders).any() or np.isnan(sheep).any():
             continue
-        report = verify_cage(herders, sheep)
+        report = verify_cage_reference(herders, sheep)
         checked += 1
         if caged_from is None:
             if not report.all_caged:

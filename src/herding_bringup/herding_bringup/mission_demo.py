@@ -34,6 +34,7 @@ from herding_bringup.node_processes import Processes, describe, executable, free
 from herding_bringup.simulation import params_file, simulation_nodes
 from herding_common.node_runner import catch_stop_signals
 from herding_common.phase import Phase, phase_name
+from herding_planner.jit import kernels_compiled, warm_up_kernels
 from herding_planner.planning.maps import map_from_spec
 from herding_sheep_sim.mocap import MocapFault
 from herding_sheep_sim.scenario import default_names
@@ -141,6 +142,18 @@ def _set_up_dds(args, out: pathlib.Path):
     return lock
 
 
+def _compile_kernels(quiet: bool) -> None:
+    """The planner's numba kernels, compiled here the first time on a machine (a minute
+    or two) rather than inside the planner node while the mission waits for it."""
+    if kernels_compiled():
+        return
+    if not quiet:
+        print("compiling the planner's kernels (once per machine; a minute or two) ...", flush=True)
+    seconds = warm_up_kernels()
+    if not quiet:
+        print(f"compiled in {seconds:.0f} s", flush=True)
+
+
 def run(args) -> dict:
     # Ctrl-C (or SIGTERM) ends the mission like the time limit does: the nodes stop, and
     # the log, the figures and the summary of what was done are still written.
@@ -151,6 +164,7 @@ def run(args) -> dict:
     out = args.output or pathlib.Path("output") / f"demo-{herding_map.name}-{stamp}"
     (out / "logs").mkdir(parents=True, exist_ok=True)
     lock = _set_up_dds(args, out)
+    _compile_kernels(args.quiet)
     procs = Processes(out / "logs")
     parameters = params_file()
     for node in simulation_nodes(args, local_bridges=args.bridges == "local"):

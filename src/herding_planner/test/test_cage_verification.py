@@ -7,7 +7,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
-from herding_planner.caging.cage_verification import is_caging, verify_cage
+from herding_planner.caging.cage_comparison import differences
+from herding_planner.caging.cage_verification import is_caging, verify_cage, verify_cage_reference
 from herding_planner.caging.potential import ExponentialPotential, InverseDistancePotential
 
 # --------------------------------------------------------------------------- the oracle
@@ -78,6 +79,8 @@ def configurations(draw):
 def test_verifier_agrees_with_the_raster_oracle(config):
     herders, sheep = config
     report = verify_cage(herders, sheep)
+    # The compiled path is checked against the raster, gudhi's path against it.
+    assert not differences(report, verify_cage_reference(herders, sheep))
     oracle = RasterOracle(herders, max_radius=float(np.max([s.distance for s in report.sheep])))
     tol = 3.0 * oracle.h
     for y, s in zip(sheep, report.sheep):

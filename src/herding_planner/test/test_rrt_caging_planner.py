@@ -97,7 +97,8 @@ def test_a_cpu_time_limit_counts_the_search_not_the_wait():
     time.sleep(0.3)
     assert capped()
     herding_map = shipped_map("lab_empty")
-    planner = CagingPlanner(herding_map, PlannerConfig(**{**LAB, "time_clock": "cpu", "time_limit": 0.05}))
+    # A limit shorter than the guidance path takes to plan: the search times out at once.
+    planner = CagingPlanner(herding_map, PlannerConfig(**{**LAB, "time_clock": "cpu", "time_limit": 1e-4}))
     result = planner.plan(herding_map.start_herders, herding_map.start_sheep)
     assert not result.success and "s of CPU" in result.reason
 

@@ -16,6 +16,12 @@ y's triangle closes at R^2 = the bottleneck (widest-path) value from that triang
 to the unbounded face, so one maximum-spanning-forest pass (Kruskal, descending)
 gives the optimal R for every triangle at once.
 
+Two paths compute it: gudhi's alpha complex (gudhi_holes.py, the reference, any team
+size) and a compiled kernel (compiled_cage.py) for up to 16 herders and 10 sheep, which
+``verify_cage`` uses wherever it applies; ``verify_cage_reference`` always takes the
+gudhi path (the independent judges use it). Both give the same verdicts, chains and
+margins (tests compare them on 100,000 configurations).
+
 Units: metres in, metres out; chain indices refer to the rows of ``herders``.
 """
 from __future__ import annotations
@@ -24,15 +30,24 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import gudhi
 import numpy as np
 from numpy.typing import ArrayLike
 
+from herding_planner.caging import compiled_cage as kernel
+from herding_planner.caging.cage_reasons import (
+    COLLINEAR_TEXT,
+    NO_HERDERS_TEXT,
+    ON_HERDER_TEXT,
+    ON_HOLE_BOUNDARY_TEXT,
+    ON_SEGMENT_TEXT,
+    OUTSIDE_HULL_TEXT,
+    too_close_text,
+    too_few_text,
+    uncaged,
+)
+from herding_planner.caging.gudhi_holes import hole_results
 from herding_planner.caging.points import as_points
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
-
-_OUTSIDE = -1  # the unbounded face in the dual graph
-_ON_EDGE = 1e-12  # relative distance below which a sheep counts as on a chain segment
 
 
 class SheepCage(NamedTuple):
@@ -75,259 +90,97 @@ class CageReport:
         return min(margins) if margins else math.nan
 
 
-class HoleComplex:
-    """The alpha filtration of a herder configuration, digested for hole look-ups.
-
-    Built once per configuration and reused for every sheep.
-    """
-
-    def __init__(self, herders: np.ndarray):
-        # Plain Python containers: for a handful of herders numpy's per-call overhead
-        # would dominate. gudhi lists every simplex's vertices in increasing order.
-        self.points = points = herders.tolist()
-        edge_weight: dict[tuple[int, int], float] = {}
-        triangles: list[tuple[int, int, int]] = []
-        sides: dict[tuple[int, int], list[int]] = {}
-        # Keep the tree referenced: gudhi's skeleton iterator does not, and reads freed memory.
-        simplex_tree = gudhi.AlphaComplex(points=herders).create_simplex_tree()
-        for simplex, value in simplex_tree.get_skeleton(2):
-            if len(simplex) == 2:
-                edge_weight[(simplex[0], simplex[1])] = value
-            elif len(simplex) == 3:
-                a, b, c = simplex
-                t = len(triangles)
-                # Dual graph: each Delaunay edge joins its two triangles, or its one
-                # triangle and the unbounded face.
-                for edge in ((a, b), (b, c), (a, c)):
-                    if edge in sides:
-                        sides[edge].append(t)
-                    else:
-                        sides[edge] = [t]
-                (ax, ay), (bx, by), (cx, cy) = points[a], points[b], points[c]
-                ccw = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) > 0
-                triangles.append((a, b, c) if ccw else (a, c, b))
-        self.edge_weight = edge_weight
-        self.triangles = triangles
-        self.across = {edge: (ts[0], ts[1] if len(ts) == 2 else _OUTSIDE) for edge, ts in sides.items()}
-        self.birth = self._hole_birth()
-
-    def _hole_birth(self) -> list[float]:
-        """Per triangle: the squared radius at which its hole is sealed off from outside."""
-        count = len(self.triangles)
-        outside = count                                   # the unbounded face's slot
-        parent = list(range(count + 1))
-        members = [[t] for t in range(count)] + [[]]
-        birth = [math.inf] * count
-        weight = self.edge_weight
-
-        def find(i: int) -> int:
-            while parent[i] != i:
-                parent[i] = parent[parent[i]]
-                i = parent[i]
-            return i
-
-        for edge in sorted(self.across, key=weight.__getitem__, reverse=True):
-            t1, t2 = self.across[edge]
-            r1, r2 = find(t1), find(outside if t2 == _OUTSIDE else t2)
-            if r1 == r2:
-                continue
-            root_out = find(outside)
-            if root_out == r1 or root_out == r2:
-                # This edge is the widest way out for every triangle of the other side.
-                sealed = r2 if r1 == root_out else r1
-                value = weight[edge]
-                for t in members[sealed]:
-                    birth[t] = value
-            parent[r1] = r2
-            members[r2] += members[r1]
-            members[r1] = []
-        return birth
-
-    def locate(self, y: tuple[float, float]) -> int:
-        """Index of a Delaunay triangle holding point y (its boundary included), or -1."""
-        x0, y0 = y
-        points = self.points
-        best, best_t = -math.inf, -1
-        for t, (a, b, c) in enumerate(self.triangles):
-            (ax, ay), (bx, by), (cx, cy) = points[a], points[b], points[c]
-            s1 = (bx - ax) * (y0 - ay) - (by - ay) * (x0 - ax)
-            s2 = (cx - bx) * (y0 - by) - (cy - by) * (x0 - bx)
-            s3 = (ax - cx) * (y0 - cy) - (ay - cy) * (x0 - cx)
-            if s1 >= 0 and s2 >= 0 and s3 >= 0:
-                return t
-            # Rounding can put a point on a shared edge outside both triangles: keep
-            # the nearest miss, scaled by the triangle's size.
-            worst = min(s1, s2, s3) / ((bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2 + (cy - ay) ** 2)
-            if worst > best:
-                best, best_t = worst, t
-        return best_t if best > -1e-12 else -1
-
-    def hole_boundary(self, triangle: int) -> tuple[set[int], list[list[int]]]:
-        """``triangle``'s hole at its birth: its triangles and its boundary cycles.
-
-        The cycles run counter-clockwise around the hole. Every triangle of the hole
-        has the same birth (its way out crosses the same rim), so they share the result.
-        """
-        level = self.birth[triangle]
-        hole = {triangle}
-        stack = [triangle]
-        while stack:
-            a, b, c = self.triangles[stack.pop()]
-            for u, v in ((a, b), (b, c), (c, a)):
-                edge = (u, v) if u < v else (v, u)
-                if self.edge_weight[edge] > level:
-                    t1, t2 = self.across[edge]
-                    for t in (t1, t2):
-                        if t != _OUTSIDE and t not in hole:
-                            hole.add(t)
-                            stack.append(t)
-        outgoing: dict[int, list[int]] = {}
-        for t in hole:
-            a, b, c = self.triangles[t]
-            for u, v in ((a, b), (b, c), (c, a)):
-                if self.edge_weight[(u, v) if u < v else (v, u)] <= level:
-                    outgoing.setdefault(u, []).append(v)
-        return hole, self._trace(outgoing)
-
-    def _trace(self, outgoing: dict[int, list[int]]) -> list[list[int]]:
-        # Walk the directed boundary edges (hole on the left). Where the hole pinches
-        # at a vertex, take the first edge clockwise from the way back, which keeps
-        # each walk on one lobe, so every cycle is a simple polygon.
-        cycles = []
-        points = self.points
-        while outgoing:
-            start = min(outgoing)
-            previous, current = None, start
-            cycle = []
-            while True:
-                cycle.append(current)
-                choices = outgoing[current]
-                if len(choices) == 1 or previous is None:
-                    nxt = choices[0]
-                else:
-                    cx, cy = points[current]
-                    back = math.atan2(points[previous][1] - cy, points[previous][0] - cx)
-                    nxt = min(choices, key=lambda w: (back - math.atan2(points[w][1] - cy, points[w][0] - cx))
-                              % (2 * math.pi) or 2 * math.pi)
-                choices.remove(nxt)
-                if not choices:
-                    del outgoing[current]
-                previous, current = current, nxt
-                if current == start:
-                    break
-            cycles.append(cycle)
-        return cycles
-
-
-def _inside_polygon(y, polygon) -> bool:
-    """Ray casting; a point on an edge may fall either way (the caller checks edges)."""
-    x0, y0 = y
-    inside = False
-    xj, yj = polygon[-1]
-    for xi, yi in polygon:
-        if (yi > y0) != (yj > y0) and x0 < xj + (y0 - yj) * (xi - xj) / (yi - yj):
-            inside = not inside
-        xj, yj = xi, yi
-    return inside
-
-
-def _distance_to_polygon_edges(y, polygon) -> float:
-    x0, y0 = y
-    best = math.inf
-    xj, yj = polygon[-1]
-    for xi, yi in polygon:
-        dx, dy = xi - xj, yi - yj
-        length2 = dx * dx + dy * dy
-        t = 0.0 if length2 == 0 else min(1.0, max(0.0, ((x0 - xj) * dx + (y0 - yj) * dy) / length2))
-        best = min(best, math.hypot(xj + t * dx - x0, yj + t * dy - y0))
-        xj, yj = xi, yi
-    return best
-
-
-def _canonical(cycle: list[int]) -> tuple[int, ...]:
-    k = cycle.index(min(cycle))
-    return tuple(cycle[k:] + cycle[:k])
-
 
 def verify_cage(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL) -> CageReport:
     """Which sheep the herders cage, and by which optimal chain (Algorithm 3).
 
     ``herders``: (n, 2) positions [m]; ``sheep``: (m, 2) positions [m]. Coincident
     herders count once (they induce the same potential); ``chain`` then names the
-    first of them. Raises ValueError for NaN/inf or wrongly shaped input.
+    first of them. Raises ValueError for NaN/inf or wrongly shaped input. Compiled for
+    up to 16 herders and 10 sheep, through gudhi above or where the kernel defers.
     """
+    # The planner's arrays skip as_points (the kernel checks finiteness itself).
+    herders = herders if _plain_points(herders) else as_points(herders, "herders")
+    sheep = sheep if _plain_points(sheep) else as_points(sheep, "sheep")
+    assert isinstance(herders, np.ndarray) and isinstance(sheep, np.ndarray)
+    if 3 <= herders.shape[0] <= kernel.MAX_HERDERS and sheep.shape[0] <= kernel.MAX_SHEEP:
+        try:
+            status, rows = kernel.verify_packed(herders, sheep)
+        except ZeroDivisionError:     # a degenerate case the kernel's checks missed: ask gudhi
+            status = kernel.FAILED
+        if status == kernel.CAGED:
+            return _compiled_report(rows.tolist(), potential)
+    return verify_cage_reference(herders, sheep, potential)
+
+
+def cage_margin(herders: np.ndarray, sheep: np.ndarray) -> tuple[bool, float]:
+    """(every sheep caged, smallest margin [m]): ``verify_cage``'s ``all_caged`` and
+    ``min_margin`` without the result objects, for the planner's float (n, 2) arrays."""
+    if 3 <= herders.shape[0] <= kernel.MAX_HERDERS and sheep.shape[0] <= kernel.MAX_SHEEP:
+        try:
+            caged, margin = kernel.min_cage_margin(herders, sheep)
+        except ZeroDivisionError:
+            margin = -math.inf
+        if margin != -math.inf:          # -inf: a case the kernel leaves to gudhi
+            return bool(caged), float(margin)
+    report = verify_cage_reference(herders, sheep)
+    return report.all_caged, report.min_margin
+
+
+def verify_cage_reference(herders: ArrayLike, sheep: ArrayLike,
+                          potential: DistancePotential = DEFAULT_POTENTIAL) -> CageReport:
+    """``verify_cage`` through gudhi's alpha complex only, for every team size."""
     herders = as_points(herders, "herders")
     sheep = as_points(sheep, "sheep")
     if len(herders) == 0:
-        return _report([_uncaged(math.inf, "there are no herders") for _ in sheep], potential)
+        return _report([uncaged(math.inf, NO_HERDERS_TEXT) for _ in sheep], potential)
     herder_list = herders.tolist()
-    distances = [min([math.dist(y, x) for x in herder_list]) for y in sheep.tolist()]
-
     unique_index = _distinct(herder_list)
+    sheep_list = sheep.tolist()
+    distances = [min([_distance(y, x) for x in herder_list]) for y in sheep_list]
     if len(unique_index) < 3:
-        why = (f"fewer than 3 herders ({len(herders)})" if len(herders) < 3
-               else f"fewer than 3 distinct herder positions ({len(unique_index)}; the rest coincide)")
-        return _report([_uncaged(d, why) for d in distances], potential)
-    complex_ = HoleComplex(herders if len(unique_index) == len(herders) else herders[unique_index])
-    if not complex_.triangles:
-        why = "the herders are collinear, so they enclose no region"
-        return _report([_uncaged(d, why) for d in distances], potential)
-
-    results = []
-    holes: dict[int, list[_Chain]] = {}   # boundary cycles, shared by every triangle of a hole
-    for y, d in zip(sheep.tolist(), distances):
-        t = complex_.locate(y) if d > 0.0 else -1
-        if d == 0.0:
-            results.append(_uncaged(d, "the sheep is on a herder"))
-        elif t < 0:
-            results.append(_uncaged(d, "the sheep is outside the herders' convex hull, "
-                                       "so no chain of herders surrounds it"))
-        else:
-            if t not in holes:
-                hole, cycles = complex_.hole_boundary(t)
-                holes.update(dict.fromkeys(hole, [_Chain(c, complex_.points, unique_index) for c in cycles]))
-            results.append(_judge(y, d, holes[t]))
+        why = too_few_text(len(herders), len(unique_index))
+        return _report([uncaged(d, why) for d in distances], potential)
+    distinct = herders if len(unique_index) == len(herders) else herders[unique_index]
+    results = hole_results(distinct, sheep_list, distances, unique_index)
+    if results is None:
+        return _report([uncaged(d, COLLINEAR_TEXT) for d in distances], potential)
     return _report(results, potential)
 
 
-class _Chain:
-    """One boundary cycle of a hole, measured once for every sheep in that hole."""
-
-    __slots__ = ("polygon", "width", "chain", "weakest")
-
-    def __init__(self, cycle: list[int], points: list, unique_index: list[int]):
-        self.polygon = [points[i] for i in cycle]
-        lengths = [math.dist(self.polygon[i - 1], self.polygon[i]) for i in range(len(cycle))]
-        longest = max(range(len(lengths)), key=lengths.__getitem__)   # segment (longest-1, longest)
-        self.width = lengths[longest] / 2.0
-        chain = [unique_index[i] for i in cycle]
-        self.chain = _canonical(chain)
-        self.weakest = (chain[longest - 1], chain[longest])
+_FLOAT = np.dtype(np.float64)
 
 
-def _judge(y, d, chains: list[_Chain]) -> tuple:
-    for g in chains:
-        if _inside_polygon(y, g.polygon):
-            break
-    else:
-        # Ray casting may put a point on an edge on either side; such a point is on a
-        # chain, where no cage can hold it.
-        for g in chains:
-            if _distance_to_polygon_edges(y, g.polygon) <= _ON_EDGE * (1.0 + d):
-                break
-        else:
-            return _uncaged(d, "the sheep is on the boundary of a hole of the herders' complex")
-    width = g.width
-    reason = ""
-    # A sheep on a chain segment is within half that segment of a herder, so margin <= 0:
-    # only then is the (costlier) on-segment test needed, for the reason.
-    if d <= width:
-        if _distance_to_polygon_edges(y, g.polygon) <= _ON_EDGE * (1.0 + width):
-            reason = "the sheep is on a segment of its caging chain"
-        else:
-            reason = (f"the sheep is as close to a herder (d = {d:.3g} m) as the chain's weakest point "
-                      f"(width {width:.3g} m) or closer, so its potential is not below the fence's")
-    return (d > width, g.chain, width, d, d - width, reason, g.weakest)
+def _plain_points(values) -> bool:
+    return (type(values) is np.ndarray and values.dtype == _FLOAT and values.ndim == 2
+            and values.shape[1] == 2)
+
+_TEXTS = {kernel.ON_HERDER: ON_HERDER_TEXT, kernel.OUTSIDE_HULL: OUTSIDE_HULL_TEXT,
+          kernel.ON_HOLE_BOUNDARY: ON_HOLE_BOUNDARY_TEXT, kernel.ON_SEGMENT: ON_SEGMENT_TEXT}
+
+
+def _distance(a, b) -> float:
+    # The kernel's formula, so both paths agree to the last bit.
+    dx, dy = a[0] - b[0], a[1] - b[1]
+    return math.sqrt(dx * dx + dy * dy)
+
+
+def _compiled_report(rows: list[list[float]], potential: DistancePotential) -> CageReport:
+    """The report from the kernel's rows (see compiled_cage.verify_packed)."""
+    results = []
+    for row in rows:
+        code, d = int(row[kernel.CODE]), row[kernel.DISTANCE]
+        length = int(row[kernel.CHAIN_LEN])
+        if not length:
+            results.append(uncaged(d, _TEXTS[code]))
+            continue
+        w = row[kernel.WIDTH]
+        reason = "" if code == kernel.CAGED else (
+            too_close_text(d, w) if code == kernel.TOO_CLOSE else _TEXTS[code])
+        chain = tuple(int(i) for i in row[kernel.CHAIN:kernel.CHAIN + length])
+        results.append((code == kernel.CAGED, chain, w, d, d - w, reason,
+                        (int(row[kernel.WEAK_A]), int(row[kernel.WEAK_B]))))
+    return _report(results, potential)
 
 
 def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
@@ -340,13 +193,13 @@ def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
     of_floats = getattr(potential, "of_floats", None)
     values = (of_floats(distances) if of_floats is not None
               else np.asarray(potential(np.array(distances, dtype=float)), dtype=float).tolist())
-    sheep = tuple(SheepCage(r[0], r[1], r[2], r[3], r[4], values[m + i], values[i], r[5], r[6])
-                  for i, r in enumerate(results))
+    # tuple.__new__: a NamedTuple's own constructor costs a Python call per sheep.
+    sheep = tuple([_new_tuple(SheepCage, (r[0], r[1], r[2], r[3], r[4], values[m + i], values[i], r[5], r[6]))
+                   for i, r in enumerate(results)])
     return CageReport(sheep, max(values[:m]) if m else math.nan)
 
 
-def _uncaged(d: float, reason: str) -> tuple:
-    return (False, (), math.nan, float(d), math.nan, reason, None)
+_new_tuple = tuple.__new__
 
 
 def _distinct(points: list) -> list[int]:

@@ -45,6 +45,7 @@ from herding_common.node_runner import run_node
 from herding_common.phase import MOVING_PHASES, phase_name
 from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
 from herding_common.subject_poses import SubjectPoses
+from herding_planner.jit import warm_up_kernels
 from herding_planner.mission.bridge_watch import BridgeWatch
 from herding_planner.mission.herder_watch import HerderWatch
 from herding_planner.mission.mission_record import MissionRecord, RecordedMission, RecordKeeper
@@ -102,6 +103,8 @@ class PlannerNode(Node):
         self.poses = SubjectPoses(names, p.pose_timeout, self.map.workspace.extent, frame_id=p.frame_id)
         self.lock = threading.RLock()
         self._shutting_down = False
+        # Compiled (once per machine) or loaded before any planning process starts.
+        self.get_logger().info(f"planning kernels ready in {warm_up_kernels():.1f} s")
         self.planning = BackgroundPlanner()
         self._published_sequence = -1
         self._phase_msg: Phase | None = None      # the last phase flag sent

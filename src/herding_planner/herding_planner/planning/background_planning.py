@@ -3,7 +3,8 @@
 The RRT caging planner is CPU-bound Python: run in a thread it holds the GIL for
 seconds and starves the node's executor (phase heartbeats, pose callbacks, the live
 monitor). Here each planning attempt runs in a child process forked from a
-"forkserver" that has the planning modules loaded already; the result comes back
+"forkserver" that has the planning modules and their compiled kernels loaded already
+(planning_worker.py); the result comes back
 through a pipe. :meth:`BackgroundPlanner.stop` ends an attempt that is no longer wanted.
 The child runs at a lower CPU priority (``PLANNING_NICENESS``): on a busy machine the
 node's control of the herders comes first, and the planning time limit counts the child's
@@ -24,7 +25,7 @@ from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerCo
 
 PLANNING_NICENESS = 10
 _CONTEXT = multiprocessing.get_context("forkserver")
-_CONTEXT.set_forkserver_preload([__name__])
+_CONTEXT.set_forkserver_preload(["herding_planner.planning.planning_worker"])
 
 
 def _plan(connection, herding_map, config, herders, sheep, fixed) -> None:
@@ -43,8 +44,8 @@ class BackgroundPlanner:
     def __init__(self):
         self._process = None
         self._connection = None
-        # Boot the forkserver now (it imports numpy, gudhi, shapely, scipy: seconds on a
-        # busy machine), not inside the first planning request.
+        # Boot the forkserver now (it imports numpy, gudhi, shapely, scipy and loads the
+        # kernels: seconds on a busy machine), not inside the first planning request.
         threading.Thread(target=forkserver.ensure_running, name="forkserver-boot", daemon=True).start()
 
     @property

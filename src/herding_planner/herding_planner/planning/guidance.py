@@ -51,12 +51,13 @@ class ClearanceGrid:
         # less, the bound this had, let moves past rounded corners by up to 3 mm.)
         rho = 0.5 * np.sqrt(2.0) * self.resolution
         self.safe_clearance = np.where(self.free, np.maximum(distance - 3.0 * rho, 0.0), 0.0)
-        # Where a move counts as nearing a wall, for sliding along it (a sampling heuristic).
-        self._wall_near = np.where(self.free, np.maximum(distance - 2.0 * rho, 0.0), 0.0)
+        # Where a move counts as nearing a wall, for sliding along it (a sampling heuristic;
+        # compiled_extension.slide), and which way is away from the nearest wall.
+        self.wall_near = np.where(self.free, np.maximum(distance - 2.0 * rho, 0.0), 0.0)
         gx, gy = np.gradient(self.clearance)
         norm = np.hypot(gx, gy)
         with np.errstate(invalid="ignore", divide="ignore"):
-            self._away = np.where(norm[..., None] > 0, np.stack([gx, gy], axis=-1) / norm[..., None], 0.0)
+            self.away = np.where(norm[..., None] > 0, np.stack([gx, gy], axis=-1) / norm[..., None], 0.0)
 
     def cell(self, points: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         ij = np.rint((np.asarray(points, dtype=float).reshape(-1, 2) - self.origin) / self.resolution).astype(int)
@@ -69,22 +70,6 @@ class ClearanceGrid:
     def safe_clearance_at(self, points: ArrayLike) -> np.ndarray:
         """A clearance [m] at each point such that the disc of that radius about it is free."""
         return self.safe_clearance[self.cell(points)]
-
-    def away_from_obstacles(self, points: ArrayLike) -> np.ndarray:
-        """Unit vectors (k, 2) pointing up the clearance, away from the nearest obstacle."""
-        return self._away[self.cell(points)]
-
-    def slide(self, starts: ArrayLike, ends: ArrayLike) -> np.ndarray:
-        """The moves starts -> ends with their components into nearby obstacles removed.
-
-        A herder blocked by a wall then slides along it instead of stopping.
-        """
-        starts = np.asarray(starts, dtype=float)
-        move = np.asarray(ends, dtype=float) - starts
-        away = self.away_from_obstacles(starts)
-        into = np.minimum(np.einsum("ij,ij->i", move, away), 0.0)
-        near = self._wall_near[self.cell(starts)] < np.linalg.norm(move, axis=1) + self.resolution
-        return starts + move - np.where(near, into, 0.0)[:, None] * away
 
     def centre_of(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
         return self.origin + np.stack([i, j], axis=-1) * self.resolution

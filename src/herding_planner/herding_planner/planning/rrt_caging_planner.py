@@ -48,17 +48,20 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import ArrayLike
 
-from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.caging.cage_verification import cage_margin, verify_cage
 from herding_planner.caging.points import as_points
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
 from herding_planner.caging.safe_moves import is_safe_step
+from herding_planner.planning import compiled_extension
+from herding_planner.planning import rrt_samplers as samplers
+from herding_planner.planning.compiled_search import BEST_PROGRESS, ITERATIONS, grow
 from herding_planner.planning.guidance import ClearanceGrid, guidance_path
 from herding_planner.planning.maps import HerdingMap
 from herding_planner.planning.planner_config import GOAL_TESTS, TIME_CLOCKS, VARIANTS, PlannerConfig, PlanResult
-from herding_planner.planning.rrt_samplers import GuidedSampler, PaperSampler
 from herding_planner.planning.rrt_tree import Deadline, SearchTree
 from herding_planner.planning.sheep_prediction import predict_sheep
-from herding_planner.planning.team_motion import closest_approach, last_free_configuration, motion_is_free
+from herding_planner.planning.team_motion import closest_approach, motion_is_free
+from herding_planner.planning.workspace import line_edges
 
 # The configuration and the result are this module's API too.
 __all__ = ["GOAL_TESTS", "TIME_CLOCKS", "VARIANTS", "CagingPlanner", "PlanResult", "PlannerConfig",
@@ -90,17 +93,6 @@ class CagingPlanner:
             return False
         return self.config.goal_test == "sheep" or bool(self.map.contains_goal(config).all())
 
-    def _new_vertex(self, tree: SearchTree, near: int, target: np.ndarray):
-        """AddVertex (Algorithm 6): (config, sheep, margin) if the edge is admissible, else None."""
-        c0 = tree.configs[near]
-        if self.fixed_herders.any():
-            target = np.where(self.fixed_herders[:, None], c0, target)
-        c1, _ = last_free_configuration(self.workspace, c0, target, grid=self.grid)   # LastBeforeCollision
-        checked = self._safe_and_caging(c0, tree.sheep[near], float(tree.margin[near]), c1)
-        if checked is None or tree.nearest(c1)[1] <= self._epsilon:
-            return None
-        return (c1, *checked)
-
     def _safe_and_caging(self, c0, f0, margin0: float, c1):
         """(sheep, margin) at c1 if c0 -> c1 is a safe move that ends in a cage, else None.
 
@@ -114,35 +106,31 @@ class CagingPlanner:
         if not is_safe_step(margin0 - self.config.step_slack, eps_r, eps_s):
             return None
         f1 = predict_sheep(f0, c0, c1, self._relaxation, self.config.sheep_spacing)
-        report = verify_cage(c1, f1, self.config.potential)
-        if not report.all_caged or report.min_margin < self._floor:
+        caged, margin = cage_margin(c1, f1)
+        if not caged or margin < self._floor:
             return None
-        return f1, report.min_margin
+        return f1, margin
 
     # ------------------------------------------------------------------ actions
 
     def _max_step(self, margin: float) -> float:
         """The largest herder displacement a step from a node of this margin may use."""
-        ratio = self.config.sheep_speed / self.config.herder_speed
-        return self.config.step_fraction * max(margin - self.config.step_slack, 0.0) / (2.0 + ratio)
+        return float(compiled_extension.max_step(margin, self._kernel_params()))
 
-    def _best_action(self, c_near, c_rand, margin) -> np.ndarray:
-        """Per herder the discretised move (direction k * delta_phi, length m * delta_d) closest to c_rand."""
-        cfg = self.config
-        delta_d = self._max_step(margin) / cfg.magnitudes
-        wanted = c_rand - c_near
-        angle = np.arctan2(wanted[:, 1], wanted[:, 0])
-        k = np.rint(angle / (2 * np.pi / cfg.directions))
-        m = np.clip(np.rint(np.linalg.norm(wanted, axis=1) / delta_d), 0, cfg.magnitudes)
-        phi = k * 2 * np.pi / cfg.directions
-        return c_near + (m * delta_d)[:, None] * np.c_[np.cos(phi), np.sin(phi)]
-
-    def _random_action(self, c_near, margin, rng) -> np.ndarray:
-        cfg = self.config
-        delta_d = self._max_step(margin) / cfg.magnitudes
-        phi = rng.integers(0, cfg.directions, len(c_near)) * 2 * np.pi / cfg.directions
-        m = rng.integers(0, cfg.magnitudes + 1, len(c_near))
-        return c_near + (m * delta_d)[:, None] * np.c_[np.cos(phi), np.sin(phi)]
+    def _kernel_params(self) -> np.ndarray:
+        """The search's settings as compiled_extension.extend() takes them."""
+        cfg, grid, x = self.config, self.grid, compiled_extension
+        params = np.zeros(x.PARAMS)
+        params[x.RHO], params[x.DIRECTIONS], params[x.MAGNITUDES] = cfg.rho, cfg.directions, cfg.magnitudes
+        params[x.STEP_FRACTION], params[x.STEP_SLACK] = cfg.step_fraction, cfg.step_slack
+        params[x.SPEED_RATIO] = cfg.sheep_speed / cfg.herder_speed
+        params[x.FLOOR] = getattr(self, "_floor", 0.0)
+        params[x.EPSILON] = getattr(self, "_epsilon", 0.0)
+        params[x.RELAXATION] = getattr(self, "_relaxation", 0.0)
+        params[x.SPACING], params[x.RADIUS] = cfg.sheep_spacing, self.workspace.robot_radius
+        params[x.ORIGIN_X], params[x.ORIGIN_Y], params[x.RESOLUTION] = grid.origin[0], grid.origin[1], grid.resolution
+        params[x.SLIDE] = 1.0 if cfg.variant == "guided" else 0.0
+        return params
 
     # ------------------------------------------------------------------ planning
 
@@ -215,48 +203,30 @@ class CagingPlanner:
                 return replace(self._failure("goal unreachable: no free path for the flock to the goal region",
                                              started), unreachable=True)
 
-        tree = SearchTree(len(herders), len(sheep))
+        # Buckets of node centroids a few epsilon wide, at least 1/400 of the map across.
+        extent = self.workspace.extent
+        cell = max(self._epsilon, max(extent[2] - extent[0], extent[3] - extent[1]) / 400.0)
+        tree = SearchTree(len(herders), len(sheep), extent, cell)
         if self.releasing:     # "progress": how near the free herders are to caging alone
-            progress = lambda c, s: _free_cage_score(c, s, self.fixed_herders, cfg.potential)  # noqa: E731
+            progress_kind = compiled_extension.RELEASE_PROGRESS
+            start_progress = compiled_extension.release_score(herders, sheep, self.fixed_herders)
         elif path is not None:
-            progress = lambda c, s: float(path.progress(s.mean(axis=0))[0])  # noqa: E731
+            progress_kind = compiled_extension.PATH_PROGRESS
+            start_progress = compiled_extension.path_progress(sheep, path.points, path.arclength)
         else:
-            progress = lambda c, s: 0.0  # noqa: E731
-        tree.add(herders, sheep, -1, report.min_margin, progress(herders, sheep))
+            progress_kind = compiled_extension.NO_PROGRESS
+            start_progress = 0.0
+        tree.add(herders, sheep, -1, report.min_margin, start_progress)
         if self._in_goal(herders, sheep):
             return self._result(tree, 0, started, 0)
 
-        sampler = GuidedSampler(self, path) if path is not None else PaperSampler(self)
         connect = cfg.connect_steps if cfg.variant == "guided" else 1
-        iterations = 0
-        best_progress, improved_at = 0.0, 0
+        search = _Search(self, tree, path, progress_kind, connect)
         while not out_of_time() and tree.size < cfg.max_nodes:
-            iterations += 1
-            # While the flock makes no headway, explore more (the paper's samplers) and
-            # from a wider band of the tree.
-            stalled = iterations - improved_at
-            guidance = cfg.guidance if stalled < 300 else 0.5 * cfg.guidance
-            self.band = self.diameter * (1.0 + stalled / 300.0)
-            c_rand = sampler.choose(tree, rng, guidance)
-            near, _ = tree.nearest(c_rand)
-            for _ in range(connect):                          # Extend (Algorithm 5)
-                margin = float(tree.margin[near])
-                if rng.random() < cfg.rho:
-                    target = self._random_action(tree.configs[near], margin, rng)
-                else:
-                    target = self._best_action(tree.configs[near], c_rand, margin)
-                vertex = self._new_vertex(tree, near, target)
-                if vertex is None and path is not None:
-                    # Guided: herders blocked by a wall slide along it instead.
-                    vertex = self._new_vertex(tree, near, self.grid.slide(tree.configs[near], target))
-                if vertex is None:
-                    break
-                c_new, f_new, m_new = vertex
-                near = tree.add(c_new, f_new, near, m_new, progress(c_new, f_new))
-                if tree.progress[near] > best_progress + 1e-9:
-                    best_progress, improved_at = float(tree.progress[near]), iterations
-                if self._in_goal(c_new, f_new):
-                    return self._result(tree, near, started, iterations)
+            goal = search.batch(rng)
+            if goal >= 0 and self._in_goal(tree.configs[goal], tree.sheep[goal]):
+                return self._result(tree, goal, started, search.iterations)
+        iterations = search.iterations
         reason = f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)"
         if path is None or self.releasing:
             return self._failure(reason, started, iterations, tree.size)
@@ -291,7 +261,8 @@ class CagingPlanner:
 
         From each kept node, jump to the farthest of a few later nodes whose direct
         edge passes the checks, with the sheep predicted along the new path. If even
-        the next node fails under the new predictions, the original path is kept.
+        the next node fails under the new predictions, or they leave the flock outside
+        the goal at the end, the original path is kept.
         """
         keep = [(configs[0], sheep[0], margins[0])]
         i, last = 0, len(configs) - 1
@@ -308,6 +279,9 @@ class CagingPlanner:
                     break
             else:
                 return configs, sheep, margins
+        if not self._in_goal(keep[-1][0], keep[-1][1]):
+            # The new predictions leave the flock short of the goal: keep the found path.
+            return configs, sheep, margins
         return (np.array([k[0] for k in keep]), np.array([k[1] for k in keep]),
                 np.array([k[2] for k in keep]))
 
@@ -340,10 +314,53 @@ def fixed_herders_released(herders: ArrayLike, sheep: ArrayLike, fixed: ArrayLik
     return bool(np.all(to_fixed > np.array([c.distance for c in report.sheep])))
 
 
-def _free_cage_score(herders, sheep, fixed, potential) -> float:
-    """How near the free herders are to caging the flock alone: their cage's smallest
-    margin over the sheep (a sheep they do not cage scores its margin if it sits in a
-    hole, else -1)."""
-    report = verify_cage(herders[~fixed], sheep, potential)
-    return min((c.margin if math.isfinite(c.margin) else -1.0) for c in report.sheep)
+class _Search:
+    """One planning attempt's compiled search: its settings and state between batches."""
 
+    BATCH = 32      # iterations per compiled call; the time limit is checked between calls
+
+    def __init__(self, planner: CagingPlanner, tree: SearchTree, path, progress_kind: int, connect: int):
+        cfg, grid = planner.config, planner.grid
+        self.planner, self.tree, self.connect = planner, tree, connect
+        self.guided = path is not None
+        self.progress_kind = progress_kind
+        self.path_points = path.points if path is not None else np.zeros((1, 2))
+        self.path_arclength = path.arclength if path is not None else np.zeros(1)
+        if planner.releasing:
+            self.goal_kind = compiled_extension.GOAL_RELEASE
+        else:
+            self.goal_kind = compiled_extension.GOAL_SHEEP if cfg.goal_test == "sheep" else compiled_extension.GOAL_ALL
+        self.goal_edges = line_edges(planner.map.goal.boundary)
+        self.params = planner._kernel_params()
+        sampling = np.zeros(samplers.SETTINGS)
+        sampling[samplers.DIAMETER], sampling[samplers.TRANSLATION] = planner.diameter, planner.translation
+        sampling[samplers.GUIDANCE], sampling[samplers.RELEASING] = cfg.guidance, float(planner.releasing)
+        sampling[samplers.ROBOT_RADIUS] = planner.workspace.robot_radius
+        sampling[samplers.ORIGIN_X], sampling[samplers.ORIGIN_Y] = grid.origin
+        sampling[samplers.RESOLUTION] = grid.resolution
+        self.sampling = sampling
+        self.state = np.zeros(3)       # compiled_search: iterations, best progress, improved at
+        self.draws = samplers.draws_per_sample(tree.n)
+
+    @property
+    def iterations(self) -> int:
+        return int(self.state[ITERATIONS])
+
+    @property
+    def best_progress(self) -> float:
+        return float(self.state[BEST_PROGRESS])
+
+    def batch(self, rng: np.random.Generator) -> int:
+        """Run one batch of iterations; returns a node that may be in the goal, or -1."""
+        p, tree, cfg, grid = self.planner, self.tree, self.planner.config, self.planner.grid
+        batch, connect, n = self.BATCH, self.connect, tree.n
+        tree.reserve(batch * connect)
+        tree.size, goal = grow(
+            tree.configs, tree.sheep, tree.parent, tree.margin, tree.progress, tree.bucket_heads, tree.following,
+            tree.bucket_shape, tree.size, cfg.max_nodes, self.state, rng.random((batch, self.draws)),
+            rng.standard_normal(batch), rng.random((batch, connect)),
+            rng.integers(0, cfg.directions, (batch, connect, n)),
+            rng.integers(0, cfg.magnitudes + 1, (batch, connect, n)), self.guided, p.fixed_herders,
+            p.workspace.walls, grid.safe_clearance, grid.away, grid.wall_near, grid.clearance, self.path_points,
+            self.path_arclength, self.progress_kind, self.goal_edges, self.goal_kind, self.params, self.sampling)
+        return int(goal)

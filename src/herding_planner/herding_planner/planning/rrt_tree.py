@@ -1,40 +1,63 @@
-"""The search tree of the RRT caging planner, in flat numpy buffers for vectorised
-nearest-neighbour queries, and the deadline of one planning attempt."""
+"""The search tree of the RRT caging planner, in flat numpy buffers for compiled
+nearest-node queries (compiled_tree.py), and the deadline of one planning attempt."""
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 
+from herding_planner.planning.compiled_tree import any_within, bucket_insert, nearest_filed
+
 
 class SearchTree:
-    """Nodes in flat numpy buffers, for vectorised nearest-neighbour queries."""
+    """Nodes in flat numpy buffers, for compiled nearest-node queries.
 
-    def __init__(self, n: int, m: int, capacity: int = 1024):
+    ``extent`` (xmin, ymin, xmax, ymax) [m] and ``cell`` [m] lay out the buckets of
+    node centroids (compiled_tree.any_within); centroids outside the extent share its
+    border cells.
+    """
+
+    def __init__(self, n: int, m: int, extent: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0),
+                 cell: float = 0.05, capacity: int = 1024):
         self.n, self.m, self.size = n, m, 0
         self.configs = np.empty((capacity, n, 2))
         self.sheep = np.empty((capacity, m, 2))
         self.parent = np.empty(capacity, dtype=np.int64)
         self.margin = np.empty(capacity)
         self.progress = np.empty(capacity)
+        self.following = np.full(capacity, -1, dtype=np.int64)
+        xmin, ymin, xmax, ymax = extent
+        cells_x, cells_y = int((xmax - xmin) / cell) + 1, int((ymax - ymin) / cell) + 1
+        self.bucket_shape = np.array([xmin, ymin, cell, cells_x, cells_y], dtype=float)
+        self.bucket_heads = np.full(cells_x * cells_y, -1, dtype=np.int64)
 
-    def add(self, config, sheep, parent: int, margin: float, progress: float) -> int:
-        if self.size == len(self.parent):
+    def reserve(self, extra: int) -> None:
+        """Room for ``extra`` more nodes (the compiled extension writes into the buffers)."""
+        while self.size + extra > len(self.parent):
             grow = lambda a: np.concatenate([a, np.empty_like(a)])  # noqa: E731
             self.configs, self.sheep = grow(self.configs), grow(self.sheep)
             self.parent, self.margin, self.progress = grow(self.parent), grow(self.margin), grow(self.progress)
+            self.following = grow(self.following)
+
+    def add(self, config, sheep, parent: int, margin: float, progress: float) -> int:
+        self.reserve(1)
         k = self.size
         self.configs[k], self.sheep[k] = config, sheep
         self.parent[k], self.margin[k], self.progress[k] = parent, margin, progress
+        bucket_insert(self.bucket_heads, self.following, self.bucket_shape, self.configs, k)
         self.size += 1
         return k
 
+    def any_within(self, config, radius: float) -> bool:
+        """Is some node within ``radius`` [m] of ``config`` (configuration distance)?"""
+        return bool(any_within(self.bucket_heads, self.following, self.bucket_shape, self.configs,
+                               np.ascontiguousarray(config, dtype=float), radius))
+
     def nearest(self, config) -> tuple[int, float]:
-        diff = self.configs[:self.size] - config
-        d2 = np.einsum("kij,kij->k", diff, diff)
-        k = int(np.argmin(d2))
-        return k, float(math.sqrt(d2[k]))
+        """(index, configuration distance [m]) of the node nearest to ``config``."""
+        k, distance = nearest_filed(self.bucket_heads, self.following, self.bucket_shape, self.configs,
+                                    np.ascontiguousarray(config, dtype=float))
+        return int(k), float(distance)
 
     def branch(self, k: int) -> list[int]:
         chain = [k]

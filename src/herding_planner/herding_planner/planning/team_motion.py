@@ -5,6 +5,9 @@ All herders move at once, each on the straight segment from its position in c0 t
 its position in c1, parameterised by s in [0, 1]. A motion is free when every herder
 disc stays in the workspace's free space and no two herders come closer than two
 robot radii at any s. Positions in metres, arrays (n, 2).
+
+The planner's tests run compiled (compiled_motion.py, exact against the wall edges);
+``motion_is_free_reference`` is the same rule through shapely, for the judges.
 """
 from __future__ import annotations
 
@@ -13,10 +16,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from herding_planner.planning import compiled_motion
 from herding_planner.planning.workspace import Workspace
 
 if TYPE_CHECKING:
     from herding_planner.planning.guidance import ClearanceGrid
+
+_NO_GRID = (np.zeros((0, 0)), 0.0, 0.0, 1.0)
 
 
 @lru_cache(maxsize=32)
@@ -40,22 +46,26 @@ def closest_approach(c0: np.ndarray, c1: np.ndarray, s_max: float = 1.0) -> floa
     return float(np.sqrt(np.min(np.einsum("ij,ij->i", closest, closest))))
 
 
+def _grid_arrays(grid: ClearanceGrid | None) -> tuple[np.ndarray, float, float, float]:
+    if grid is None:
+        return _NO_GRID
+    return grid.safe_clearance, float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
+
+
+def _points(c: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(c, dtype=float)
+
+
 def motion_is_free(workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid: ClearanceGrid | None = None) -> bool:
     """Is the whole straight-line team motion c0 -> c1 collision-free?
 
     c0 must itself be free (the planner's tree nodes are). Herders that stay put need
-    no check. With a :class:`~herding_planner.planning.guidance.ClearanceGrid`, a herder whose
-    whole move lies within the safe clearance at its start is
-    free without asking shapely; every other moving herder's segment must lie in the
-    free space.
+    no check. With a :class:`~herding_planner.planning.guidance.ClearanceGrid`, a herder
+    whose whole move lies within the safe clearance at its start is free without a wall
+    test.
     """
-    step = np.linalg.norm(c1 - c0, axis=1)
-    moving = step > 0
-    if grid is not None and moving.any():
-        moving &= grid.safe_clearance_at(c0) < step
-    if moving.any() and not workspace.lines_free(c0[moving], c1[moving]).all():
-        return False
-    return closest_approach(c0, c1) >= 2.0 * workspace.robot_radius
+    return bool(compiled_motion.motion_free(_points(c0), _points(c1), workspace.walls, workspace.robot_radius,
+                                            *_grid_arrays(grid)))
 
 
 def last_free_configuration(workspace: Workspace, c0: np.ndarray, c1: np.ndarray,
@@ -65,13 +75,13 @@ def last_free_configuration(workspace: Workspace, c0: np.ndarray, c1: np.ndarray
     s = 1 when the whole motion is free, 0 when not even a small step is (c = c0).
     Found by bisection on s, ``iterations`` halvings (s to within 2**-iterations).
     """
-    if motion_is_free(workspace, c0, c1, grid):
-        return c1, 1.0
-    lo, hi = 0.0, 1.0
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        if motion_is_free(workspace, c0, c0 + mid * (c1 - c0), grid):
-            lo = mid
-        else:
-            hi = mid
-    return c0 + lo * (c1 - c0), lo
+    c, s = compiled_motion.last_free(_points(c0), _points(c1), workspace.walls, workspace.robot_radius,
+                                     *_grid_arrays(grid), iterations)
+    return c, float(s)
+
+
+def motion_is_free_reference(workspace: Workspace, c0: np.ndarray, c1: np.ndarray) -> bool:
+    """``motion_is_free`` through shapely (no grid, no compiled code): for the judges."""
+    if not workspace.segments_free(c0, c1).all():
+        return False
+    return closest_approach(c0, c1) >= 2.0 * workspace.robot_radius

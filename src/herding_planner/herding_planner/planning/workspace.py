@@ -1,17 +1,22 @@
 """The planar workspace: bounds, polygonal obstacles and the herders' footprint.
 
 Herders are discs of radius ``robot_radius``; a herder position is free when the
-disc lies inside the bounds and touches no obstacle, i.e. when the centre lies in
-the bounds shrunk by the radius minus the obstacles grown by it. Growing a polygon
-rounds its corners with polygonal arcs whose corners lie on the circle, so the chords
-between them cut inside it: the grown shape would let a centre come closer than the
-radius (0.15 mm for a 12 cm robot at obstacle corners). GEOS divides an arc into
-``round(angle / quantum)`` equal steps, quantum = pi / (2 quad_segs), so one step spans
-at most 1.5 quanta; polygons are therefore grown by ``r / cos(1.5 quantum / 2)``, which
-puts every chord outside the circle of radius r: the free-space test is conservative,
-never closer than the radius, and straight edges keep 0.33 mm extra. Straight motions
-are checked by sweeping the disc along the segment. Coordinates in metres in the
-world frame. Geometry is shapely 2, vectorised over arrays of points and segments.
+disc lies inside the bounds and touches no obstacle (touching counts as free). The
+test is exact: the centre lies inside the bounds, outside every obstacle, and at least
+the radius from every wall edge (``walls``: the edges of the obstacles' union and of
+the bounds). A straight motion is free when its start is and the segment keeps the
+radius from every wall edge. The planner's compiled test (compiled_motion.py) is the
+same with a margin of 1e-9 relative, so whatever it admits passes this one.
+
+``free`` is the free space as one polygon, for grids and drawings: the bounds shrunk
+and the obstacles grown by the radius. Growing a polygon rounds its corners with arcs
+whose chords cut inside the circle; GEOS divides an arc into ``round(angle / quantum)``
+steps, quantum = pi / (2 quad_segs), so one step spans at most 1.5 quanta, and growing
+by ``r / cos(1.5 quantum / 2)`` puts every chord outside the circle: ``free`` lies
+inside the exact free space (0.33 mm inside it along straight edges for r = 12 cm), so
+anything derived from it (the clearance grid's safe bound) errs on the safe side.
+Coordinates in metres in the world frame. Geometry is shapely 2, vectorised over
+arrays of points and segments.
 """
 from __future__ import annotations
 
@@ -36,6 +41,9 @@ class Workspace:
     obstacles: tuple[Polygon, ...] = ()
     robot_radius: float = 0.12
     free: BaseGeometry = field(init=False, repr=False, compare=False)
+    walls: np.ndarray = field(init=False, repr=False, compare=False)      # (E, 4): x0, y0, x1, y1
+    _region: BaseGeometry = field(init=False, repr=False, compare=False)  # bounds minus obstacles
+    _wall_lines: BaseGeometry = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         non_negative(self.robot_radius, "robot_radius")
@@ -52,6 +60,14 @@ class Workspace:
             raise ValueError("the workspace has no free space for a herder of this radius")
         shapely.prepare(free)
         object.__setattr__(self, "free", free)
+        obstacles = shapely.union_all(self.obstacles) if self.obstacles else None
+        region = self.bounds.difference(obstacles) if obstacles is not None else self.bounds
+        wall_lines = shapely.union_all([self.bounds.boundary] + ([obstacles.boundary] if obstacles else []))
+        shapely.prepare(region)
+        shapely.prepare(wall_lines)
+        object.__setattr__(self, "_region", region)
+        object.__setattr__(self, "_wall_lines", wall_lines)
+        object.__setattr__(self, "walls", line_edges(wall_lines))
 
     @classmethod
     def rectangle(cls, xmin: float, ymin: float, xmax: float, ymax: float,
@@ -73,7 +89,10 @@ class Workspace:
     def points_free(self, points: ArrayLike) -> np.ndarray:
         """Per point: may a herder stand there (touching an obstacle counts as free)? (bool array)"""
         pts = as_points(points, "points")
-        return shapely.intersects_xy(self.free, pts[:, 0], pts[:, 1]) if len(pts) else np.zeros(0, bool)
+        if not len(pts):
+            return np.zeros(0, bool)
+        inside = shapely.intersects_xy(self._region, pts[:, 0], pts[:, 1])
+        return inside & (shapely.distance(self._wall_lines, shapely.points(pts)) >= self.robot_radius)
 
     def segments_free(self, starts: ArrayLike, ends: ArrayLike) -> np.ndarray:
         """Per segment: can a herder drive straight from start to end? (bool array)"""
@@ -91,4 +110,16 @@ class Workspace:
 
     def lines_free(self, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
         """Per segment (float (k, 2) arrays, start != end, no checks): inside the free space?"""
-        return shapely.covers(self.free, shapely.linestrings(np.stack([starts, ends], axis=1)))
+        lines = shapely.linestrings(np.stack([starts, ends], axis=1))
+        return shapely.covers(self._region, lines) & (shapely.distance(self._wall_lines, lines) >= self.robot_radius)
+
+
+def line_edges(lines: BaseGeometry) -> np.ndarray:
+    """The straight edges (E, 4) of a (multi)line geometry: x0, y0, x1, y1 [m]."""
+    parts = shapely.get_parts(lines)
+    edges = []
+    for part in parts:
+        xy = shapely.get_coordinates(part)
+        if len(xy) > 1:
+            edges.append(np.hstack([xy[:-1], xy[1:]]))
+    return np.ascontiguousarray(np.vstack(edges)) if edges else np.zeros((0, 4))
