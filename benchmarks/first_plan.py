@@ -2,12 +2,13 @@
 from the start, and if not, how far did the flock get?
 
     scripts/run_benchmark.sh first_plan [--map lab_clutter] [--herders 6] [--sheep 3]
-        [--time-limit 10] [--seeds 0 1 2]
+        [--max-nodes 20000] [--seeds 0 1 2]
 
 The start is the campaign's and the demo's (scenario.default_start: a regular ring of
 herders of 0.75 m radius about the sheep, which stand 0.3 m apart); the planner settings
-are the planner node's defaults (10 s of CPU, margin floor 0.12 m, sheep spacing 0.3 m, the
-mission's step slack). One attempt per seed, in this process; prints per seed whether it
+are the planner node's defaults (margin floor 0.12 m, sheep spacing 0.3 m, the mission's
+step slack), with a node budget per attempt (node_budget.py; ``--max-nodes 0`` for the
+node's 10 s of CPU). One attempt per seed, in this process; prints per seed whether it
 found a path, the CPU time it took, and (on a time-out) how far along the flock's guidance
 path the most advanced cage of the search got. For questions such as "is it the time limit
 or the team size" without running whole closed-loop missions.
@@ -22,6 +23,7 @@ from herding_planner.mission.phase_scheduler import MissionConfig, MissionSchedu
 from herding_planner.planning.maps import map_from_spec
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_sheep_sim.scenario import default_start
+from node_budget import add_budget_argument, limits
 
 
 def parse_args():
@@ -29,7 +31,8 @@ def parse_args():
     parser.add_argument("--map", default="lab_clutter")
     parser.add_argument("--herders", type=int, default=6)
     parser.add_argument("--sheep", type=int, default=3)
-    parser.add_argument("--time-limit", type=float, default=10.0, help="CPU seconds per attempt")
+    parser.add_argument("--time-limit", type=float, default=10.0, help="CPU seconds per attempt with --max-nodes 0")
+    add_budget_argument(parser)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--min-cage-margin", type=float, default=0.12, help="[m], as the planner node's")
     return parser.parse_args()
@@ -41,13 +44,14 @@ def main() -> int:
     herders, sheep = default_start(herding_map, args.herders, args.sheep)
     mission = MissionConfig()
     scheduler = MissionScheduler(herding_map, args.herders, mission)   # its planning map and slack
-    print(f"{args.map}: {args.herders} herders, {args.sheep} sheep, {args.time_limit:g} s of CPU per attempt")
+    budget = f"{args.max_nodes} nodes" if args.max_nodes else f"{args.time_limit:g} s of CPU"
+    print(f"{args.map}: {args.herders} herders, {args.sheep} sheep, {budget} per attempt")
     found = 0
     for seed in args.seeds:
         planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
-            herder_speed=mission.herder_speed, sheep_speed=mission.sheep_speed, time_limit=args.time_limit,
-            time_clock="cpu", seed=seed, sheep_spacing=0.3, min_margin=args.min_cage_margin,
-            step_slack=scheduler.plan_slack))
+            herder_speed=mission.herder_speed, sheep_speed=mission.sheep_speed,
+            **limits(args.max_nodes, args.time_limit), time_clock="cpu", seed=seed, sheep_spacing=0.3,
+            min_margin=args.min_cage_margin, step_slack=scheduler.plan_slack))
         started = time.process_time()
         result = planner.plan(herders, sheep)
         cpu = time.process_time() - started

@@ -2,6 +2,7 @@
 
     scripts/run_benchmark.sh offline_mission [--map lab_narrow_passage] [--herders 6]
         [--sheep 2] [--mode wander] [--seed 0] [--fail HERDER:TIME] [--time-limit 1500]
+        [--max-nodes 20000]
 
 The same modules the nodes run -- the phase scheduler, the RRT caging planner (in this
 process, one attempt at a time), the simulated world and the sheep models -- stepped
@@ -10,7 +11,8 @@ the bridge's controller (waypoint_control.py: proportional, capped at v_r, its a
 tolerance included), without its DDS round trip, mocap latency or clock.
 ``--fail k:t`` declares herder k failed at t seconds (it stops where it is). Prints the
 mission's events and a summary; much faster than the demo, but not a replacement for it:
-nothing here goes over DDS, and timing is ideal.
+nothing here goes over DDS, and timing is ideal. Each planning attempt has a node budget
+(node_budget.py), so a seed gives the same mission on every run and machine.
 """
 from __future__ import annotations
 
@@ -29,6 +31,7 @@ from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerCo
 from herding_sheep_sim.scenario import default_names, default_start
 from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
+from node_budget import add_budget_argument, limits
 
 DT = 0.05          # [s]
 
@@ -44,9 +47,7 @@ def parse_args():
     parser.add_argument("--min-cage-margin", type=float, default=0.12, help="[m], as the planner node's")
     parser.add_argument("--fail", default="", metavar="HERDER:TIME", help="declare herder HERDER failed at TIME s")
     parser.add_argument("--time-limit", type=float, default=1500.0, help="simulated seconds")
-    parser.add_argument("--max-nodes", type=int, default=None,
-                        help="a node budget per planning attempt instead of 10 s of wall time: the same seed then "
-                             "gives the same mission on every run and machine")
+    add_budget_argument(parser)
     return parser.parse_args()
 
 
@@ -80,7 +81,7 @@ def main() -> int:
         if request is not None:
             planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
                 herder_speed=config.herder_speed, sheep_speed=config.sheep_speed,
-                time_limit=10.0 if args.max_nodes is None else 1e9, max_nodes=args.max_nodes or 500_000,
+                **limits(args.max_nodes, 10.0),
                 seed=args.seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=args.min_cage_margin,
                 step_slack=scheduler.plan_slack))
             scheduler.accept_plan(planner.plan(*request, release_fixed=True), t)

@@ -2,9 +2,11 @@
 """Reproduce the paper's Tables 2 and 3 (RRT caging planner), ours beside the baseline.
 
 The authors' statistics mode: random start formations of n = 4..7 herders (see
-herding_planner/statistics_mode.py) with one sheep (--sheep 2 or 3 for the variant), 30 s time
-limit per run, goal test "every sheep and every herder inside the goal rectangle",
-v_s = v_r (their 3 eps_r safety rule). Environments come from shared/envs.
+herding_planner/statistics_mode.py) with one sheep (--sheep 2 or 3 for the variant), goal
+test "every sheep and every herder inside the goal rectangle", v_s = v_r (their 3 eps_r
+safety rule). Environments come from shared/envs. Each run has a node budget
+(``--max-nodes``, default 200,000: the same table on every run and machine), or with
+``--max-nodes 0`` the paper's 30 s of wall time.
 
 * Table 2: narrow_passage_90deg_<p>, gaps 10, 9, 8, 7, 6 (rows 1.0 ... 0.6),
   goal [-50, -20, -30, 0].
@@ -30,6 +32,7 @@ import numpy as np
 from herding_planner.planning.maps import load_benchmark_environment
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_planner.planning.statistics_mode import random_start
+from node_budget import UNBOUNDED_NODES, add_budget_argument
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TEAM_SIZES = (4, 5, 6, 7)
@@ -51,19 +54,20 @@ TABLE3 = {  # goal: (rectangle, paper's (time, success) per team size)
 _planners: dict = {}
 
 
-def _planner(env_file: str, goal: tuple, variant: str) -> CagingPlanner:
-    key = (env_file, goal, variant)
+def _planner(env_file: str, goal: tuple, variant: str, max_nodes: int) -> CagingPlanner:
+    key = (env_file, goal, variant, max_nodes)
     if key not in _planners:
         herding_map = load_benchmark_environment(env_file, goal=goal)
         config = PlannerConfig(herder_speed=1.0, sheep_speed=1.0, variant=variant,
-                               goal_test="sheep_and_herders", time_limit=30.0)
+                               goal_test="sheep_and_herders", time_limit=30.0,
+                               max_nodes=max_nodes or UNBOUNDED_NODES)
         _planners[key] = CagingPlanner(herding_map, config)
     return _planners[key]
 
 
 def _run(task):
-    env_file, goal, variant, n, sheep_count, start_seed, run_seed, timeout = task
-    planner = _planner(env_file, goal, variant)
+    env_file, goal, variant, n, sheep_count, start_seed, run_seed, timeout, max_nodes = task
+    planner = _planner(env_file, goal, variant, max_nodes)
     herders, sheep = random_start(planner.map, n, sheep_count, np.random.default_rng(start_seed))
     result = planner.plan(herders, sheep, time_limit=timeout, seed=run_seed)
     return task, result.success, result.planning_time, result.reason
@@ -82,6 +86,12 @@ def _cells(args, envs: pathlib.Path):
     return cells
 
 
+def budget_text(args) -> str:
+    if args.max_nodes:
+        return f"{args.max_nodes} nodes per run (at most {args.timeout:.0f} s of wall time)"
+    return f"{args.timeout:.0f} s limit"
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--envs", type=pathlib.Path, default=ROOT.parent / "shared" / "envs",
@@ -93,11 +103,15 @@ def main():
     parser.add_argument("--baseline-starts", type=int, default=1,
                         help="starts per cell the baseline runs on (it mostly times out, 30 s a run)")
     parser.add_argument("--sheep", type=int, default=1, choices=[1, 2, 3])
-    parser.add_argument("--timeout", type=float, default=30.0)
+    parser.add_argument("--timeout", type=float, default=None,
+                        help="wall seconds per run: the limit with --max-nodes 0 (default 30), else a cap far "
+                             "above the budget's need (default 600)")
+    add_budget_argument(parser, default=200_000, seconds=30.0)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--full", action="store_true", help="the paper's size: 20 starts x 50 runs")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
+    args.timeout = args.timeout or (600.0 if args.max_nodes else 30.0)
     if args.full:
         args.starts, args.runs, args.baseline_runs, args.baseline_starts = 20, 50, 50, 20
     if not args.envs.is_dir():
@@ -112,10 +126,11 @@ def main():
                 baseline_runs = args.baseline_runs if s < args.baseline_starts else 0
                 for variant, runs in (("guided", args.runs), ("paper", baseline_runs)):
                     for r in range(runs):
-                        tasks.append((env_file, goal, variant, n, args.sheep, start_seed, r, args.timeout))
+                        tasks.append((env_file, goal, variant, n, args.sheep, start_seed, r, args.timeout,
+                                      args.max_nodes))
     print(f"{len(tasks)} planner runs on {args.jobs} processes: per cell {args.starts} starts x "
           f"{args.runs} guided runs, {min(args.starts, args.baseline_starts)} starts x {args.baseline_runs} "
-          f"baseline runs; {args.sheep} sheep, {args.timeout:.0f} s limit", flush=True)
+          f"baseline runs; {args.sheep} sheep, {budget_text(args)}", flush=True)
     started = time.perf_counter()
     outcomes: dict = {}
     with multiprocessing.Pool(args.jobs) as pool:

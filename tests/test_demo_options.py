@@ -59,9 +59,11 @@ def test_a_node_that_dies_at_start_up_is_reported_with_its_own_error(tmp_path, p
     run = demo("--map", "lab_small", "--herders", "4", "--sheep", "1", "--modes", "mysheep:Broken",
                "--output", str(out), env=env, timeout=120)
     assert run.returncode == 1
-    assert "sheep (exit" in run.stderr
-    assert "this plug-in refuses to start" in run.stderr
-    assert str(out / "logs" / "sheep.log") in run.stderr
+    # Before the mission starts this is an error on stderr, after it the summary's verdict.
+    said = run.stderr + run.stdout
+    assert "sheep (exit" in said
+    assert "this plug-in refuses to start" in said
+    assert str(out / "logs" / "sheep.log") in said
 
 
 @pytest.mark.parametrize("option, value, says", [

@@ -33,7 +33,10 @@ class RasterOracle:
         ys = self.lo[1] + (np.arange(PIXELS) + 0.5) * self.h
         dx2 = (xs[:, None] - herders[None, :, 0]) ** 2          # (P, n)
         dy2 = (ys[:, None] - herders[None, :, 1]) ** 2
-        self.distance2 = np.min(dx2[:, None, :] + dy2[None, :, :], axis=-1)
+        # A running minimum over the herders: numpy reduces a short last axis slowly.
+        self.distance2 = dx2[:, None, 0] + dy2[None, :, 0]
+        for k in range(1, len(herders)):
+            np.minimum(self.distance2, dx2[:, None, k] + dy2[None, :, k], out=self.distance2)
 
     def escapes(self, y: np.ndarray, radius: float) -> bool:
         i, j = np.floor((np.asarray(y) - self.lo) / self.h).astype(int)

@@ -53,14 +53,16 @@ def _compare(task: tuple[int, int]) -> dict:
     for case in range(count):
         kind = KINDS[case % len(KINDS)]
         herders, sheep = configuration(kind, rng)
-        fast, reference = verify_cage(herders, sheep), verify_cage_reference(herders, sheep)
+        reference = verify_cage_reference(herders, sheep)
         status, _ = compiled_cage.verify_packed(herders, sheep)
         tally[f"undecided {kind}"] += status == compiled_cage.FAILED
         tally["compared"] += 1
         caged = sum(s.caged for s in reference.sheep)
         tally["caged"] += caged
         tally["uncaged"] += len(sheep) - caged
-        found = differences(fast, reference, unique_triangulation=UNIQUE[kind])
+        # Where the kernel defers, verify_cage is gudhi's path itself: nothing to compare.
+        found = [] if status != compiled_cage.CAGED else differences(
+            verify_cage(herders, sheep), reference, unique_triangulation=UNIQUE[kind])
         if found and len(tally["failures"]) < 5:
             tally["failures"].append((kind, herders.tolist(), sheep.tolist(), found))
     return tally

@@ -8,8 +8,7 @@ from herding_planner.planning.compiled_tree import nearest_node
 from herding_planner.planning.guidance import ClearanceGrid
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.rrt_tree import SearchTree
-from herding_planner.planning.team_motion import (
-    last_free_configuration, motion_is_free, motion_is_free_reference)
+from herding_planner.planning.team_motion import last_free_configuration, motion_is_free, motion_is_free_reference
 
 MAPS = ("lab_clutter", "lab_narrow_passage", "lab_corridor")
 

@@ -27,7 +27,6 @@ Units: metres in, metres out; chain indices refer to the rows of ``herders``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -72,8 +71,7 @@ class SheepCage(NamedTuple):
     weakest_segment: tuple[int, int] | None = None
 
 
-@dataclass(frozen=True)
-class CageReport:
+class CageReport(NamedTuple):
     """Verification of a whole flock: the flock is caged only if every sheep is."""
 
     sheep: tuple[SheepCage, ...]
@@ -134,10 +132,12 @@ def verify_cage_reference(herders: ArrayLike, sheep: ArrayLike,
     sheep = as_points(sheep, "sheep")
     if len(herders) == 0:
         return _report([uncaged(math.inf, NO_HERDERS_TEXT) for _ in sheep], potential)
-    herder_list = herders.tolist()
-    unique_index = _distinct(herder_list)
+    unique_index = _distinct(herders.tolist())
     sheep_list = sheep.tolist()
-    distances = [min([_distance(y, x) for x in herder_list]) for y in sheep_list]
+    # sqrt(dx*dx + dy*dy), the kernel's formula, so both paths agree to the last bit.
+    offsets = sheep[:, None, :] - herders[None, :, :]
+    distances = np.sqrt(np.min(offsets[..., 0] * offsets[..., 0] + offsets[..., 1] * offsets[..., 1], axis=1)
+                        if len(sheep) else np.zeros(0)).tolist()
     if len(unique_index) < 3:
         why = too_few_text(len(herders), len(unique_index))
         return _report([uncaged(d, why) for d in distances], potential)
@@ -159,12 +159,6 @@ _TEXTS = {kernel.ON_HERDER: ON_HERDER_TEXT, kernel.OUTSIDE_HULL: OUTSIDE_HULL_TE
           kernel.ON_HOLE_BOUNDARY: ON_HOLE_BOUNDARY_TEXT, kernel.ON_SEGMENT: ON_SEGMENT_TEXT}
 
 
-def _distance(a, b) -> float:
-    # The kernel's formula, so both paths agree to the last bit.
-    dx, dy = a[0] - b[0], a[1] - b[1]
-    return math.sqrt(dx * dx + dy * dy)
-
-
 def _compiled_report(rows: list[list[float]], potential: DistancePotential) -> CageReport:
     """The report from the kernel's rows (see compiled_cage.verify_packed)."""
     results = []
@@ -177,7 +171,7 @@ def _compiled_report(rows: list[list[float]], potential: DistancePotential) -> C
         w = row[kernel.WIDTH]
         reason = "" if code == kernel.CAGED else (
             too_close_text(d, w) if code == kernel.TOO_CLOSE else _TEXTS[code])
-        chain = tuple(int(i) for i in row[kernel.CHAIN:kernel.CHAIN + length])
+        chain = tuple(map(int, row[kernel.CHAIN:kernel.CHAIN + length]))
         results.append((code == kernel.CAGED, chain, w, d, d - w, reason,
                         (int(row[kernel.WEAK_A]), int(row[kernel.WEAK_B]))))
     return _report(results, potential)
@@ -196,7 +190,7 @@ def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
     # tuple.__new__: a NamedTuple's own constructor costs a Python call per sheep.
     sheep = tuple([_new_tuple(SheepCage, (r[0], r[1], r[2], r[3], r[4], values[m + i], values[i], r[5], r[6]))
                    for i, r in enumerate(results)])
-    return CageReport(sheep, max(values[:m]) if m else math.nan)
+    return _new_tuple(CageReport, (sheep, max(values[:m]) if m else math.nan))
 
 
 _new_tuple = tuple.__new__

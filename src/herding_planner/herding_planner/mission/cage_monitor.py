@@ -9,7 +9,6 @@ Metres, seconds.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -51,4 +50,4 @@ def reindexed(report: CageReport, herders: list[int]) -> CageReport:
         segment = cage.weakest_segment
         return cage._replace(chain=tuple(herders[i] for i in cage.chain),
                              weakest_segment=None if segment is None else tuple(herders[i] for i in segment))
-    return replace(report, sheep=tuple(full(c) for c in report.sheep))
+    return report._replace(sheep=tuple(full(c) for c in report.sheep))

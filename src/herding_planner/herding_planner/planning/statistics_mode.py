@@ -7,8 +7,9 @@ between two herders) and kept only if every herder is then in free space, no two
 robots overlap and no obstacle reaches into the formation (our addition: a cage with a
 wall through it would split the flock's room, and the authors' formations had no
 sheep to say where the room is). The sheep go where the cage holds them best: the
-first at the point of largest margin among candidates inside the formation, the
-others 1 unit from it, 120 degrees apart, all caged and in free space.
+first at the point of largest margin among candidates inside the formation, the next
+three 1 unit from it, 120 degrees apart, further ones on rings 1.5, 2, ... units out,
+all caged and in free space.
 """
 import numpy as np
 import shapely
@@ -47,11 +48,12 @@ def random_start(herding_map: HerdingMap, n: int, sheep_count: int, rng: np.rand
         if not np.isfinite(margins.max()) or margins.max() < 0.05 * DIAMETER:
             continue
         first = spots[int(np.argmax(margins))]
-        # The others 1 unit (0.1 d) from the first, 120 degrees apart; the pattern turned
-        # until every sheep is caged and free.
+        # The others 1 unit (0.1 d) from the first, 120 degrees apart, then on wider rings
+        # (turned by 60 degrees each); the pattern turned until every sheep is caged and free.
+        ring = np.arange(sheep_count - 1) // 3
         for turn in np.linspace(0.0, 2.0 * np.pi, 12, endpoint=False):
-            angles = turn + np.arange(sheep_count - 1) * 2.0 * np.pi / 3.0
-            others = first + 0.1 * DIAMETER * np.c_[np.cos(angles), np.sin(angles)]
+            angles = turn + np.arange(sheep_count - 1) * 2.0 * np.pi / 3.0 + ring * np.pi / 3.0
+            others = first + 0.1 * DIAMETER * (1.0 + 0.5 * ring)[:, None] * np.c_[np.cos(angles), np.sin(angles)]
             sheep = np.vstack([first[None, :], others])
             if herding_map.workspace.points_free(sheep).all() and verify_cage(herders, sheep).all_caged:
                 return herders, sheep
