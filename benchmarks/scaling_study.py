@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from cage_verification import configurations
+from cage_verification import configurations, timed
 from herding_planner.caging.cage_acquisition import AcquisitionProblem, acquire_fewest_herders, acquire_smallest_cage
 from herding_planner.caging.cage_verification import verify_cage
 from herding_planner.planning.maps import load_benchmark_environment
@@ -41,15 +41,7 @@ def verification_times(calls: int, rng) -> np.ndarray:
     table = np.zeros((len(HERDERS), len(SHEEP)))
     for i, n in enumerate(HERDERS):
         for j, m in enumerate(SHEEP):
-            configs = list(configurations(n, m, calls, rng))
-            for herders, sheep in configs[:20]:
-                verify_cage(herders, sheep)
-            times = []
-            for herders, sheep in configs:
-                start = time.perf_counter_ns()
-                verify_cage(herders, sheep)
-                times.append(time.perf_counter_ns() - start)
-            table[i, j] = np.median(times) / 1e3
+            table[i, j] = np.median(timed(verify_cage, list(configurations(n, m, calls, rng))))
     return table
 
 

@@ -4,7 +4,6 @@ import pytest
 import shapely
 
 from herding_planner.planning import compiled_motion
-from herding_planner.planning.compiled_tree import nearest_node
 from herding_planner.planning.guidance import ClearanceGrid
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.rrt_tree import SearchTree
@@ -94,6 +93,6 @@ def test_nearest_node_over_buckets_is_the_brute_force_one():
         else:            # near a node
             query = tree.configs[rng.integers(tree.size)] + rng.normal(0, 0.02, (6, 2))
         k, distance = tree.nearest(query)
-        k_ref, distance_ref = nearest_node(tree.configs, tree.size, query)
-        assert (k, distance) == (k_ref, pytest.approx(distance_ref, rel=1e-12))
+        brute_force = np.linalg.norm((tree.configs[:tree.size] - query).reshape(tree.size, -1), axis=1)
+        assert (k, distance) == (int(np.argmin(brute_force)), pytest.approx(brute_force.min(), rel=1e-12))
         assert tree.any_within(query, distance * 1.0001) and not tree.any_within(query, distance * 0.9999)

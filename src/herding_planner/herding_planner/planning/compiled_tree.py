@@ -4,7 +4,8 @@ Configurations are (n, 2) herder positions; their distance is the Euclidean norm
 all 2n coordinates. Two configurations within distance r have centroids within
 r / sqrt(n) of each other (Cauchy-Schwarz), so a grid of buckets over the centroids
 answers "is any node within epsilon?" (AddVertex's last test, asked for every
-candidate node) from a few cells instead of the whole tree. Metres throughout.
+candidate node) from a few cells instead of the whole tree, and the nearest node
+(Extend's start) from rings of cells about the query. Metres throughout.
 """
 from __future__ import annotations
 
@@ -14,23 +15,6 @@ from herding_planner.jit import njit
 
 # Indices into a bucket grid's ``shape`` array: origin, cell size, cells per axis.
 ORIGIN_X, ORIGIN_Y, CELL, CELLS_X, CELLS_Y = range(5)
-
-
-@njit
-def nearest_node(configs, size, config):
-    """(index, distance) of the tree node nearest to ``config`` among configs[:size]."""
-    n = config.shape[0]
-    best, best_k = np.inf, -1
-    for k in range(size):
-        total = 0.0
-        for i in range(n):
-            dx, dy = configs[k, i, 0] - config[i, 0], configs[k, i, 1] - config[i, 1]
-            total += dx * dx + dy * dy
-            if total >= best:
-                break
-        if total < best:
-            best, best_k = total, k
-    return best_k, np.sqrt(best)
 
 
 @njit
@@ -101,9 +85,9 @@ def _scan_cell(heads, following, configs, config, b, best, best_k):
 
 @njit
 def nearest_filed(heads, following, shape, configs, config):
-    """(index, distance) of the filed node nearest to ``config``: ``nearest_node`` over
-    the buckets, in rings of cells about the query's centroid until no nearer node can
-    lie farther out (a node whose centroid is d away is at least sqrt(n) d away).
+    """(index, distance) of the filed node nearest to ``config``, exactly: the buckets
+    in rings of cells about the query's centroid until no nearer node can lie farther
+    out (a node whose centroid is d away is at least sqrt(n) d away).
     Every filed node's centroid must lie inside the buckets' extent (tree nodes do)."""
     n = config.shape[0]
     cx, cy = _centroid(config)
@@ -127,7 +111,7 @@ def nearest_filed(heads, following, shape, configs, config):
     return best_k, np.sqrt(best)
 
 
-KERNELS = (nearest_node, bucket_insert, any_within, nearest_filed)
+KERNELS = (bucket_insert, any_within, nearest_filed)
 
 
 def warm_up() -> None:
@@ -137,5 +121,4 @@ def warm_up() -> None:
     shape = np.array([0.0, 0.0, 1.0, 2.0, 2.0])
     bucket_insert(heads, following, shape, configs, 0)
     any_within(heads, following, shape, configs, configs[1], 0.1)
-    nearest_node(configs, 2, configs[0])
     nearest_filed(heads, following, shape, configs, configs[0])
