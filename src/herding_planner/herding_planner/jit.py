@@ -52,6 +52,8 @@ def cache_directory() -> pathlib.Path:
 
 
 # Before any kernel is decorated: numba reads the setting when a cached kernel is made.
+# (The setting is numba's, for the whole process; the planner's processes run no other
+# numba code.)
 numba.config.CACHE_DIR = str(cache_directory())
 
 
@@ -75,13 +77,19 @@ def warm_up_kernels() -> float:
         warm_up = getattr(importlib.import_module(name), "warm_up", None)
         if warm_up is not None:
             warm_up()
+    try:
+        _COMPLETE.touch()
+    except OSError:
+        pass            # a cache numba could not write either: it compiles in memory
     return time.perf_counter() - started
 
 
+_COMPLETE = pathlib.Path(numba.config.CACHE_DIR) / "complete"
+
+
 def kernels_compiled() -> bool:
-    """Whether this set of kernels has been compiled on this machine already."""
-    folder = pathlib.Path(numba.config.CACHE_DIR)
-    return folder.is_dir() and any(folder.rglob("*.nbi"))
+    """Whether every kernel of this set has been compiled into the cache already."""
+    return _COMPLETE.exists()
 
 
 def main() -> int:
