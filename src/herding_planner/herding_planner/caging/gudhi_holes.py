@@ -52,8 +52,8 @@ def hole_results(herders: np.ndarray, sheep: list, distances: list,
         return None
     results = []
     holes: dict[int, list[_Chain]] = {}   # boundary cycles, shared by every triangle of a hole
-    for y, d in zip(sheep, distances):
-        t = complex_.locate(y) if d > 0.0 else -1
+    located = complex_.locate_all(np.asarray(sheep, dtype=float)).tolist()
+    for y, d, t in zip(sheep, distances, located):
         if d == 0.0:
             results.append(uncaged(d, ON_HERDER_TEXT))
         elif t < 0:
@@ -134,24 +134,21 @@ class HoleComplex:
             members[r1] = []
         return birth
 
-    def locate(self, y: tuple[float, float]) -> int:
-        """Index of a Delaunay triangle holding point y (its boundary included), or -1."""
-        x0, y0 = y
-        points = self.points
-        best, best_t = -math.inf, -1
-        for t, (a, b, c) in enumerate(self.triangles):
-            (ax, ay), (bx, by), (cx, cy) = points[a], points[b], points[c]
-            s1 = (bx - ax) * (y0 - ay) - (by - ay) * (x0 - ax)
-            s2 = (cx - bx) * (y0 - by) - (cy - by) * (x0 - bx)
-            s3 = (ax - cx) * (y0 - cy) - (ay - cy) * (x0 - cx)
-            if s1 >= 0 and s2 >= 0 and s3 >= 0:
-                return t
-            # Rounding can put a point on a shared edge outside both triangles: keep
-            # the nearest miss, scaled by the triangle's size.
-            worst = min(s1, s2, s3) / ((bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2 + (cy - ay) ** 2)
-            if worst > best:
-                best, best_t = worst, t
-        return best_t if best > -1e-12 else -1
+    def locate_all(self, ys: np.ndarray) -> np.ndarray:
+        """Per row of ys (m, 2): the index of the first Delaunay triangle holding it (its
+        boundary included), else of the nearest miss scaled by the triangle's size (rounding
+        can put a point on a shared edge outside both triangles) if within 1e-12, else -1."""
+        corners = np.asarray(self.points)[np.asarray(self.triangles)]          # (T, 3, 2)
+        (ax, ay), (bx, by), (cx, cy) = (corners[:, k].T for k in range(3))
+        x0, y0 = ys[:, :1], ys[:, 1:]
+        s1 = (bx - ax) * (y0 - ay) - (by - ay) * (x0 - ax)                      # (m, T)
+        s2 = (cx - bx) * (y0 - by) - (cy - by) * (x0 - bx)
+        s3 = (ax - cx) * (y0 - cy) - (ay - cy) * (x0 - cx)
+        inside = (s1 >= 0) & (s2 >= 0) & (s3 >= 0)
+        worst = np.minimum(np.minimum(s1, s2), s3) / ((bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2
+                                                      + (cy - ay) ** 2)
+        near_miss = np.where(worst.max(axis=1) > -1e-12, worst.argmax(axis=1), -1)
+        return np.where(inside.any(axis=1), inside.argmax(axis=1), near_miss)
 
     def hole_boundary(self, triangle: int) -> tuple[set[int], list[list[int]]]:
         """``triangle``'s hole at its birth: its triangles and its boundary cycles.

@@ -31,16 +31,21 @@ GOAL_SHEEP, GOAL_ALL, GOAL_RELEASE = 0, 1, 2
 
 
 @njit
-def max_step(margin, params):
+def max_step(margin, step_fraction, step_slack, speed_ratio):
     """The largest herder displacement a step from a node of this margin may use [m]."""
-    return params[STEP_FRACTION] * max(margin - params[STEP_SLACK], 0.0) / (2.0 + params[SPEED_RATIO])
+    return step_fraction * max(margin - step_slack, 0.0) / (2.0 + speed_ratio)
+
+
+@njit
+def _delta_d(margin, params):
+    return max_step(margin, params[STEP_FRACTION], params[STEP_SLACK], params[SPEED_RATIO]) / params[MAGNITUDES]
 
 
 @njit
 def best_action(c_near, c_rand, margin, params):
     """Per herder the discretised move (direction k * delta_phi, length m * delta_d) closest to c_rand."""
     directions, magnitudes = params[DIRECTIONS], params[MAGNITUDES]
-    delta_d = max_step(margin, params) / magnitudes
+    delta_d = _delta_d(margin, params)
     out = c_near.copy()
     if delta_d <= 0.0:
         return out
@@ -57,7 +62,7 @@ def best_action(c_near, c_rand, margin, params):
 @njit
 def random_action(c_near, margin, directions_drawn, magnitudes_drawn, params):
     """The move given by drawn direction and length indices per herder."""
-    delta_d = max_step(margin, params) / params[MAGNITUDES]
+    delta_d = _delta_d(margin, params)
     out = c_near.copy()
     for i in range(c_near.shape[0]):
         phi = directions_drawn[i] * 2 * np.pi / params[DIRECTIONS]

@@ -54,7 +54,7 @@ from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotentia
 from herding_planner.caging.safe_moves import is_safe_step
 from herding_planner.planning import compiled_extension
 from herding_planner.planning import rrt_samplers as samplers
-from herding_planner.planning.compiled_search import BEST_PROGRESS, ITERATIONS, grow
+from herding_planner.planning.compiled_search import ITERATIONS, grow
 from herding_planner.planning.guidance import ClearanceGrid, guidance_path
 from herding_planner.planning.maps import HerdingMap
 from herding_planner.planning.planner_config import GOAL_TESTS, TIME_CLOCKS, VARIANTS, PlannerConfig, PlanResult
@@ -115,18 +115,19 @@ class CagingPlanner:
 
     def _max_step(self, margin: float) -> float:
         """The largest herder displacement a step from a node of this margin may use."""
-        return float(compiled_extension.max_step(margin, self._kernel_params()))
+        cfg = self.config
+        return float(compiled_extension.max_step(margin, cfg.step_fraction, cfg.step_slack,
+                                                 cfg.sheep_speed / cfg.herder_speed))
 
     def _kernel_params(self) -> np.ndarray:
-        """The search's settings as compiled_extension.extend() takes them."""
+        """The search's settings as compiled_extension.extend() takes them (once plan()
+        has set the floor, epsilon and the sheep's relaxation)."""
         cfg, grid, x = self.config, self.grid, compiled_extension
         params = np.zeros(x.PARAMS)
         params[x.RHO], params[x.DIRECTIONS], params[x.MAGNITUDES] = cfg.rho, cfg.directions, cfg.magnitudes
         params[x.STEP_FRACTION], params[x.STEP_SLACK] = cfg.step_fraction, cfg.step_slack
         params[x.SPEED_RATIO] = cfg.sheep_speed / cfg.herder_speed
-        params[x.FLOOR] = getattr(self, "_floor", 0.0)
-        params[x.EPSILON] = getattr(self, "_epsilon", 0.0)
-        params[x.RELAXATION] = getattr(self, "_relaxation", 0.0)
+        params[x.FLOOR], params[x.EPSILON], params[x.RELAXATION] = self._floor, self._epsilon, self._relaxation
         params[x.SPACING], params[x.RADIUS] = cfg.sheep_spacing, self.workspace.robot_radius
         params[x.ORIGIN_X], params[x.ORIGIN_Y], params[x.RESOLUTION] = grid.origin[0], grid.origin[1], grid.resolution
         params[x.SLIDE] = 1.0 if cfg.variant == "guided" else 0.0
@@ -345,10 +346,6 @@ class _Search:
     @property
     def iterations(self) -> int:
         return int(self.state[ITERATIONS])
-
-    @property
-    def best_progress(self) -> float:
-        return float(self.state[BEST_PROGRESS])
 
     def batch(self, rng: np.random.Generator) -> int:
         """Run one batch of iterations; returns a node that may be in the goal, or -1."""
