@@ -98,8 +98,8 @@ def verify_cage(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotenti
     up to 16 herders and 10 sheep, through gudhi above or where the kernel defers.
     """
     # The planner's arrays skip as_points (the kernel checks finiteness itself).
-    herders = herders if _plain_points(herders) else as_points(herders, "herders")
-    sheep = sheep if _plain_points(sheep) else as_points(sheep, "sheep")
+    herders = herders if _plain_points(herders) else np.ascontiguousarray(as_points(herders, "herders"))
+    sheep = sheep if _plain_points(sheep) else np.ascontiguousarray(as_points(sheep, "sheep"))
     assert isinstance(herders, np.ndarray) and isinstance(sheep, np.ndarray)
     if 3 <= herders.shape[0] <= kernel.MAX_HERDERS and sheep.shape[0] <= kernel.MAX_SHEEP:
         try:
@@ -116,7 +116,7 @@ def cage_margin(herders: np.ndarray, sheep: np.ndarray) -> tuple[bool, float]:
     ``min_margin`` without the result objects, for the planner's float (n, 2) arrays."""
     if 3 <= herders.shape[0] <= kernel.MAX_HERDERS and sheep.shape[0] <= kernel.MAX_SHEEP:
         try:
-            caged, margin = kernel.min_cage_margin(herders, sheep)
+            caged, margin = kernel.min_cage_margin(np.ascontiguousarray(herders), np.ascontiguousarray(sheep))
         except ZeroDivisionError:
             margin = -math.inf
         if margin != -math.inf:          # -inf: a case the kernel leaves to gudhi
@@ -152,8 +152,9 @@ _FLOAT = np.dtype(np.float64)
 
 
 def _plain_points(values) -> bool:
+    # C order too: another layout would make numba compile the kernel anew, for seconds.
     return (type(values) is np.ndarray and values.dtype == _FLOAT and values.ndim == 2
-            and values.shape[1] == 2)
+            and values.shape[1] == 2 and values.flags.c_contiguous)
 
 _TEXTS = {kernel.ON_HERDER: ON_HERDER_TEXT, kernel.OUTSIDE_HULL: OUTSIDE_HULL_TEXT,
           kernel.ON_HOLE_BOUNDARY: ON_HOLE_BOUNDARY_TEXT, kernel.ON_SEGMENT: ON_SEGMENT_TEXT}

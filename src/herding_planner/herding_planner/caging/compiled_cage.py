@@ -532,4 +532,5 @@ KERNELS = (verify_packed, min_cage_margin)
 def warm_up() -> None:
     """Compile (or load from numba's cache) this module's kernels."""
     herders = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.5, -1.0]])
+    verify_packed(herders, np.array([[0.5, 0.3]]))
     min_cage_margin(herders, np.array([[0.5, 0.3]]))

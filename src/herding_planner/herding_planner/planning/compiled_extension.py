@@ -267,6 +267,10 @@ def warm_up() -> None:
     params[RADIUS], params[RESOLUTION], params[SLIDE] = 0.1, 0.1, 1.0
     heads, following = np.full(4, -1, np.int64), np.full(8, -1, np.int64)
     shape = np.array([-2.0, -2.0, 2.0, 2.0, 2.0])
+    # What the planner calls from Python besides the search.
+    max_step(0.5, 0.9, 0.0, 0.4)
+    release_score(start, sheep[0], np.zeros(n, np.bool_))
+    path_progress(sheep[0], np.zeros((2, 2)), np.zeros(2))
     extend(configs, sheep, np.zeros(8, np.int64), margins, np.zeros(8), heads, following, shape, 1, 0,
            start + 0.2, np.zeros(connect),
            np.zeros((connect, n), np.int64), np.zeros((connect, n), np.int64), np.zeros(n, np.bool_),

@@ -136,3 +136,5 @@ def warm_up() -> None:
     empty = np.zeros((0, 0))
     last_free(c0, c0 + 0.5, walls, 0.1, empty, 0.0, 0.0, 0.1, 8)
     last_free(c0, c0 + 0.5, walls, 0.1, np.ones((4, 4)), 0.0, 0.0, 0.1, 8)
+    motion_free(c0, c0 + 0.5, walls, 0.1, empty, 0.0, 0.0, 0.1)
+    motion_free(c0, c0 + 0.5, walls, 0.1, np.ones((4, 4)), 0.0, 0.0, 0.1)

@@ -151,9 +151,11 @@ class CagingPlanner:
         started = time.perf_counter()
         limit = cfg.time_limit if time_limit is None else time_limit
         out_of_time = Deadline(limit, cfg.time_clock, cfg.wall_time_cap)
-        herders = as_points(herders, "herders")
-        sheep = as_points(sheep, "sheep")
-        self.fixed_herders = np.zeros(len(herders), dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
+        # C order, as the compiled kernels were compiled for (another layout compiles anew).
+        herders = np.ascontiguousarray(as_points(herders, "herders"))
+        sheep = np.ascontiguousarray(as_points(sheep, "sheep"))
+        self.fixed_herders = np.zeros(len(herders), dtype=bool) if fixed is None else \
+            np.ascontiguousarray(fixed, dtype=bool)
         if self.fixed_herders.shape != (len(herders),):
             raise ValueError(f"fixed must hold one flag per herder ({len(herders)}), "
                              f"got shape {self.fixed_herders.shape}")
@@ -325,8 +327,8 @@ class _Search:
         self.planner, self.tree, self.connect = planner, tree, connect
         self.guided = path is not None
         self.progress_kind = progress_kind
-        self.path_points = path.points if path is not None else np.zeros((1, 2))
-        self.path_arclength = path.arclength if path is not None else np.zeros(1)
+        self.path_points = np.ascontiguousarray(path.points if path is not None else np.zeros((1, 2)), dtype=float)
+        self.path_arclength = np.ascontiguousarray(path.arclength if path is not None else np.zeros(1), dtype=float)
         if planner.releasing:
             self.goal_kind = compiled_extension.GOAL_RELEASE
         else:
