@@ -6,7 +6,7 @@ its position in c1, parameterised by s in [0, 1]. A motion is free when every he
 disc stays in the workspace's free space and no two herders come closer than two
 robot radii at any s. Positions in metres, arrays (n, 2).
 
-The planner's tests run compiled (compiled_motion.py, exact against the wall edges);
+The planner's checks run compiled (compiled_motion.py, exact against the wall edges);
 ``motion_is_free_reference`` is the same rule through shapely, for the judges.
 """
 from __future__ import annotations
