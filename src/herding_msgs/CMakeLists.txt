@@ -13,6 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/CageStatus.msg"
   "msg/WheelSpeeds.msg"
   "msg/BridgeStatus.msg"
+  "msg/SimulationState.msg"
   "action/Herd.action"
   "srv/DeclareHerderFailed.srv"
   DEPENDENCIES std_msgs geometry_msgs

@@ -1,7 +1,8 @@
 """Escapes, checked from a mission log with the caging core alone (no ROS).
 
 Independent of what the planner claims: every logged pose record is verified with
-verify_cage_reference (gudhi, not the planner's compiled kernel). From the first
+verify_cage_reference (gudhi, not the planner's compiled kernel), on the ground truth
+where the log has it (a simulation), else on the measured poses. From the first
 instant at which every sheep is caged (the cage is acquired) until the end, a sheep
 found outside every cage is an *escape* instant. The count is of such instants per
 sheep, and of sheep that ever escaped.
@@ -25,6 +26,7 @@ class EscapeCheck:
     first_escape: float | None        # [s]
     min_margin: float                 # smallest margin after acquisition [m]
     max_p: float                      # largest P_max after acquisition
+    judged_on: str = "ground truth"   # or "measured poses" (a log without the truth)
 
     @property
     def escapes(self) -> int:
@@ -36,7 +38,7 @@ def check_escapes(log: MissionLog) -> EscapeCheck:
     caged_from = None
     instants, escaped, first = 0, set(), None
     min_margin, max_p, checked = np.inf, 0.0, 0
-    for t, herders, sheep in zip(log.times, log.herders, log.sheep):
+    for t, herders, sheep in zip(log.times, *log.judged_positions()):
         if np.isnan(herders).any() or np.isnan(sheep).any():
             continue
         report = verify_cage_reference(herders, sheep)
@@ -53,4 +55,5 @@ def check_escapes(log: MissionLog) -> EscapeCheck:
         else:
             min_margin = min(min_margin, report.min_margin)
         max_p = max(max_p, report.p_max)
-    return EscapeCheck(checked, caged_from, instants, tuple(sorted(escaped)), first, float(min_margin), float(max_p))
+    return EscapeCheck(checked, caged_from, instants, tuple(sorted(escaped)), first, float(min_margin), float(max_p),
+                       "ground truth" if log.has_truth else "measured poses")

@@ -187,7 +187,8 @@ def run(args) -> dict:
     check = check_escapes(log)
     trajectory_figure(log, herding_map, out / "trajectories.png")
     p_max_figure(log, out / "p_max.png")
-    summary = dict(result, wall_time=round(wall, 1), escapes=check.escapes, escape_instants=check.escape_instants,
+    summary = dict(result, wall_time=round(wall, 1), escapes=check.escapes, escapes_judged_on=check.judged_on,
+                   escape_instants=check.escape_instants,
                    escaped_sheep=list(check.escaped_sheep), checked_records=check.records_checked,
                    logged_min_margin=finite_or_none(check.min_margin), logged_max_p=check.max_p,
                    output=str(out), stopped_by_signal=stop_requested[0] if stop_requested else None)
@@ -298,7 +299,6 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
             end = time.monotonic() + 2.0
             while recorder.phase != final and time.monotonic() < end:
                 executor.spin_once(timeout_sec=0.05)
-        recorder.record()
         writer.write(dict({"type": "result", "t": recorder.now()}, **result))
     finally:
         node.destroy_node()
@@ -322,7 +322,8 @@ def main(argv=None) -> int:
             ("re-plans", summary.get("replans")),
             ("smallest cage margin", f"{summary.get('min_margin', float('nan')):.3f} m"),
             ("largest P_max", f"{summary.get('p_max', float('nan')):.3f}"),
-            ("escapes (checked from the log)", summary["escapes"]), ("output", summary["output"])]
+            (f"escapes ({summary['escapes_judged_on']}, from the log)", summary["escapes"]),
+            ("output", summary["output"])]
     for label, value in rows:
         print(f"  {label:<32} {value}")
     if summary["stopped_by_signal"]:

@@ -1,5 +1,6 @@
 """Figures from a mission log (no ROS): the paper's Figs. 10-13 (map, trajectories, cage
-snapshots, the team centroid's path) and Fig. 14 (P_max over time)."""
+snapshots, the team centroid's path) and Fig. 14 (P_max over time), drawn from the
+positions safety is judged on (the ground truth in a simulation)."""
 from __future__ import annotations
 
 import pathlib
@@ -15,6 +16,13 @@ from herding_planner.caging.potential import p_max as p_max_of  # noqa: E402
 from herding_planner.planning.maps import HerdingMap  # noqa: E402
 
 
+def _seen(log: MissionLog):
+    """(herders, sheep, times) of the records in which every subject is known."""
+    herders, sheep = log.judged_positions()
+    seen = ~np.isnan(herders).any(axis=(1, 2)) & ~np.isnan(sheep).any(axis=(1, 2))
+    return herders[seen], sheep[seen], log.times[seen]
+
+
 def trajectory_figure(log: MissionLog, herding_map: HerdingMap, path: pathlib.Path, snapshots: int = 6) -> None:
     fig, ax = plt.subplots(figsize=(9, 6))
     xmin, ymin, xmax, ymax = herding_map.workspace.extent
@@ -22,8 +30,7 @@ def trajectory_figure(log: MissionLog, herding_map: HerdingMap, path: pathlib.Pa
     for obstacle in herding_map.workspace.obstacles:
         ax.fill(*obstacle.exterior.xy, color="0.55")
     ax.fill(*herding_map.goal.exterior.xy, color="tab:green", alpha=0.2, label="goal region")
-    seen = ~np.isnan(log.herders).any(axis=(1, 2)) & ~np.isnan(log.sheep).any(axis=(1, 2))
-    herders, sheep, times = log.herders[seen], log.sheep[seen], log.times[seen]
+    herders, sheep, times = _seen(log)
     for i in range(herders.shape[1]):
         ax.plot(herders[:, i, 0], herders[:, i, 1], color="tab:blue", lw=0.8, alpha=0.7,
                 label="herders" if i == 0 else None)
@@ -69,9 +76,8 @@ def trajectory_figure(log: MissionLog, herding_map: HerdingMap, path: pathlib.Pa
 
 
 def p_max_figure(log: MissionLog, path: pathlib.Path) -> None:
-    seen = ~np.isnan(log.herders).any(axis=(1, 2)) & ~np.isnan(log.sheep).any(axis=(1, 2))
-    times = log.times[seen]
-    values = [p_max_of(h, s) for h, s in zip(log.herders[seen], log.sheep[seen])]
+    herders, sheep, times = _seen(log)
+    values = [p_max_of(h, s) for h, s in zip(herders, sheep)]
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(times, values, color="tab:red", lw=1)
     ax.set_xlabel("simulated time [s]")

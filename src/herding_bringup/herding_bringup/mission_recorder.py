@@ -1,24 +1,23 @@
 """The mission recorder: a node in the demo's process that writes the mission log
-(mission_log.py): every subject's last valid pose at 10 Hz, every phase, the waypoints, the
-cage status and faults. It also keeps what the demo's progress lines show.
+(mission_log.py): every /simulation/state of the simulated world (the true positions
+beside the measured ones, 10 Hz of simulated time), every phase, the waypoints, the cage
+status and faults. It also keeps what the demo's progress lines show.
 
-The log keeps each subject's last pose that passes the planner's own validity rules (no
-NaN, no occlusion at the origin, no unconfirmed jump), so that a mocap glitch is not
-mistaken for an escape. Times are the node's clock (simulated under use_sim_time).
+The world's state, not the 100 Hz pose streams, is what it reads: one message per record,
+and the truth, so that a mocap glitch is neither mistaken for an escape nor hides one.
+Times are the node's clock (simulated under use_sim_time).
 """
 from __future__ import annotations
 
-from geometry_msgs.msg import PoseStamped
-from herding_msgs.msg import CageStatus, Phase, TeamWaypoints
+import math
+
+from herding_msgs.msg import CageStatus, Phase, SimulationState, TeamWaypoints
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from herding_bringup.mission_log import MissionLogWriter, finite_or_none
 from herding_common.phase import Phase as PhaseEnum
 from herding_common.phase import phase_name
-from herding_common.qos import NO_EVENTS_SUB, POSE_QOS
-from herding_common.subject_poses import SubjectPoses
 
-RECORD_PERIOD = 0.1   # [s] between pose records
 # The planner's QoS, with a deep reader queue: phase changes come in bursts (a failure,
 # then re-forming) and the log must have every one of them.
 RECORDER_PLAN_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
@@ -30,35 +29,31 @@ class MissionRecorder:
         self.node, self.writer = node, writer
         self.herder_names, self.sheep_names = list(herder_names), list(sheep_names)
         self.names = self.herder_names + self.sheep_names
-        self.latest: dict[str, list] = {}
+        self.state: SimulationState | None = None
         self.phase = int(PhaseEnum.IDLE)
         self.step: int | None = None
         self.reason = ""
         self.feedback = None
         self.cage: CageStatus | None = None
-        self._valid = SubjectPoses(self.names, timeout=1.0)
-        for name in self.names:
-            node.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: self._on_pose(n, m),
-                                     POSE_QOS, **NO_EVENTS_SUB)
+        node.create_subscription(SimulationState, "/simulation/state", self._on_state, 10)
         node.create_subscription(Phase, "/herding/phase", self._on_phase, RECORDER_PLAN_QOS)
         node.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, RECORDER_PLAN_QOS)
         node.create_subscription(CageStatus, "/herding/cage_status", self._on_cage, 10)
-        node.create_timer(RECORD_PERIOD, self.record)
 
     def now(self) -> float:
         return self.node.get_clock().now().nanoseconds * 1e-9
 
     def every_subject_seen(self) -> bool:
-        return len(self.latest) == len(self.names)
+        """The world runs with every subject of the mission."""
+        return not self.unseen()
 
     def unseen(self) -> list[str]:
-        return sorted(set(self.names) - set(self.latest))
+        return sorted(set(self.names) - set(self.state.names if self.state is not None else ()))
 
-    def _on_pose(self, name: str, msg) -> None:
-        self._valid.offer_msg(name, msg)
-        kept = self._valid.last_kept(name)
-        if kept is not None:
-            self.latest[name] = list(kept)
+    def _on_state(self, msg: SimulationState) -> None:
+        self.state = msg
+        if not self.unseen():
+            self.record()
 
     def _on_phase(self, msg) -> None:
         if msg.step != self.step:
@@ -78,8 +73,19 @@ class MissionRecorder:
         self.cage = msg
 
     def record(self) -> None:
-        self.writer.write({"type": "poses", "t": self.now(), "herders": [self.latest.get(n) for n in self.herder_names],
-                           "sheep": [self.latest.get(n) for n in self.sheep_names]})
+        """The latest world state as a poses record (nothing before the first)."""
+        msg = self.state
+        if msg is None:
+            return
+        index = {name: i for i, name in enumerate(msg.names)}
+
+        def rows(points, names):
+            return [_xy(points[index[n]]) for n in names]
+        self.writer.write({"type": "poses", "t": msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec,
+                           "herders": rows(msg.measured_positions, self.herder_names),
+                           "sheep": rows(msg.measured_positions, self.sheep_names),
+                           "true_herders": rows(msg.true_positions, self.herder_names),
+                           "true_sheep": rows(msg.true_positions, self.sheep_names)})
 
     def fault(self, subject: str, what: str) -> None:
         self.writer.write({"type": "fault", "t": self.now(), "subject": subject, "what": what})
@@ -89,3 +95,8 @@ class MissionRecorder:
         progress = f"step {fb.step}/{fb.total_steps}" if fb else ""
         margin = f"margin {self.cage.min_margin:.3f} m, P_max {self.cage.p_max:.3f}" if self.cage else ""
         return f"[t={t:6.1f} s] {phase_name(self.phase):<9} {progress:<14} {margin}  {self.reason}"
+
+
+def _xy(point):
+    """[x, y] of a point, None if it is not finite (JSON has no NaN)."""
+    return [point.x, point.y] if math.isfinite(point.x) and math.isfinite(point.y) else None

@@ -6,6 +6,9 @@ publishes   /vicon/<name>/<name>  geometry_msgs/PoseStamped, frame ``world``, z 
                                   at ``rate`` Hz of simulated time (noise, latency, dropout, faults:
                                   see mocap.py)
             /clock                rosgraph_msgs/Clock: the simulated time, for ``use_sim_time`` nodes
+            /simulation/state     herding_msgs/SimulationState at ``state_rate`` Hz of simulated time:
+                                  the ground truth beside the last delivered poses (what the mission
+                                  log records and the escape check judges)
 
 Simulated time advances by 1/rate per tick; ticks come ``real_time_factor`` times
 faster than real time (a loaded machine runs slower, never less exactly). This node
@@ -17,7 +20,8 @@ import math
 import sys
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+from herding_msgs.msg import SimulationState
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
@@ -59,6 +63,7 @@ PARAMETERS = (
                                          "node's control periods, so that a stalled sheep node does not leave "
                                          "its sheep running on a stale heading", 1e-3, 60.0),
     Param("rate", 100.0, "simulation step and pose rate [Hz of simulated time]", 1.0, 10000.0),
+    Param("state_rate", 10.0, "rate of /simulation/state, the ground truth [Hz of simulated time]", 0.1, 1000.0),
     Param("real_time_factor", 1.0, "simulated seconds per wall second", 1e-3, 1000.0),
     Param("mocap_noise", 0.0, "standard deviation of the position noise [m]", 0.0, 1.0),
     Param("mocap_latency", 0.0, "delay of every pose [s]", 0.0, 10.0),
@@ -97,6 +102,11 @@ class SimulatedWorld(Node):
                 raise ValueError(f"mocap fault for {fault.subject!r}: no such subject (subjects: {herders + sheep})")
         self.mocap = MocapModel(p["mocap_noise"], p["mocap_latency"], p["mocap_dropout"], faults, p["seed"])
         self.dt = 1.0 / p["rate"]
+        self.names = herders + sheep
+        self.state_period = 1.0 / p["state_rate"]
+        self._next_state = 0.0
+        self._delivered = dict.fromkeys(self.names, (math.nan, math.nan, math.nan))
+        self.state_pub = self.create_publisher(SimulationState, "/simulation/state", 10)
         self.clock_pub = self.create_publisher(ClockMsg, "/clock", QoSProfile(depth=10))
         self.pose_pubs = {n: self.create_publisher(PoseStamped, f"/vicon/{n}/{n}", qos_profile_sensor_data)
                           for n in herders + sheep}
@@ -133,6 +143,20 @@ class SimulatedWorld(Node):
             o = msg.pose.orientation
             o.x, o.y, o.z, o.w = sample.orientation
             self.pose_pubs[sample.subject].publish(msg)
+            self._delivered[sample.subject] = sample.position
+        if now >= self._next_state - 1e-9:
+            self._next_state = now + self.state_period
+            self._publish_state(now)
+
+    def _publish_state(self, now: float):
+        msg = SimulationState(names=self.names)
+        msg.header.stamp = to_time(now)
+        msg.header.frame_id = self.frame_id
+        bodies = self.world.bodies
+        msg.true_positions = [Point(x=float(bodies[n].x), y=float(bodies[n].y)) for n in self.names]
+        msg.measured_positions = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in
+                                  (self._delivered[n] for n in self.names)]
+        self.state_pub.publish(msg)
 
 
 def main(args=None):
