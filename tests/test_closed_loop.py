@@ -31,25 +31,24 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     check = check_escapes(log)
     assert check.caged_from is not None and check.records_checked > 100
     assert check.escapes == 0, f"escape at t = {check.first_escape} s"
-    # The log ends with the sheep in the goal region (2.7..3.8 x 0.9..2.1).
-    x, y = log.sheep[-1, 0]
+    assert log.has_truth and check.judged_on == "ground truth"
+    # The log ends with the sheep truly in the goal region (2.7..3.8 x 0.9..2.1).
+    x, y = log.true_sheep[-1, 0]
     assert 2.7 <= x <= 3.8 and 0.9 <= y <= 2.1
     for name in ("trajectories.png", "p_max.png"):
         assert (out / name).stat().st_size > 10_000
 
 
 def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_path):
-    # While herding, herder_2 is reported 1 m off for 0.2 s (a jump; 20 poses, fewer than the
-    # planner's 25 that would confirm it, and long enough that a planner busy with a tick
-    # still reads one: its sensor-data QoS keeps the last 5 poses per subject, 50 ms, and
-    # with 0.1 s one CI run missed them all), the sheep is occluded
-    # for 2.5 s (reported at the origin), later a herder's pose turns NaN for 1.5 s;
-    # throughout, 10 % of the poses are lost and every pose is 20 ms late.
+    # While herding, herder_2 is reported 1 m off for 0.5 s (a jump: 50 poses in a row, a
+    # glitch however many agree), the sheep is occluded for 2.5 s (reported at the origin),
+    # later a herder's pose turns NaN for 1.5 s; throughout, 10 % of the poses are lost and
+    # every pose is 20 ms late. The team holds through each and herds on with its cage.
     out = tmp_path / "mission"
     run = subprocess.run([str(node_executable("herding_bringup", "herding_demo")), "--map", "lab_small",
                           "--herders", "4", "--sheep", "1", "--time-limit", "240", "--output", str(out),
                           "--mocap-dropout", "0.1", "--mocap-latency", "0.02",
-                          "--mocap-fault", "herder_2:jump:25:25.2",
+                          "--mocap-fault", "herder_2:jump:25:25.5",
                           "--mocap-fault", "sheep_0:origin:20:22.5", "--mocap-fault", "herder_1:nan:30:31.5"],
                          capture_output=True, text=True, timeout=280)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
@@ -57,10 +56,18 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
     assert "holding: no fresh pose of sheep_0" in planner
     assert "holding: no fresh pose of herder_1" in planner
     assert "pose of herder_2 ignored: pose jumped" in planner and "no fresh pose of herder_2" in planner
+    assert "re-acquiring" not in planner and "herder herder_2 failed" not in planner, planner[-3000:]
     assert "herder_2: stopping: pose jumped" in (out / "logs" / "bridge_herder_2.log").read_text()
     bridge = (out / "logs" / "bridge_herder_1.log").read_text()
     assert "herder_1: stopping: pose has a NaN" in bridge
-    check = check_escapes(read_mission_log(out / "mission.jsonl"))
+    log = read_mission_log(out / "mission.jsonl")
+    # The glitch is in the log's measured poses (the analysis sees it), not in the truth.
+    during = (log.times >= 25.05) & (log.times < 25.45)
+    assert during.any()
+    measured, true = log.herders[during, 2], log.true_herders[during, 2]
+    assert np.nanmin(measured[:, 0] - true[:, 0]) > 0.9
+    check = check_escapes(log)
+    assert check.judged_on == "ground truth"
     assert check.records_checked > 100 and check.escapes == 0, f"escape at t = {check.first_escape} s"
 
 
@@ -80,7 +87,7 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
     assert "herder herder_2 failed: its bridge has been silent" in planner and "re-forming" in planner
     # From a second after the fault on, herder_2 stands where it stopped.
     after = log.times >= log.faults[0]["t"] + 1.0
-    track = log.herders[after, 2]
+    track = log.true_herders[after, 2]
     assert after.sum() > 50 and np.ptp(track, axis=0).max() < 0.01
     check = check_escapes(log)
     assert check.escapes == 0, f"escape at t = {check.first_escape} s"

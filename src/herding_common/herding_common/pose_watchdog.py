@@ -7,8 +7,11 @@ stops. A pose is rejected when
 * a coordinate or the quaternion is not finite, or the quaternion is far from unit;
 * the position is exactly the origin (what VICON-style bridges send on occlusion);
 * it jumps from the last accepted pose faster than the robot can move
-  (``max_speed``); a pose that jumped is accepted only after ``confirm`` consecutive
-  poses agree with it (a robot that was really carried somewhere);
+  (``max_speed``, plus ``jump_slack`` for noise); a pose that jumped is accepted only
+  after ``confirm`` consecutive poses agree with it (a robot that was really carried
+  somewhere), or with ``confirm=None`` never: the subject is unseen until a pose is
+  plausible again from the last accepted one, over at most ``max_gap`` s of motion (a
+  robot told to hold while it is unseen cannot have gone farther);
 
 and the robot is *stale* when the last accepted pose is older than ``pose_timeout``.
 Times are seconds on one clock (the stamps'); positions metres. Only the standard
@@ -31,14 +34,17 @@ class Pose2D:
 
 
 class PoseWatchdog:
-    def __init__(self, pose_timeout: float = 0.1, max_speed: float = 1.0, confirm: int = 3,
-                 jump_slack: float = 0.05):
-        if not (pose_timeout > 0 and max_speed > 0 and confirm >= 1 and jump_slack >= 0):
-            raise ValueError("pose_timeout and max_speed must be > 0, confirm >= 1, jump_slack >= 0")
+    def __init__(self, pose_timeout: float = 0.1, max_speed: float = 1.0, confirm: int | None = 3,
+                 jump_slack: float = 0.05, max_gap: float = math.inf):
+        if not (pose_timeout > 0 and max_speed > 0 and (confirm is None or confirm >= 1) and jump_slack >= 0
+                and max_gap > 0):
+            raise ValueError("pose_timeout, max_speed and max_gap must be > 0, confirm >= 1 or None, "
+                             "jump_slack >= 0")
         self.pose_timeout = pose_timeout
         self.max_speed = max_speed
         self.confirm = confirm
         self.jump_slack = jump_slack      # noise allowance on top of max_speed * dt [m]
+        self.max_gap = max_gap            # [s] of motion a jump may be explained by
         self.last: Pose2D | None = None
         self._candidate: Pose2D | None = None
         self._agreeing = 0
@@ -58,7 +64,7 @@ class PoseWatchdog:
             else:
                 self._agreeing = 1
             self._candidate = pose
-            if self._agreeing < self.confirm:
+            if self.confirm is None or self._agreeing < self.confirm:
                 self.last_problem = (f"pose jumped {math.hypot(x - self.last.x, y - self.last.y):.3f} m "
                                      f"in {max(0.0, stamp - self.last.stamp):.3f} s (faster than {self.max_speed} m/s)")
                 return self.last_problem
@@ -66,7 +72,7 @@ class PoseWatchdog:
         return ""
 
     def _plausible(self, before: Pose2D, after: Pose2D) -> bool:
-        dt = max(0.0, after.stamp - before.stamp)
+        dt = min(max(0.0, after.stamp - before.stamp), self.max_gap)
         return math.hypot(after.x - before.x, after.y - before.y) <= self.max_speed * dt + self.jump_slack
 
     def _problem(self, x, y, z, qx, qy, qz, qw, stamp) -> str:
@@ -81,6 +87,11 @@ class PoseWatchdog:
         if self.last is not None and stamp < self.last.stamp:
             return f"pose stamp {stamp:.3f} s is older than the last accepted one ({self.last.stamp:.3f} s)"
         return ""
+
+    @property
+    def jumped(self) -> bool:
+        """The latest poses jumped away from the last accepted one (not yet confirmed)."""
+        return self._candidate is not None
 
     def fresh_pose(self, now: float) -> Pose2D | None:
         """The last accepted pose if it is younger than ``pose_timeout`` at ``now``, else None."""

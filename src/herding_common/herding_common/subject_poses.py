@@ -7,7 +7,12 @@ herders' own pose watchdog (herding_common.pose_watchdog): finite, a unit quater
 not exactly the origin (how VICON-style bridges report an occluded subject), and not a
 jump faster than ``max_speed`` unless ``confirm`` poses in a row agree with it (25: a
 quarter second at 100 Hz; the bridge, steering one robot, confirms sooner, but the
-planner must not re-plan the cage around a glitch). While a jump is unconfirmed, and
+planner must not re-plan the cage around a glitch). The ``robots`` (the herders, which
+hold while one of them is unseen) are stricter: no number of poses confirms a jump
+faster than ``robot_max_speed``; the robot is unseen until its pose is plausible again
+from its last kept one (over at most ``timeout`` s of motion), and a pose that stays
+where it jumped leaves it unseen (the planner fails it after ``herder_lost_timeout``).
+While a jump is unconfirmed, and
 once the latest kept pose is older than ``timeout`` s, the subject counts as missing. With
 ``frame_id`` set, a message in another frame is refused like a NaN pose. A pose older than the
 latest kept one is ignored.
@@ -24,7 +29,8 @@ from herding_common.pose_watchdog import PoseWatchdog
 
 class SubjectPoses:
     def __init__(self, names: list[str], timeout: float, extent=None, outside_tolerance: float = 0.3,
-                 max_speed: float = 1.0, confirm: int = 25, frame_id: str | None = None):
+                 max_speed: float = 1.0, confirm: int = 25, frame_id: str | None = None,
+                 robots=(), robot_max_speed: float = 0.5):
         if len(set(names)) != len(names):
             raise ValueError(f"subject names must be unique, got {names}")
         if not timeout > 0:
@@ -34,7 +40,12 @@ class SubjectPoses:
         self.outside_tolerance = outside_tolerance
         self.names = list(names)
         self.frame_id = frame_id     # the frame poses must be in; None: any
-        self._watchdogs = {name: PoseWatchdog(pose_timeout=timeout, max_speed=max_speed, confirm=confirm)
+        robots = set(robots)
+        if robots - set(names):
+            raise ValueError(f"robots {sorted(robots - set(names))} are not among the subjects")
+        self._watchdogs = {name: (PoseWatchdog(pose_timeout=timeout, max_speed=robot_max_speed, confirm=None,
+                                               max_gap=timeout) if name in robots
+                                  else PoseWatchdog(pose_timeout=timeout, max_speed=max_speed, confirm=confirm))
                            for name in names}
 
     def offer(self, name: str, x: float, y: float, z: float, q, stamp: float) -> str:
@@ -65,6 +76,10 @@ class SubjectPoses:
         """The subject's latest kept position [m], however old (None if it has none)."""
         last = self._watchdogs[name].last
         return None if last is None else (last.x, last.y)
+
+    def jumped(self, name: str) -> bool:
+        """Its latest poses jumped away from its last kept one (it is unseen)."""
+        return self._watchdogs[name].jumped
 
     def age(self, name: str, now: float) -> float:
         """Seconds since the subject's latest kept pose (inf if it has never had one)."""

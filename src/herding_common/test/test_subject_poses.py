@@ -46,6 +46,31 @@ def test_a_jump_makes_the_subject_missing_until_poses_agree_with_it():
     assert poses.positions(["a"], 0.05)[1] == []
 
 
+def test_a_robot_that_jumped_stays_unseen_until_it_is_back_where_it_could_be():
+    # A herder at 0.5 m/s at most: 100 poses 1 m off (a second of a mocap glitch at
+    # 100 Hz) confirm nothing; back at its place, it is seen again at once.
+    poses = SubjectPoses(["h", "s"], timeout=1.0, confirm=3, robots=["h"], robot_max_speed=0.5)
+    poses.offer("h", 1.0, 1.0, 0.0, IDENTITY, 0.0)
+    for k in range(1, 101):
+        assert "jumped" in poses.offer("h", 2.0, 1.0, 0.0, IDENTITY, 0.01 * k)
+        assert poses.jumped("h") and poses.positions(["h"], 0.01 * k)[1] == ["h"]
+    assert poses.offer("h", 1.02, 1.0, 0.0, IDENTITY, 1.02) == ""
+    assert not poses.jumped("h") and poses.positions(["h"], 1.02)[0][0].tolist() == [1.02, 1.0]
+    # A pose that stays where it jumped is never taken, however long: the robot was told to
+    # hold while unseen, so its motion counts for one timeout at most.
+    for k in range(1, 1001):
+        poses.offer("h", 2.1, 1.0, 0.0, IDENTITY, 1.02 + 0.01 * k)
+    assert poses.last_kept("h") == (1.02, 1.0) and poses.age("h", 11.02) == pytest.approx(10.0)
+    # The sheep keep the confirmation rule.
+    poses.offer("s", 1.0, 1.0, 0.0, IDENTITY, 0.0)
+    assert [poses.offer("s", 2.0, 1.0, 0.0, IDENTITY, 0.01 * k) == "" for k in (1, 2, 3)] == [False, False, True]
+
+
+def test_robots_must_be_subjects():
+    with pytest.raises(ValueError, match="not among the subjects"):
+        SubjectPoses(["a"], timeout=1.0, robots=["b"])
+
+
 def test_unknown_subjects_and_older_stamps_change_nothing():
     poses = SubjectPoses(["a"], timeout=1.0)
     assert "unknown subject 'z'" in poses.offer("z", 1.0, 1.0, 0.0, IDENTITY, 1.0)

@@ -100,7 +100,10 @@ class PlannerNode(Node):
                                    self.get_logger().error, self.get_logger().warning)
         self._resume = self.record.resumable(self.map, with_goal)
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
-        self.poses = SubjectPoses(names, p.pose_timeout, self.map.workspace.extent, frame_id=p.frame_id)
+        # A herder is told to hold while one is unseen, so a jump of its pose is never taken
+        # for motion (subject_poses.py): a glitch is not a lost cage.
+        self.poses = SubjectPoses(names, p.pose_timeout, self.map.workspace.extent, frame_id=p.frame_id,
+                                  robots=self.herder_names, robot_max_speed=p.max_plausible_speed)
         self.lock = threading.RLock()
         self._shutting_down = False
         # Compiled (once per machine) or loaded before any planning process starts.
@@ -295,10 +298,12 @@ class PlannerNode(Node):
 
     def _start_planning(self, herders, sheep, fixed):
         attempt = self.scheduler.state.replans
+        budget = self.params.planning_node_budget
+        wall_cap = max(self.planning_wall_limit, self.planning_time_limit)
+        limits = (dict(time_limit=wall_cap, time_clock="wall", max_nodes=budget) if budget > 0
+                  else dict(time_limit=self.planning_time_limit, time_clock="cpu", wall_time_cap=wall_cap))
         config = PlannerConfig(herder_speed=self.mission_config.herder_speed,
-                               sheep_speed=self.mission_config.sheep_speed,
-                               time_limit=self.planning_time_limit, time_clock="cpu",
-                               wall_time_cap=max(self.planning_wall_limit, self.planning_time_limit),
+                               sheep_speed=self.mission_config.sheep_speed, **limits,
                                seed=self.seed + attempt,
                                sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
                                step_slack=self.scheduler.plan_slack)

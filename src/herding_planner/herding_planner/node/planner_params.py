@@ -31,12 +31,19 @@ PARAMETERS = (
                                        "that a busy machine does not cut the search short)", 1e-3, 3600.0),
     Param("planning_wall_limit", 60.0, "wall-clock cap of one planning attempt [s] (at least "
                                        "planning_time_limit)", 1e-3, 36000.0),
+    Param("planning_node_budget", 0, "> 0: a planning attempt ends after this many tree nodes instead of after "
+                                     "planning_time_limit (planning_wall_limit still caps it), so that a seed "
+                                     "gives the same decisions on any machine: for simulation, where a mission "
+                                     "then replays offline from its log; 0: CPU time", 0, 10_000_000),
     Param("seed", 0, "seed of the RRT caging planner", 0, 2**31 - 1),
     Param("autostart", True, "start a mission to the goal as soon as every subject is seen"),
     Param("control_rate", 20.0, "scheduler rate [Hz]", 0.1, 1000.0),
     Param("monitor_rate", 5.0, "live cage monitor rate [Hz]", 0.1, 1000.0),
     Param("heartbeat_rate", 10.0, "phase flag rate [Hz]", 0.1, 1000.0),
     Param("pose_timeout", 1.0, "a subject whose pose is older is missing [s]", 1e-3, 60.0),
+    Param("max_plausible_speed", 0.5, "a herder's pose moving faster than this (its speed limit, with room for "
+                                      "mocap noise) is a glitch: the herder is unseen until its pose is "
+                                      "plausible again [m/s]", 1e-3, 100.0),
     Param("herder_lost_timeout", 5.0, "a herder the mocap has not seen for this long in a mission, while it "
                                       "sees the others, has failed and the cage is re-formed without it [s]; "
                                       "0: hold until it is seen again", 0.0, 3600.0),
@@ -73,12 +80,14 @@ class PlannerParams:
     acquisition_mode: str
     planning_time_limit: float
     planning_wall_limit: float
+    planning_node_budget: int
     seed: int
     autostart: bool
     control_rate: float
     monitor_rate: float
     heartbeat_rate: float
     pose_timeout: float
+    max_plausible_speed: float
     herder_lost_timeout: float
     recovery_margin: float
     step_slack: float
