@@ -1,5 +1,7 @@
 """The mission's phase scheduler without ROS: acquisition, planning hand-off, steps checked
 with Proposition 2 for the measured state, repulsion length, holds and the end."""
+import re
+
 import numpy as np
 import pytest
 
@@ -110,9 +112,10 @@ def test_the_mission_gives_up_after_max_replans_failed_attempts_in_a_row():
 
 def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
     # The sheep may have wandered since they were measured: Proposition 2's time budget
-    # counts from the poses' stamps. Same state, same step; only the poses' age differs.
+    # counts from the poses' stamps. Same state, same step; only the poses' age differs:
+    # older poses give a shorter phase for the same move, or a shorter move.
     herders, sheep = MAP.start_herders, MAP.start_sheep
-    durations = {}
+    durations, moves = {}, {}
     for age in (0.0, 0.3, 30.0):
         scheduler = MissionScheduler(MAP, len(herders), MissionConfig())
         scheduler.start()
@@ -127,11 +130,11 @@ def test_old_sheep_poses_shorten_the_herding_phase_by_their_age():
         durations[age] = s.phase_duration if s.phase == Phase.HERDING else None
         if s.phase == Phase.HERDING:
             margin = scheduler.monitor(herders, sheep).min_margin
-            eps_r = np.hypot(*(s.targets - herders).T).max()
+            eps_r = moves[age] = np.hypot(*(s.targets - herders).T).max()
             v_s, slack = scheduler.config.sheep_speed, scheduler.config.path_slack
             assert margin - 2 * eps_r - v_s * (age + s.phase_duration) > slack
     assert durations[0.0] is not None
-    assert durations[0.3] is None or durations[0.3] < durations[0.0]
+    assert durations[0.3] is None or moves[0.3] < moves[0.0] - 1e-9 or durations[0.3] < durations[0.0]
     assert durations[30.0] is None       # a half-minute-old flock: no step at all
 
 
@@ -314,12 +317,13 @@ def _stepping_off_centre(offset, step):
 
 @pytest.mark.parametrize("herders_follow", [False, True])
 def test_partial_steps_the_herders_do_not_follow_end_in_a_re_plan(herders_follow):
-    # Margin 0.10 m: a 4 cm step is unsafe, half of it safe. Herders that stay where they
+    # Margin 0.10 m: a 4 cm step is unsafe, part of it safe. Herders that stay where they
     # are (inside their controllers' arrival tolerance of a short move, or blocked) would
-    # be sent the same half step for ever.
+    # be sent the same partial step for ever.
     scheduler, c, sheep = _stepping_off_centre(0.20, 0.04)
     s, t = scheduler.state, 0.2
-    assert s.phase == Phase.HERDING and "0.5 of it" in s.reason
+    partial = re.search(r"\(([0-9.]+) of it", s.reason)
+    assert s.phase == Phase.HERDING and partial and 0.25 <= float(partial.group(1)) < 1, s.reason
     for _ in range(20):
         if s.phase == Phase.HERDING and herders_follow:
             c = s.targets.copy()

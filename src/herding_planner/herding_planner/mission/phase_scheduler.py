@@ -367,7 +367,7 @@ class MissionScheduler:
         targets[team] = c1
         s.steps += 1
         self._set(Phase.HERDING, duration, f"step {s.path_index}/{self._plan.steps}" + ("" if fraction == 1.0 else
-                  f" ({fraction:g} of it: the full step is unsafe for the measured sheep)"), now, targets, duration)
+                  f" ({fraction:.2g} of it: the full step is unsafe for the measured sheep)"), now, targets, duration)
 
     def _replan(self, now, why: str, kind: EventKind = EventKind.REPLAN):
         self.state.replans += 1

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from herding_planner.caging.safe_moves import check_move
+from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.caging.safe_moves import check_move, max_displacement
 from herding_planner.mission.mission_state import MIN_PROGRESS, MissionConfig
 
 
@@ -66,6 +67,20 @@ def arrived(targets, herders, tolerance: float) -> bool:
 
 
 STEP_FRACTIONS = (1.0, 0.5, 0.25)   # of a path step, tried in turn when the full one is unsafe
+# A partial move uses this share of the largest displacement Proposition 2 allows: the
+# rest leaves the phase time to settle (at the bound, T is the move at full speed).
+PARTIAL_SHARE = 0.8
+
+
+def largest_safe_fraction(margin: float, full_displacement: float, slack: float, config: MissionConfig,
+                          sheep_age: float) -> float:
+    """The share of a move of ``full_displacement`` [m] (its largest herder's) whose phase
+    keeps ``slack``: herding_duration's window, eps_r < (margin - slack - v_s age) /
+    (2 + v_s / v_r), with PARTIAL_SHARE of it used; 0 if none."""
+    if full_displacement <= 0:
+        return 1.0
+    room = (margin - slack - config.sheep_speed * sheep_age) / (2.0 + config.sheep_speed / config.herder_speed)
+    return max(0.0, PARTIAL_SHARE * room / full_displacement)
 
 
 @dataclass(frozen=True)
@@ -79,12 +94,17 @@ class StepChoice:
 
 
 def choose_step(c0, target, sheep, slack: float, config: MissionConfig, sheep_age: float) -> StepChoice:
-    """The longest of the full, half and quarter move from the team's measured ``c0``
-    toward ``target`` that Proposition 2 allows for the measured ``sheep`` with ``slack``."""
+    """The longest move from the team's measured ``c0`` toward ``target`` that Proposition 2
+    allows for the measured ``sheep`` with ``slack``: the full one, else the largest share
+    of it the measured margin allows (largest_safe_fraction), else a half or a quarter of it."""
+    report = verify_cage(c0, sheep)
+    largest = largest_safe_fraction(report.min_margin, max_displacement(c0, target), slack, config, sheep_age)
+    fractions = [1.0] + [f for f in (min(largest, 1.0),) if STEP_FRACTIONS[-1] <= f < 1.0]
+    fractions += [f for f in STEP_FRACTIONS[1:] if f < fractions[-1]]
     move = None
-    for fraction in STEP_FRACTIONS:
+    for fraction in fractions:
         c1 = c0 + fraction * (target - c0)
-        move = check_move(c0, c1, sheep, config.herder_speed, config.sheep_speed)
+        move = check_move(c0, c1, sheep, config.herder_speed, config.sheep_speed, report=report)
         if not move.safe and "does not cage" in move.reason:
             return StepChoice(None, not_caged=move.reason)
         duration = herding_duration(move, slack, config, sheep_age)
