@@ -1,21 +1,25 @@
 """The no-escape campaign: many full closed-loop missions, every escape counted from the logs.
 
     scripts/run_benchmark.sh no_escape_campaign [--maps lab_small lab_empty lab_clutter]
-        [--sheep 1 2 3] [--modes wander escape] [--ratios 1 2 4 8] [--seeds 0 1 2]
+        [--sheep 1 2 3] [--modes wander escape away_from_goal] [--ratios 1 2 4 8] [--seeds 0]
         [--herders 6] [--time-limit 900] [--output output/campaign] [--resume]
+        [--workers N | --scheduler ADDRESS] [--report]
 
-Each run is the demo command (every node a process over DDS, simulated time) on one cell
-of maps x sheep counts x sheep modes x t_R/t_H x seeds. From each run's mission log the
-caging core alone decides whether a sheep was ever outside every cage after the cage was
-acquired (mission_check.py): that is an *escape*, and it must be 0 in every run. Printed
-per cell (seeds pooled): runs, missions completed, escapes, re-plans, and P_max (median
-and largest of the monitor's 5 Hz samples). Drawn: the paper's Fig. 9, P_max by mode and
-t_R/t_H as box plots (``p_max_by_mode_and_ratio.png``). Every run keeps its folder
-(log, figures, node logs) under ``--output``; runs with an escape are listed with the
-command that replays them. A long job: the defaults are 72 missions, hours on 2 cores.
-``campaign.json`` is rewritten after every mission, and ``--resume`` skips the missions it
-already holds, so a campaign stopped half-way goes on where it stopped. Missions run one
-seed and sheep count at a time over every map, mode and ratio.
+Each run is the demo command (the planner and the simulation over DDS, simulated time) on
+one cell of maps x sheep counts x sheep modes x t_R/t_H x seeds, run through Dask
+(campaign_engine.py: a local cluster of one mission per two cores by default, or a cluster
+of machines with ``--scheduler``). From each run's mission log the caging core alone
+decides, on the log's ground truth, whether a sheep was ever outside every cage after the
+cage was acquired (mission_check.py): that is an *escape*, and it must be 0 in every run.
+Printed per cell (seeds pooled): runs, missions completed, escapes, re-plans, and P_max
+(median and largest of the monitor's 5 Hz samples). Drawn: the paper's Fig. 9, P_max by
+mode and t_R/t_H as box plots (``p_max_by_mode_and_ratio.png``). Every run keeps its folder
+(log, figures, node logs) under ``--output`` (on the machine that ran it); runs with an
+escape are listed with the command that replays them. A long job: the defaults are 108
+missions, hours on 2 cores. ``campaign.json`` is rewritten after every mission, and
+``--resume`` skips the missions it already holds. Missions are submitted one seed and sheep
+count at a time over every map, mode and ratio, so a campaign stopped half-way has covered
+whole sheep counts.
 
 A mission's time goes as t_H + t_R = (1 + t_R/t_H) t_H per step, so ``--time-limit`` is the
 limit at t_R/t_H = 1 and a mission at ratio r gets ``time_limit * (1 + r) / 2``.
@@ -27,7 +31,6 @@ import itertools
 import json
 import pathlib
 import shlex
-import signal
 import subprocess
 import sys
 import time
@@ -38,23 +41,24 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from campaign_engine import add_cluster_arguments, run_campaign  # noqa: E402
 from herding_bringup.mission_check import check_escapes  # noqa: E402
 from herding_bringup.mission_log import read_mission_log  # noqa: E402
+from herding_bringup.node_processes import stop_with_parent  # noqa: E402
 
 
 def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", nargs="+", default=["lab_small", "lab_empty", "lab_clutter"])
     parser.add_argument("--sheep", nargs="+", type=int, default=[1, 2, 3])
-    parser.add_argument("--modes", nargs="+", default=["wander", "escape"])
+    parser.add_argument("--modes", nargs="+", default=["wander", "escape", "away_from_goal"])
     parser.add_argument("--ratios", nargs="+", type=float, default=[1.0, 2.0, 4.0, 8.0])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0])
     parser.add_argument("--herders", type=int, default=6)
     parser.add_argument("--time-limit", type=float, default=900.0,
                         help="simulated seconds per mission at t_R/t_H = 1 (scaled by (1 + ratio) / 2)")
     parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/campaign"))
-    parser.add_argument("--resume", action="store_true",
-                        help="keep the missions already in --output/campaign.json and run only the others")
+    add_cluster_arguments(parser, cores_per_mission=2)
     parser.add_argument("--report", action="store_true",
                         help="run nothing: print the table and draw the figure from --output/campaign.json")
     return parser.parse_args()
@@ -67,33 +71,22 @@ def demo_command(args, herding_map, sheep, mode, ratio, seed, out) -> list[str]:
             "--quiet", "--output", str(out)]
 
 
-def cell_of(row) -> tuple:
+def cell_of(row) -> tuple | None:
     """(map, sheep, mode, ratio, seed) of a finished mission's row; a row without a log
     counts as not run, so --resume runs it again."""
     if row.get("error"):
-        return ()
+        return None
     return (row["map"], row["sheep"], row["mode"], float(row["ratio"]), row["seed"])
 
 
-def run_one(args, executable, herding_map, sheep, mode, ratio, seed) -> dict:
+def run_one(options: dict, executable: str, herding_map, sheep, mode, ratio, seed) -> dict:
+    """One mission (in a Dask worker): the demo command, then its summary and log."""
+    args = argparse.Namespace(**options)
     out = args.output / f"{herding_map}-{sheep}sheep-{mode}-ratio{ratio:g}-seed{seed}"
     command = demo_command(args, herding_map, sheep, mode, ratio, seed, out)
     started = time.monotonic()
-    demo = subprocess.Popen([executable, *command[1:]], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        stdout, stderr = demo.communicate()
-    except KeyboardInterrupt:
-        # Let the mission stop its nodes and write its summary (Ctrl-C in a terminal has
-        # reached it too; a signal to this process alone has not), then stop the campaign.
-        demo.send_signal(signal.SIGINT)
-        try:
-            demo.communicate(timeout=60)
-        except subprocess.TimeoutExpired:
-            demo.kill()
-        raise
-    done = subprocess.CompletedProcess(demo.args, demo.returncode, stdout, stderr)
-    if done.returncode in (-signal.SIGINT, 128 + signal.SIGINT):
-        raise KeyboardInterrupt        # Ctrl-C reached the mission too: stop the campaign
+    # The demo stops (and stops its nodes) if this worker dies, e.g. when the campaign is stopped.
+    done = subprocess.run([executable, *command[1:]], capture_output=True, text=True, preexec_fn=stop_with_parent)
     row = {"map": herding_map, "sheep": sheep, "mode": mode, "ratio": ratio, "seed": seed, "output": str(out),
            "replay": shlex.join(["scripts/run_demo.sh", *command[1:]]), "wall": time.monotonic() - started,
            "success": False, "escapes": None, "replans": None, "p_max": [], "error": ""}
@@ -104,14 +97,15 @@ def run_one(args, executable, herding_map, sheep, mode, ratio, seed) -> dict:
         row["error"] = f"no summary or log ({exc}); exit {done.returncode}: {done.stderr.strip()[-300:]}"
         return row
     check = check_escapes(log)
-    row.update(success=bool(summary["success"]), escapes=check.escapes, replans=summary.get("replans"),
-               caged=check.caged_from is not None, reason=summary.get("reason", ""),
+    row.update(success=bool(summary["success"]), escapes=check.escapes, judged_on=check.judged_on,
+               replans=summary.get("replans"), steps=summary.get("steps"), caged=check.caged_from is not None,
+               reason=summary.get("reason", ""), simulated=summary.get("simulated_time"),
                p_max=[c["p_max"] for c in log.cages if c.get("p_max") is not None])
     return row
 
 
 def cell_table(rows) -> list[str]:
-    lines = [f"{'map':<20} {'sheep':>5} {'mode':<8} {'tR/tH':>5} {'runs':>4} {'done':>4} {'escapes':>7} "
+    lines = [f"{'map':<20} {'sheep':>5} {'mode':<14} {'tR/tH':>5} {'runs':>4} {'done':>4} {'escapes':>7} "
              f"{'re-plans':>8} {'P_max med':>9} {'P_max max':>9}"]
     key = lambda r: (r["map"], r["sheep"], r["mode"], r["ratio"])  # noqa: E731
     for cell, group in itertools.groupby(sorted(rows, key=key), key=key):
@@ -119,7 +113,7 @@ def cell_table(rows) -> list[str]:
         values = np.concatenate([np.asarray(r["p_max"], dtype=float) for r in group] or [np.zeros(0)])
         escapes = sum(r["escapes"] or 0 for r in group)
         replans = [r["replans"] for r in group if r["replans"] is not None]
-        lines.append(f"{cell[0]:<20} {cell[1]:>5} {cell[2]:<8} {cell[3]:>5g} {len(group):>4} "
+        lines.append(f"{cell[0]:<20} {cell[1]:>5} {cell[2]:<14} {cell[3]:>5g} {len(group):>4} "
                      f"{sum(r['success'] for r in group):>4} {escapes:>7} "
                      f"{(np.mean(replans) if replans else float('nan')):>8.1f} "
                      f"{(np.median(values) if len(values) else float('nan')):>9.3f} "
@@ -159,26 +153,18 @@ def main() -> int:
     # half-way has covered whole sheep counts on every map, not one map on everything.
     cells = [(herding_map, sheep, mode, ratio, seed) for seed, sheep, ratio, mode, herding_map
              in itertools.product(args.seeds, args.sheep, args.ratios, args.modes, args.maps)]
-    results = args.output / "campaign.json"
-    rows = json.loads(results.read_text()) if args.resume and results.exists() else []
-    rows = [r for r in rows if cell_of(r)]          # a mission without a log is run again
-    done = {cell_of(r) for r in rows}
-    todo = [c for c in cells if c not in done]
-    print(f"no-escape campaign: {len(cells)} missions ({len(cells) - len(todo)} already done), "
-          f"{args.herders} herders each, output in {args.output}", flush=True)
-    for k, (herding_map, sheep, mode, ratio, seed) in enumerate(todo, 1):
-        try:
-            row = run_one(args, executable, herding_map, sheep, mode, ratio, seed)
-        except KeyboardInterrupt:
-            print(f"stopped after {k - 1} of {len(todo)} missions; --resume goes on from here", flush=True)
-            break
-        rows.append(row)
-        results.write_text(json.dumps(rows, indent=1) + "\n")
-        state = row["error"] or (f"{'done' if row['success'] else 'not done'}, escapes {row['escapes']}, "
-                                 f"re-plans {row['replans']}" + ("" if row["success"] else f" ({row['reason']})"))
-        print(f"[{k}/{len(todo)}] {herding_map} {sheep} sheep {mode} tR/tH {ratio:g} seed {seed}: "
-              f"{state} [{row['wall']:.0f} s]", flush=True)
+    options = {"herders": args.herders, "time_limit": args.time_limit, "output": args.output}
+    missions = [(cell, run_one, (options, executable, *cell)) for cell in cells]
+    print(f"no-escape campaign, {args.herders} herders per mission, output in {args.output}", flush=True)
+    rows = run_campaign(missions, args.output / "campaign.json", args, key_of=cell_of, describe=_progress)
     return report(rows, args.output)
+
+
+def _progress(row: dict) -> str:
+    state = row["error"] or (f"{'done' if row['success'] else 'not done'}, escapes {row['escapes']}, "
+                             f"re-plans {row['replans']}" + ("" if row["success"] else f" ({row['reason']})"))
+    return (f"{row['map']} {row['sheep']} sheep {row['mode']} tR/tH {row['ratio']:g} seed {row['seed']}: "
+            f"{state} [{row['wall']:.0f} s]")
 
 
 def report(rows, output: pathlib.Path) -> int:

@@ -31,14 +31,14 @@ from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerCo
 from herding_sheep_sim.scenario import default_names, default_start
 from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
-from node_budget import add_budget_argument, limits
+from node_budget import DEFAULT_NODES, add_budget_argument, limits
 
 DT = 0.05          # [s]
 
 
 def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--map", default="lab_narrow_passage")
+    parser.add_argument("--map", dest="map_spec", default="lab_narrow_passage")
     parser.add_argument("--herders", type=int, default=6)
     parser.add_argument("--sheep", type=int, default=2)
     parser.add_argument("--mode", default="wander")
@@ -53,58 +53,69 @@ def parse_args():
 
 def main() -> int:
     args = parse_args()
-    herding_map = map_from_spec(args.map)
-    herder_names, sheep_names = default_names(args.herders, args.sheep)
-    herders0, sheep0 = default_start(herding_map, args.herders, args.sheep)
-    config = MissionConfig(repulsion_ratio=args.ratio)
+    result = run_mission(**vars(args))
+    print(f"\n{'SUCCESS' if result['success'] else 'FAILED'}: {result['reason']}")
+    print(f"  simulated time {result['simulated']:.1f} s, {result['steps']} herding steps, "
+          f"{result['replans']} re-plans, smallest margin {result['min_margin']:.3f} m, "
+          f"instants with a sheep outside every cage: {result['uncaged']}, wall time {result['wall']:.0f} s")
+    return 0 if result["success"] and result["uncaged"] == 0 else 1
+
+
+def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander", ratio=1.0, seed=0,
+                min_cage_margin=0.12, fail="", time_limit=1500.0, max_nodes=DEFAULT_NODES, quiet=False) -> dict:
+    """One offline mission; its result as plain values (the offline campaign's row). Times in
+    seconds, margins in metres; ``uncaged``: 20 Hz instants with a true sheep outside every cage."""
+    herding_map = map_from_spec(map_spec)
+    herder_names, sheep_names = default_names(herders, sheep)
+    herders0, sheep0 = default_start(herding_map, herders, sheep)
+    config = MissionConfig(repulsion_ratio=ratio)
     world = World(herding_map.workspace,
                   [Body(n, HERDER, *p, max_speed=config.herder_speed) for n, p in zip(herder_names, herders0)]
                   + [Body(n, SHEEP, *p, max_speed=0.2) for n, p in zip(sheep_names, sheep0)])
-    flock = Flock(sheep_names, [args.mode], herding_map, FlockSettings(), seed=args.seed)
-    scheduler = MissionScheduler(herding_map, args.herders, config)
+    flock = Flock(sheep_names, [mode], herding_map, FlockSettings(), seed=seed)
+    scheduler = MissionScheduler(herding_map, herders, config)
     controller = WaypointController(max_speed=config.herder_speed)     # the bridge's, with its defaults
-    fail_herder, fail_time = (int(args.fail.split(":")[0]), float(args.fail.split(":")[1])) if args.fail else (-1, 0)
+    fail_herder, fail_time = (int(fail.split(":")[0]), float(fail.split(":")[1])) if fail else (-1, 0)
     scheduler.start()
     t, shown, smallest, uncaged = 0.0, 0, math.inf, 0
     started = time.perf_counter()
-    while t < args.time_limit and not scheduler.state.finished:
-        herders, sheep = world.positions(herder_names), world.positions(sheep_names)
-        report = scheduler.monitor(herders, sheep)
+    while t < time_limit and not scheduler.state.finished:
+        positions, flock_now = world.positions(herder_names), world.positions(sheep_names)
+        report = scheduler.monitor(positions, flock_now)
         if report.all_caged:
             smallest = min(smallest, report.min_margin)
         else:
             uncaged += 1
         if fail_herder >= 0 and t >= fail_time and fail_herder not in scheduler.failed:
-            scheduler.declare_failed(fail_herder, t, "--fail", herders[fail_herder])
-        scheduler.update(t, herders, sheep)
+            scheduler.declare_failed(fail_herder, t, "--fail", positions[fail_herder])
+        scheduler.update(t, positions, flock_now)
         request = scheduler.take_plan_request()
         if request is not None:
             planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
                 herder_speed=config.herder_speed, sheep_speed=config.sheep_speed,
-                **limits(args.max_nodes, 10.0),
-                seed=args.seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=args.min_cage_margin,
+                **limits(max_nodes, 10.0),
+                seed=seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=min_cage_margin,
                 step_slack=scheduler.plan_slack))
             scheduler.accept_plan(planner.plan(*request, release_fixed=True), t)
         s = scheduler.state
-        for text in s.events[shown:]:
-            print(text)
+        if not quiet:
+            for text in s.events[shown:]:
+                print(text)
         shown = len(s.events)
         for i, name in enumerate(herder_names):
             v = np.zeros(2)
             if s.phase in (Phase.HERDING, Phase.ACQUIRING) and s.targets is not None and i not in scheduler.failed \
                     and np.isfinite(s.targets[i]).all():
-                v = controller.world_velocity(herders[i], s.targets[i])
+                v = controller.world_velocity(positions[i], s.targets[i])
             world.command(name, v[0], v[1], 0.0, "world")
-        for name, v in zip(sheep_names, flock.velocities(s.phase, sheep, herders, t, DT)):
+        for name, v in zip(sheep_names, flock.velocities(s.phase, flock_now, positions, t, DT)):
             world.command(name, v[0], v[1], 0.0, "world")
         world.step(DT)
         t += DT
     s = scheduler.state
-    print(f"\n{'SUCCESS' if s.success else 'FAILED'}: {s.reason}")
-    print(f"  simulated time {t:.1f} s, {s.steps} herding steps, {s.replans} re-plans, "
-          f"smallest margin {smallest:.3f} m, instants with a sheep outside every cage: {uncaged}, "
-          f"wall time {time.perf_counter() - started:.0f} s")
-    return 0 if s.success and uncaged == 0 else 1
+    return {"success": bool(s.success), "reason": s.reason or f"time limit of {time_limit:g} s reached",
+            "simulated": round(t, 2), "steps": s.steps, "replans": s.replans,
+            "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started}
 
 
 if __name__ == "__main__":

@@ -1,18 +1,20 @@
-"""The no-escape campaign's bookkeeping (benchmarks/no_escape_campaign.py): a mission's
-row comes from its log, an escape is found by the caging core and reported by seed with
-the command that replays it, and a campaign with one fails. The missions themselves are
-the demo's; here their output folders are written by hand, and the "demo" is /bin/true."""
-import importlib.util
+"""The campaigns' bookkeeping. The no-escape campaign (benchmarks/no_escape_campaign.py): a
+mission's row comes from its log, an escape is found by the caging core and reported by
+seed with the command that replays it, and a campaign with one fails; its missions are the
+demo's, here their output folders are written by hand, and the "demo" is /bin/true. The
+offline campaign (benchmarks/offline_campaign.py) runs real offline missions through a local
+Dask cluster and resumes where it stopped."""
 import json
 import pathlib
+import sys
 import types
 
 import numpy as np
 
-SCRIPT = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "no_escape_campaign.py"
-spec = importlib.util.spec_from_file_location("no_escape_campaign", SCRIPT)
-campaign = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(campaign)
+BENCHMARKS = pathlib.Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))       # the campaigns import their siblings, as when run from there
+import no_escape_campaign as campaign  # noqa: E402
+import offline_campaign  # noqa: E402
 
 RING = [[1.5 + 0.6 * np.cos(a), 1.5 + 0.6 * np.sin(a)] for a in np.linspace(0, 2 * np.pi, 6, endpoint=False)]
 
@@ -30,7 +32,7 @@ def _mission(folder: pathlib.Path, sheep_track, success=True):
 
 
 def _args(tmp_path):
-    return types.SimpleNamespace(output=tmp_path, herders=6, time_limit=900.0)
+    return {"output": tmp_path, "herders": 6, "time_limit": 900.0}
 
 
 def _row(tmp_path, track, seed, success=True):
@@ -59,7 +61,7 @@ def test_an_escape_is_counted_from_the_log_and_reported_with_its_replay(tmp_path
 def test_a_mission_without_a_log_is_reported_and_run_again_on_resume(tmp_path, capsys):
     row = campaign.run_one(_args(tmp_path), "/bin/true", "lab_small", 2, "escape", 4.0, 3)
     assert row["error"].startswith("no summary or log")
-    assert campaign.cell_of(row) == ()          # --resume does not count it as done
+    assert campaign.cell_of(row) is None        # --resume does not count it as done
     assert campaign.report([row], tmp_path) == 1
     assert "NO LOG:" in capsys.readouterr().out
 
@@ -69,3 +71,26 @@ def test_a_mission_gets_more_time_at_a_longer_repulsion():
     command = campaign.demo_command(args, "lab_clutter", 2, "escape", 8.0, 4, "out")
     assert command[command.index("--time-limit") + 1] == "4050"     # 900 * (1 + 8) / 2
     assert command[command.index("--ratio") + 1] == "8" and "--quiet" in command
+
+
+def test_the_offline_campaign_runs_on_a_local_cluster_and_resumes_where_it_stopped(tmp_path, capsys):
+    cells = ["--maps", "lab_small", "--sheep", "1", "--modes", "wander", "escape", "--ratios", "1",
+             "--herders", "4", "--output", str(tmp_path), "--workers", "2"]
+    assert offline_campaign.main([*cells, "--seeds", "0"]) == 0
+    rows = json.loads((tmp_path / "campaign.json").read_text())
+    assert sorted(r["mode"] for r in rows) == ["escape", "wander"]
+    assert all(r["success"] and r["uncaged"] == 0 and r["steps"] > 0 and not r["error"] for r in rows)
+    first = capsys.readouterr().out
+    assert "2 missions (0 already done); 2 local workers" in first
+    # Started again with one more seed: only the two new missions run.
+    assert offline_campaign.main([*cells, "--seeds", "0", "1", "--resume"]) == 0
+    out = capsys.readouterr().out
+    assert "4 missions (2 already done)" in out and out.count("] lab_small 1 sheep") == 2
+    rows = json.loads((tmp_path / "campaign.json").read_text())
+    assert sorted((r["mode"], r["seed"]) for r in rows) == [("escape", 0), ("escape", 1), ("wander", 0), ("wander", 1)]
+    assert "missions completed: 4 of 4 (100.0 %)" in out
+    # The same cell and seed, the same mission: a node budget, not a clock, ends each attempt.
+    again = offline_campaign.mission("lab_small", 1, "wander", 1.0, 0, 4, 900.0, 20000)
+    first_row = next(r for r in rows if (r["mode"], r["seed"]) == ("wander", 0))
+    assert (again["steps"], again["simulated"], again["replans"]) == (first_row["steps"], first_row["simulated"],
+                                                                     first_row["replans"])

@@ -48,7 +48,7 @@ def executable(package: str, name: str) -> str:
     return str(pathlib.Path(get_package_prefix(package), "lib", package, name))
 
 
-def _stop_with_parent() -> None:
+def stop_with_parent() -> None:
     """In a node's process before it runs: SIGINT (a clean stop) when the demo dies, even
     by SIGKILL, so that no node is left running without it."""
     try:
@@ -63,7 +63,7 @@ def _before_node(niceness: int):
     scheduling group) a process's own nice value orders it only within its session, so the
     session's group is niced as well (raising either back needs privileges)."""
     def prepare() -> None:
-        _stop_with_parent()
+        stop_with_parent()
         if niceness:
             os.nice(niceness)
             try:
@@ -100,7 +100,6 @@ class Processes:
     def __init__(self, log_dir: pathlib.Path):
         self.log_dir = log_dir
         self.running: list[tuple[str, subprocess.Popen]] = []
-        self.retired: set[str] = set()
 
     def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
         log = open(self.log_dir / f"{name}.log", "wb")
@@ -113,14 +112,7 @@ class Processes:
         """The processes that ended without being asked to."""
         return [Death(name, p.returncode, last_error_line(self.log_dir / f"{name}.log"),
                       self.log_dir / f"{name}.log")
-                for name, p in self.running if p.poll() is not None and name not in self.retired]
-
-    def retire(self, name: str) -> None:
-        """Stop one process (SIGINT, as Ctrl-C would) without waiting for it; not a death."""
-        self.retired.add(name)
-        for running_name, popen in self.running:
-            if running_name == name and popen.poll() is None:
-                popen.send_signal(signal.SIGINT)
+                for name, p in self.running if p.poll() is not None]
 
     def stop(self) -> None:
         for _, popen in self.running:

@@ -1,0 +1,97 @@
+"""Many missions at once on Dask distributed: the engine under the campaigns
+(no_escape_campaign.py, offline_campaign.py).
+
+A campaign is a list of missions, each a function call that returns one row (a dict of
+plain values); the engine runs them on a Dask cluster -- a local one by default, with
+``workers`` processes of one thread each, or the cluster whose scheduler is at
+``--scheduler ADDRESS`` (``dask scheduler`` on one machine, ``dask worker ADDRESS`` on each
+of the others, every one with this workspace at the same path and its environment:
+``. scripts/env.sh`` and ``PYTHONPATH`` including ``benchmarks/``). Rows are gathered as
+missions finish and written to the results file after each one; a campaign started again
+with ``--resume`` keeps the rows it holds and runs only the other missions. Ctrl-C stops it
+(the running missions are cancelled; what finished is kept).
+
+How many missions at once: a closed-loop ROS mission needs the CPU of the machine it
+stands in for (the planner alone takes most of a core), so one per two cores; an offline
+mission is one process, one per core. Each ROS mission takes its ROS_DOMAIN_ID from the
+lock files the demo and the test harness share (node_processes.free_domain_id).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import sys
+import time
+from collections.abc import Callable, Hashable
+
+
+def add_cluster_arguments(parser: argparse.ArgumentParser, cores_per_mission: int) -> None:
+    default = local_workers(cores_per_mission)
+    parser.add_argument("--scheduler", default="", metavar="ADDRESS",
+                        help="the Dask scheduler of a cluster to run on (e.g. tcp://10.0.0.2:8786); "
+                             "default: a local cluster")
+    parser.add_argument("--workers", type=int, default=default,
+                        help=f"missions at once on the local cluster (default {default}: one per "
+                             f"{cores_per_mission} core{'s' if cores_per_mission > 1 else ''})")
+    parser.add_argument("--resume", action="store_true",
+                        help="keep the missions already in the results file and run only the others")
+
+
+def local_workers(cores_per_mission: int) -> int:
+    return max(1, (os.cpu_count() or 1) // cores_per_mission)
+
+
+def _client(args):
+    from dask.distributed import Client, LocalCluster
+
+    if args.scheduler:
+        return Client(args.scheduler), None
+    # Worker processes import the campaign modules from benchmarks/, as this process does.
+    here = str(pathlib.Path(__file__).resolve().parent)
+    os.environ["PYTHONPATH"] = os.pathsep.join([here, *filter(None, [os.environ.get("PYTHONPATH")])])
+    cluster = LocalCluster(n_workers=max(1, args.workers), threads_per_worker=1, processes=True,
+                           dashboard_address=None, memory_limit=0, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_campaign(missions: list[tuple[Hashable, Callable, tuple]], results: pathlib.Path, args,
+                 key_of: Callable[[dict], Hashable | None], describe: Callable[[dict], str]) -> list[dict]:
+    """Run every ``(key, function, arguments)`` mission not already in ``results`` (with
+    ``--resume``) and return all rows. ``key_of(row)``: a finished row's key (None: run it
+    again); ``describe(row)``: its progress line."""
+    rows = json.loads(results.read_text()) if args.resume and results.exists() else []
+    rows = [r for r in rows if key_of(r) is not None]
+    done = {key_of(r) for r in rows}
+    todo = [m for m in missions if m[0] not in done]
+    print(f"{len(missions)} missions ({len(missions) - len(todo)} already done); "
+          f"{'cluster ' + args.scheduler if args.scheduler else f'{args.workers} local workers'}", flush=True)
+    if not todo:
+        return rows
+    from dask.distributed import as_completed
+
+    client, cluster = _client(args)
+    started = time.monotonic()
+    futures = [client.submit(function, *arguments, key=f"mission-{k}", pure=False)
+               for k, (key, function, arguments) in enumerate(todo)]
+    finished = 0
+    try:
+        for future in as_completed(futures):
+            row = future.result()
+            rows.append(row)
+            finished += 1
+            results.write_text(json.dumps(rows, indent=1) + "\n")
+            print(f"[{finished}/{len(todo)}, {time.monotonic() - started:.0f} s] {describe(row)}", flush=True)
+    except KeyboardInterrupt:
+        print(f"stopped after {finished} of {len(todo)} missions; --resume goes on from here", flush=True)
+        client.cancel(futures)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return rows
+
+
+if __name__ == "__main__":
+    sys.exit("campaign_engine is a module: run no_escape_campaign or offline_campaign")
