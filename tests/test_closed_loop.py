@@ -57,9 +57,9 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
     assert "holding: no fresh pose of herder_1" in planner
     assert "pose of herder_2 ignored: pose jumped" in planner and "no fresh pose of herder_2" in planner
     assert "re-acquiring" not in planner and "herder herder_2 failed" not in planner, planner[-3000:]
-    assert "herder_2: stopping: pose jumped" in (out / "logs" / "bridge_herder_2.log").read_text()
-    bridge = (out / "logs" / "bridge_herder_1.log").read_text()
-    assert "herder_1: stopping: pose has a NaN" in bridge
+    simulation = (out / "logs" / "simulation.log").read_text()     # the world, the sheep, the bridges
+    assert "herder_2: stopping: pose jumped" in simulation
+    assert "herder_1: stopping: pose has a NaN" in simulation
     log = read_mission_log(out / "mission.jsonl")
     # The glitch is in the log's measured poses (the analysis sees it), not in the truth.
     during = (log.times >= 25.05) & (log.times < 25.45)
@@ -72,8 +72,9 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
 
 
 def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_path):
-    # --fail-herder stops herder_2's bridge 15 s into the mission: its wheels stop, its bridge
-    # falls silent, the planner fails it after bridge_timeout and re-forms with the others.
+    # --fail-herder stops herder_2's bridge 15 s into the mission (its node in the simulation's
+    # process shuts down): its wheels stop, its bridge falls silent, the planner fails it
+    # after bridge_timeout and re-forms with the others.
     out = tmp_path / "mission"
     run = subprocess.run([str(node_executable("herding_bringup", "herding_demo")), "--map", "lab_small",
                           "--herders", "5", "--sheep", "1", "--time-limit", "300", "--output", str(out),
@@ -82,7 +83,9 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     log = read_mission_log(out / "mission.jsonl")
     assert [(f["subject"], f["what"]) for f in log.faults] == [("herder_2", "bridge stopped")]
-    assert "stopping: the bridge is shutting down" in (out / "logs" / "bridge_herder_2.log").read_text()
+    simulation = (out / "logs" / "simulation.log").read_text()
+    assert "the bridge of herder_2 fails" in simulation
+    assert "herder_2: stopping: the bridge is shutting down" in simulation
     planner = (out / "logs" / "planner.log").read_text()
     assert "herder herder_2 failed: its bridge has been silent" in planner and "re-forming" in planner
     # From a second after the fault on, herder_2 stands where it stopped.
@@ -165,7 +168,8 @@ def test_the_demo_runs_the_simulation_at_a_lower_priority_than_the_planner(tmp_p
         planner = [n for n, name in nodes.values() if name.endswith("/planner")]
         simulation = [pid for pid, (_, name) in nodes.items() if not name.endswith("/planner")]
         assert planner == [own], nodes
-        assert len(simulation) >= 6, nodes          # world, sheep, 4 bridges
+        # The world, the sheep and the 4 bridges, in one process.
+        assert [name.rsplit("/", 1)[-1] for _, name in (nodes[pid] for pid in simulation)] == ["simulation_host"]
         assert {nodes[pid][0] for pid in simulation} == {min(own + 19, 19)}, nodes
         # With autogroups a nice value counts only inside a session: the sessions' groups too.
         for pid in simulation:
@@ -192,7 +196,7 @@ def test_a_demo_killed_outright_leaves_no_node_running(tmp_path):
             if line.startswith("[t="):         # the mission runs: every node is up
                 break
         nodes = _children(run.pid)
-        assert len(nodes) >= 7, nodes          # world, sheep, planner, 4 bridges
+        assert len(nodes) == 2, nodes          # the planner; the world, the sheep and 4 bridges
         run.kill()
         run.wait(10)
         deadline = time.monotonic() + 20
@@ -206,4 +210,4 @@ def test_a_demo_killed_outright_leaves_no_node_running(tmp_path):
         for pid in nodes:
             if _running(pid):
                 os.kill(pid, signal.SIGKILL)
-    assert "the bridge is shutting down" in (out / "logs" / "bridge_herder_0.log").read_text()
+    assert "herder_0: stopping: the bridge is shutting down" in (out / "logs" / "simulation.log").read_text()

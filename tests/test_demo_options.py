@@ -61,9 +61,9 @@ def test_a_node_that_dies_at_start_up_is_reported_with_its_own_error(tmp_path, p
     assert run.returncode == 1
     # Before the mission starts this is an error on stderr, after it the summary's verdict.
     said = run.stderr + run.stdout
-    assert "sheep (exit" in said
+    assert "simulation (exit" in said       # the process of the world, the sheep and the bridges
     assert "this plug-in refuses to start" in said
-    assert str(out / "logs" / "sheep.log") in said
+    assert str(out / "logs" / "simulation.log") in said
 
 
 @pytest.mark.parametrize("option, value, says", [

@@ -24,6 +24,7 @@ setup(
     entry_points={
         'console_scripts': [
             'herding_demo = herding_bringup.mission_demo:main',
+            'simulation_host = herding_bringup.simulation_host:main',
         ],
     },
 )

@@ -153,7 +153,8 @@ class MocapBridge(Node):
         self.create_subscription(Bool, OPERATOR_STOP_TOPIC, self._on_operator_stop, PLAN_QOS)
         self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
         self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
-        self.create_timer(1.0 / p["control_rate"], self._watchdog_tick, clock=self.steady)
+        self.watchdog_period = 1.0 / p["control_rate"]
+        self.create_timer(self.watchdog_period, self._watchdog_tick, clock=self.steady)
         self.create_timer(1.0 / p["status_rate"], self._publish_status, clock=self.steady)
         self.pose_rates = RateCounter(self.robots, self._steady_now())
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
@@ -226,8 +227,10 @@ class MocapBridge(Node):
         self._command(robot)
 
     def _watchdog_tick(self):
-        now = self._ros_now()
+        now, steady = self._ros_now(), self._steady_now()
         for robot in self.robots.values():
+            if steady - robot.received < self.watchdog_period:
+                continue      # a pose arrived since the last tick, and commanded the robot
             if robot.watchdog.fresh_pose(now) is None:
                 self._stop(robot, robot.watchdog.last_problem)
             else:

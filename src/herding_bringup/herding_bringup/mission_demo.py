@@ -1,13 +1,14 @@
-"""The closed-loop demo: every node in its own process over DDS, one mission, a summary.
+"""The closed-loop demo: the planner and the simulation over DDS, one mission, a summary.
 
-Starts the simulation's nodes (simulation.py: the simulated world, the sheep node, one
-mocap bridge per herder, each in its own namespace as on the robots, and the planner, all
-on simulated time and all but the planner at a lower CPU priority, ``--sim-niceness``:
-they stand in for machines of their own, and simulated time slows rather than the planner
-starving); records the mission from an in-process recorder node (mission_recorder.py);
-asks the planner for the mission with the herding action; prints progress; and ends with
-a summary. In the output folder: ``mission.jsonl`` (the log), ``trajectories.png`` (Figs.
-10-13), ``p_max.png`` (Fig. 14), ``summary.json`` and every node's log under ``logs/``.
+Starts the simulation's nodes (simulation.py: the simulated world, the sheep node and one
+mocap bridge per herder, in its own namespace as on the robots, together in one process,
+simulation_host.py; and the planner in its own), all on simulated time and the simulation at
+a lower CPU priority, ``--sim-niceness``: it stands in for machines of its own, and
+simulated time slows rather than the planner starving); records the mission from an
+in-process recorder node (mission_recorder.py); asks the planner for the mission with the
+herding action; prints progress; and ends with a summary. In the output folder:
+``mission.jsonl`` (the log), ``trajectories.png`` (Figs. 10-13), ``p_max.png`` (Fig. 14),
+``summary.json`` and the processes' logs under ``logs/``.
 DDS stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in a domain of
 its own, unless ``--discovery subnet``; with ``--bridges external`` the bridges run
 elsewhere (on the herders' Pis, or the multi-host test's namespaces) and the demo
@@ -31,7 +32,7 @@ from herding_bringup.mission_check import check_escapes
 from herding_bringup.mission_figures import p_max_figure, trajectory_figure
 from herding_bringup.mission_log import MissionLogWriter, finite_or_none, read_mission_log
 from herding_bringup.node_processes import Processes, describe, executable, free_domain_id
-from herding_bringup.simulation import params_file, simulation_nodes
+from herding_bringup.simulation import params_file, simulation_nodes, write_host_parameters
 from herding_common.node_runner import catch_stop_signals
 from herding_common.phase import Phase, phase_name
 from herding_planner.jit import kernels_compiled, warm_up_kernels
@@ -166,10 +167,13 @@ def run(args) -> dict:
     lock = _set_up_dds(args, out)
     _compile_kernels(args.quiet)
     procs = Processes(out / "logs")
-    parameters = params_file()
-    for node in simulation_nodes(args, local_bridges=args.bridges == "local"):
-        procs.start(node.name, [executable(node.package, node.executable), *node.ros_arguments(parameters)],
-                    niceness=node.niceness)
+    nodes = simulation_nodes(args, local_bridges=args.bridges == "local")
+    procs.start("simulation", [executable("herding_bringup", "simulation_host"),
+                               *write_host_parameters(nodes, out / "logs" / "simulation_overrides.yaml")],
+                niceness=args.sim_niceness)
+    for node in nodes:
+        if not node.hosted:
+            procs.start(node.name, [executable(node.package, node.executable), *node.ros_arguments(params_file())])
     writer = MissionLogWriter(out / "mission.jsonl")
     writer.write({"type": "meta", "t": 0.0, "map": herding_map.name, "map_spec": args.map,
                   "herders": herder_names, "sheep": sheep_names, "modes": args.modes.split(","),
@@ -204,8 +208,10 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
+    from std_msgs.msg import String
 
     from herding_bringup.mission_recorder import MissionRecorder
+    from herding_bringup.simulation_host import FAIL_BRIDGE_QOS, FAIL_BRIDGE_TOPIC
 
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)    # the demo's own handlers stay
     node = rclpy.create_node("mission_recorder", parameter_overrides=[Parameter("use_sim_time", value=True)])
@@ -213,6 +219,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
     executor.add_node(node)
     recorder = MissionRecorder(node, writer, herder_names, sheep_names)
     client = ActionClient(node, Herd, "/herding/herd")
+    fail_bridge = node.create_publisher(String, FAIL_BRIDGE_TOPIC, FAIL_BRIDGE_QOS)
     result: dict = {"success": False, "reason": ""}
 
     def stopped_by() -> str:
@@ -267,7 +274,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
             executor.spin_once(timeout_sec=0.05)
             while failures and recorder.now() - t_start >= failures[0][0]:
                 _, name = failures.pop(0)
-                procs.retire(f"bridge_{name}")
+                fail_bridge.publish(String(data=name))
                 recorder.fault(name, "bridge stopped")
                 if not args.quiet:
                     print(f"[t={recorder.now() - t_start:6.1f} s] {name}: bridge stopped (--fail-herder)", flush=True)

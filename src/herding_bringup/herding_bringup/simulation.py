@@ -1,29 +1,35 @@
 """The nodes of the closed-loop simulation and their parameters: the demo's options on top
 of ``config/simulation.yaml``, the file that ``simulation.launch.xml`` starts the same
 nodes with. With the default options both start the same set of nodes with the same
-parameters (tests/test_launch_files.py).
+parameters (tests/test_launch_files.py). The launch file gives each node a process; the
+demo runs the planner in one and the simulation's stand-ins together in another
+(simulation_host.py), with their options in a parameter file of its own
+(:func:`write_host_parameters`).
 """
 from __future__ import annotations
 
+import json
 import pathlib
 from dataclasses import dataclass, field
+
+import yaml
 
 from herding_sheep_sim.scenario import default_names
 
 PARAMS_FILE = "config/simulation.yaml"
+HOSTED = {("herding_sheep_sim", "simulated_world"), ("herding_sheep_sim", "sheep"), ("herding_bridge", "mocap_bridge")}
 
 
 @dataclass(frozen=True)
 class NodeLaunch:
     """One node process: ``ros2 run package executable`` in ``namespace``, with the
     simulation's parameter file and ``overrides`` on top of it."""
-    name: str                 # of the process and its log file
+    name: str                 # of the process and its log file (when it runs alone)
     package: str
     executable: str
     node_name: str
     namespace: str = ""
     overrides: dict = field(default_factory=dict)
-    niceness: int = 0
 
     def ros_arguments(self, params_file: str) -> list[str]:
         args = ["--ros-args"]
@@ -33,6 +39,28 @@ class NodeLaunch:
         for name, value in self.overrides.items():
             args += ["-p", f"{name}:={parameter_value(value)}"]
         return args
+
+
+    @property
+    def full_name(self) -> str:
+        return f"/{self.namespace}/{self.node_name}" if self.namespace else f"/{self.node_name}"
+
+    @property
+    def hosted(self) -> bool:
+        """One of the simulation's stand-ins, which simulation_host.py runs together."""
+        return (self.package, self.executable) in HOSTED
+
+
+def write_host_parameters(nodes: list[NodeLaunch], path: pathlib.Path) -> list[str]:
+    """The hosted ``nodes``' overrides as a parameter file at ``path`` (by full node name);
+    simulation_host's arguments for them, on top of the simulation's parameter file."""
+    hosted = [n for n in nodes if n.hosted]
+    sections = {n.full_name: {"ros__parameters": dict(n.overrides)} for n in hosted if n.overrides}
+    # Through JSON: nodes share value objects (the name lists), and rcl's parser refuses
+    # the YAML aliases that would make of them.
+    path.write_text(yaml.safe_dump(json.loads(json.dumps(sections)), default_flow_style=None, sort_keys=False))
+    bridges = [n.namespace for n in hosted if n.executable == "mocap_bridge"]
+    return [f"--bridges={','.join(bridges)}", "--ros-args", "--params-file", params_file(), "--params-file", str(path)]
 
 
 def parameter_value(value) -> str:
@@ -57,7 +85,6 @@ def simulation_nodes(args, local_bridges: bool = True) -> list[NodeLaunch]:
     """The simulation's nodes for the demo's options ``args`` (its argparse namespace)."""
     herder_names, sheep_names = default_names(args.herders, args.sheep)
     common = {"map": args.map, "herder_names": herder_names, "sheep_names": sheep_names}
-    nice = args.sim_niceness
     world = dict(common, rate=float(args.pose_rate), real_time_factor=float(args.real_time_factor),
                  seed=int(args.seed), mocap_noise=float(args.mocap_noise),
                  mocap_latency=float(args.mocap_latency), mocap_dropout=float(args.mocap_dropout))
@@ -65,14 +92,14 @@ def simulation_nodes(args, local_bridges: bool = True) -> list[NodeLaunch]:
         world["mocap_faults"] = list(args.mocap_fault)
     nodes = [
         NodeLaunch("simulated_world", "herding_sheep_sim", "simulated_world", "simulated_world",
-                   overrides=world, niceness=nice),
+                   overrides=world),
         NodeLaunch("sheep", "herding_sheep_sim", "sheep", "sheep",
                    overrides=dict(common, modes=args.modes.split(","), seed=int(args.seed),
-                                  spacing=float(args.sheep_spacing)), niceness=nice),
+                                  spacing=float(args.sheep_spacing))),
     ]
     if local_bridges:
         nodes += [NodeLaunch(f"bridge_{name}", "herding_bridge", "mocap_bridge", "mocap_bridge", namespace=name,
-                             overrides={"robot_names": [name]}, niceness=nice)
+                             overrides={"robot_names": [name]})
                   for name in herder_names]
     nodes.append(NodeLaunch("planner", "herding_planner", "planner", "herding_planner",
                             overrides=dict(common, autostart=False, repulsion_ratio=float(args.ratio),

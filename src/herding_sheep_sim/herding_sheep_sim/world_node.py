@@ -110,6 +110,9 @@ class SimulatedWorld(Node):
         self.clock_pub = self.create_publisher(ClockMsg, "/clock", QoSProfile(depth=10))
         self.pose_pubs = {n: self.create_publisher(PoseStamped, f"/vicon/{n}/{n}", qos_profile_sensor_data)
                           for n in herders + sheep}
+        self._pose_msgs = {n: PoseStamped() for n in herders + sheep}
+        for msg in self._pose_msgs.values():
+            msg.header.frame_id = self.frame_id
         for n in herders + sheep:
             frame = "body" if n in herders else "world"
             self.create_subscription(TwistStamped, f"/{n}/cmd_vel",
@@ -136,9 +139,8 @@ class SimulatedWorld(Node):
         self.clock_pub.publish(ClockMsg(clock=to_time(now)))
         self.mocap.capture(now, {n: (b.x, b.y, b.yaw) for n, b in self.world.bodies.items()})
         for sample in self.mocap.deliver(now):
-            msg = PoseStamped()
+            msg = self._pose_msgs[sample.subject]     # one per subject, refilled: building one costs more
             msg.header.stamp = to_time(sample.stamp)
-            msg.header.frame_id = self.frame_id
             msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = sample.position
             o = msg.pose.orientation
             o.x, o.y, o.z, o.w = sample.orientation

@@ -1,0 +1,116 @@
+"""The simulation's stand-ins in one process: the simulated world, the sheep node and the
+local mocap bridges, each its own node (a bridge in its herder's namespace, as on the
+robots) on one executor. They stand in for machines of their own, so on a workstation
+they share one process: one DDS participant and one interpreter instead of eight, which
+took about as much CPU again as the nodes' own work (issue 21's measurement: the six
+bridges alone 54 % of a core).
+
+    simulation_host [--bridges herder_0,herder_1,...] --ros-args --params-file FILE ...
+
+Parameters come from the parameter files, by each node's full name (``/simulated_world``,
+``/sheep``, ``/<herder>/mocap_bridge``; simulation.py writes them). A bridge can be made
+to fail alone, as a robot that dies (the demo's ``--fail-herder``): a herder's name on
+
+subscribes  /simulation/fail_bridge   std_msgs/String (reliable, transient local): that herder's bridge shuts
+                                      down (its last zero to the wheels) and falls silent
+
+The world is the clock; the other nodes follow it (``use_sim_time`` in their parameters).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
+from rclpy.utilities import remove_ros_args
+from std_msgs.msg import String
+
+from herding_bridge.bridge_node import MocapBridge
+from herding_common.node_runner import catch_stop_signals, lightest_executor, stop_executor
+from herding_sheep_sim.sheep_node import SheepNode
+from herding_sheep_sim.world_node import SimulatedWorld
+
+FAIL_BRIDGE_TOPIC = "/simulation/fail_bridge"
+# Transient local: a failure asked for while this host was still being discovered arrives.
+FAIL_BRIDGE_QOS = QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class SimulationHost:
+    """The nodes of the simulation, and the bridges asked to fail (retired between spins:
+    a node is not destroyed from inside one of the executor's callbacks)."""
+
+    def __init__(self, bridge_names: list[str]):
+        self.nodes: list[Node] = [SimulatedWorld(), SheepNode()]
+        self.bridges = {name: MocapBridge(namespace=name) for name in bridge_names}
+        self.control = rclpy.create_node("simulation_host")
+        self._to_fail: list[str] = []
+        self.control.create_subscription(String, FAIL_BRIDGE_TOPIC, self._on_fail, FAIL_BRIDGE_QOS)
+
+    def all_nodes(self) -> list[Node]:
+        return [*self.nodes, *self.bridges.values(), self.control]
+
+    def _on_fail(self, msg: String) -> None:
+        if msg.data in self.bridges:
+            self._to_fail.append(msg.data)
+        else:
+            self.control.get_logger().error(f"fail_bridge: no local bridge of {msg.data!r} "
+                                            f"(bridges here: {sorted(self.bridges)})")
+
+    def fail_requested(self, executor) -> None:
+        while self._to_fail:
+            name = self._to_fail.pop(0)
+            bridge = self.bridges.pop(name, None)
+            if bridge is not None:
+                self.control.get_logger().warning(f"the bridge of {name} fails (asked on {FAIL_BRIDGE_TOPIC})")
+                executor.remove_node(bridge)
+                bridge.destroy_node()
+
+    def destroy(self) -> None:
+        # The bridges first: their last zero goes out while the world still runs.
+        for node in [*self.bridges.values(), self.control, *reversed(self.nodes)]:
+            node.destroy_node()
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="simulation_host", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--bridges", default="", help="herders whose bridges run here, comma separated")
+    return parser.parse_args(argv)
+
+
+def main(args=None) -> int:
+    argv = sys.argv if args is None else args
+    options = parse_args(remove_ros_args(argv)[1:])
+    bridge_names = [name for name in options.bridges.split(",") if name]
+    stop_requested = catch_stop_signals()
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    host = executor = None
+    try:
+        host = SimulationHost(bridge_names)
+        executor = lightest_executor()
+        for node in host.all_nodes():
+            executor.add_node(node)
+        never = Future()     # spins in the executor's own loop, back here every 0.1 s
+        while not stop_requested and rclpy.ok():
+            executor.spin_until_future_complete(never, timeout_sec=0.1)
+            host.fail_requested(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:     # a node's parameters or map are unusable: the message names it
+        print(f"simulation_host: cannot start: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if executor is not None:
+            stop_executor(executor, timeout_sec=1.0)
+        if host is not None:
+            host.destroy()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
