@@ -56,7 +56,8 @@ def main() -> int:
     result = run_mission(**vars(args))
     print(f"\n{'SUCCESS' if result['success'] else 'FAILED'}: {result['reason']}")
     print(f"  simulated time {result['simulated']:.1f} s, {result['steps']} herding steps, "
-          f"{result['replans']} re-plans, smallest margin {result['min_margin']:.3f} m, "
+          f"{result['replans']} re-plans (and {result['horizon_replans']} from the measured state), "
+          f"smallest margin {result['min_margin']:.3f} m, "
           f"instants with a sheep outside every cage: {result['uncaged']}, wall time {result['wall']:.0f} s")
     return 0 if result["success"] and result["uncaged"] == 0 else 1
 
@@ -94,7 +95,7 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
             planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
                 herder_speed=config.herder_speed, sheep_speed=config.sheep_speed,
                 **limits(max_nodes, 10.0),
-                seed=seed + scheduler.state.replans, sheep_spacing=0.3, min_margin=min_cage_margin,
+                seed=seed + scheduler.state.plans_requested - 1, sheep_spacing=0.3, min_margin=min_cage_margin,
                 step_slack=scheduler.plan_slack))
             scheduler.accept_plan(planner.plan(*request, release_fixed=True), t)
         s = scheduler.state
@@ -114,7 +115,7 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         t += DT
     s = scheduler.state
     return {"success": bool(s.success), "reason": s.reason or f"time limit of {time_limit:g} s reached",
-            "simulated": round(t, 2), "steps": s.steps, "replans": s.replans,
+            "simulated": round(t, 2), "steps": s.steps, "replans": s.replans, "horizon_replans": s.horizon_replans,
             "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started}
 
 

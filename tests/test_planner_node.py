@@ -118,7 +118,10 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
     herders = dict(HERDERS, h4=(1.45, 1.95))     # the square of HERDERS, and one more at a corner
     planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",
                       "-p", f"herder_names:=[{','.join(herders)}]", "-p", "sheep_names:=[s0]",
-                      "-p", "bridge_timeout:=1.0"])   # the all-silent guard (0.5 s) well above the 5 Hz status period
+                      "-p", "bridge_timeout:=1.0",    # the all-silent guard (0.5 s) well above the 5 Hz status period
+                      # The herders here stand still whatever they are sent: partial steps, each not a
+                      # reason to plan anew (which would leave h1 behind before this test is done with it).
+                      "-p", "horizon_replans:=0"])
     node = ros.node("planner_failure_test")
     positions = dict(herders, s0=(1.0, 1.5))
     stream_poses(node, positions)

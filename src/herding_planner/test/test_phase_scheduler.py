@@ -300,19 +300,47 @@ def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_ho
     assert sum(e.kind == EventKind.SETTLING for e in scheduler.state.events) == 1
 
 
-def _stepping_off_centre(offset, step):
-    """A scheduler herding the ring of ``_ring_off_centre(offset)`` along a hand-made
-    path that shifts it by ``step`` [m] in x twice; the first HERDING phase is begun."""
+def _shift_path(herders, sheep, step):
+    """A hand-made plan that shifts the ring by ``step`` [m] in x twice."""
+    path = np.stack([herders, herders + [step, 0.0], herders + [2 * step, 0.0]])
+    return PlanResult(True, "", configurations=path, sheep=np.stack([sheep] * 3))
+
+
+def _stepping_off_centre(offset, step, horizon_replans=0):
+    """A scheduler herding the ring of ``_ring_off_centre(offset)`` along _shift_path; the
+    first HERDING phase is begun (with horizon_replans 0: partial steps at once)."""
     herders, sheep = _ring_off_centre(offset)
-    scheduler = MissionScheduler(MAP, len(herders), MissionConfig(safety_margin=0.01, recovery_margin=0.0))
+    scheduler = MissionScheduler(MAP, len(herders), MissionConfig(safety_margin=0.01, recovery_margin=0.0,
+                                                                  horizon_replans=horizon_replans))
     scheduler.start()
     scheduler.update(0.0, herders, sheep)
     scheduler.update(0.05, herders, sheep)
     assert scheduler.take_plan_request() is not None
-    path = np.stack([herders, herders + [step, 0.0], herders + [2 * step, 0.0]])
-    scheduler.accept_plan(PlanResult(True, "", configurations=path, sheep=np.stack([sheep] * 3)), 0.1)
+    scheduler.accept_plan(_shift_path(herders, sheep, step), 0.1)
     scheduler.update(0.2, herders, sheep)
     return scheduler, herders, sheep
+
+
+def test_a_step_safe_only_in_part_is_planned_anew_from_the_measured_state_a_few_times():
+    # Margin 0.10 m: a 4 cm step is safe only in part. Rather than take the part, the
+    # scheduler asks for a new path from the measured state (a receding horizon), without
+    # counting it as a stall; after horizon_replans of them in a row, it takes the part.
+    scheduler, herders, sheep = _stepping_off_centre(0.20, 0.04, horizon_replans=2)
+    s, t = scheduler.state, 0.2
+    for k in (1, 2):
+        assert s.phase == Phase.HOLDING and "re-planning from the measured state" in s.reason
+        assert s.horizon_replans == k and s.replans == 0
+        t += 0.05
+        scheduler.update(t, herders, sheep)
+        request = scheduler.take_plan_request()
+        assert request is not None and np.array_equal(request[0], herders) and np.array_equal(request[1], sheep)
+        assert s.plans_requested == k + 1
+        scheduler.accept_plan(_shift_path(herders, sheep, 0.04), t)
+        t += 0.05
+        scheduler.update(t, herders, sheep)
+    partial = re.search(r"\(([0-9.]+) of it", s.reason)
+    assert s.phase == Phase.HERDING and partial and 0.25 <= float(partial.group(1)) < 1, s.reason
+    assert sum(e.kind == EventKind.HORIZON_REPLAN for e in s.events) == 2 and s.replans == 0
 
 
 @pytest.mark.parametrize("herders_follow", [False, True])

@@ -34,6 +34,10 @@ class MissionConfig:
     # before the mission gives up (a mission that keeps advancing may re-plan more often).
     max_replans: int = 20
     max_acquisitions: int = 5
+    # A path step that is not safe in full for the measured flock (it drifted from the
+    # plan's prediction) is planned anew from the measured state, a receding horizon, up to
+    # this many times in a row; then part of the step is taken. 0: part of it at once.
+    horizon_replans: int = 3
     # A step must beat Proposition 2 by this much [m]: poses are some tens of ms old when
     # the step is checked, and commands take as long to act; in that time a sheep in
     # repulsion (up to v_R = 0.2 m/s) covers about this far.
@@ -71,8 +75,10 @@ class MissionConfig:
         positive(self.arrival_tolerance, "arrival_tolerance")
         if self.acquisition not in ACQUISITION_MODES:
             raise ValueError(f"acquisition must be one of {ACQUISITION_MODES}, got {self.acquisition!r}")
-        if self.max_holds < 1 or self.max_replans < 0 or self.max_acquisitions < 1 or self.max_recovery_steps < 0:
-            raise ValueError("max_holds and max_acquisitions must be >= 1, max_replans and max_recovery_steps >= 0")
+        if self.max_holds < 1 or self.max_replans < 0 or self.max_acquisitions < 1 or self.max_recovery_steps < 0 \
+                or self.horizon_replans < 0:
+            raise ValueError("max_holds and max_acquisitions must be >= 1, max_replans, max_recovery_steps and "
+                             "horizon_replans >= 0")
 
 
 @dataclass
@@ -88,6 +94,9 @@ class MissionState:
     path_length: int = 0
     replans: int = 0                        # in the whole mission
     replans_in_a_row: int = 0               # since the last full path step
+    horizon_replans: int = 0                # from the measured state, for a step unsafe in full (not in replans)
+    horizon_in_a_row: int = 0               # since the last full path step
+    plans_requested: int = 0                # planning attempts asked for (each its own planner seed)
     acquisitions: int = 0
     holds: int = 0
     widenings: int = 0                      # widening moves and holds before this planning attempt
@@ -115,6 +124,7 @@ class EventKind(enum.Enum):
     PLAN_READY = "plan ready"
     PLANNING_FAILED = "planning failed"
     REPLAN = "re-plan"
+    HORIZON_REPLAN = "re-plan from the measured state"
     PARTIAL_STEPS_NOT_FOLLOWED = "partial steps not followed"
     ALREADY_CAGED = "already caged"
     CAGED_BELOW_D_CSM = "caged below d_CSM"

@@ -6,8 +6,10 @@ One handler per stage (mission_state.Stage): ACQUIRE keeps the measured cage or 
 to a new one (acquisition_choice.py); ACQUIRING verifies it on arrival; PLAN widens a
 worn cage in safe moves (margin_recovery.py), then asks for a caging path (PLANNING:
 HOLDING while the node's background planner runs); STEP sends each path step that
-Proposition 2 allows *for the measured herders and sheep* (step_timing.py: the full step,
-else a half or quarter one, else a hold) as a HERDING phase, then a REPULSION phase of
+Proposition 2 allows *for the measured herders and sheep* (step_timing.py: the full step;
+if only part of it is safe, the path is planned anew from the measured state, a receding
+horizon, up to ``horizon_replans`` times in a row, and then that part is taken; else a
+hold) as a HERDING phase, then a REPULSION phase of
 t_R = ratio * T with the herders still; it re-plans after ``max_holds`` holds or partial
 moves not followed, and gives up after ``max_replans`` in a row. A cage lost in a herding
 phase sends the mission back to ACQUIRE; failed herders (team_membership.py) stay in the
@@ -242,6 +244,7 @@ class MissionScheduler:
             self._event(now, EventKind.SLACK_ONLY, f"planning with step_slack alone (margin {margin:.3f} m leaves "
                                                    f"no room above the widening reserve)")
         self._plan_request = (herders[members].copy(), sheep.copy(), fixed)
+        s.plans_requested += 1
         self._held_positions = herders.copy()
         self._stage = Stage.PLANNING
         self._set(Phase.HOLDING, 0.0, "planning a caging path", now)
@@ -353,6 +356,14 @@ class MissionScheduler:
                       f"holding: step {s.path_index + 1} unsafe for the measured sheep", now)
             return
         c1, fraction, duration = choice.configuration, choice.fraction, choice.duration
+        if fraction < 1.0 and s.horizon_in_a_row < cfg.horizon_replans:
+            s.horizon_in_a_row += 1
+            s.horizon_replans += 1
+            self._event(now, EventKind.HORIZON_REPLAN,
+                        f"re-planning from the measured state: step {s.path_index + 1} is safe only in part "
+                        f"({fraction:.2g} of it) for the measured flock")
+            self._plan_again(now, "re-planning from the measured state")
+            return
         s.holds = 0
         if fraction < 1.0 and self._partial_steps.not_followed(s.path_index, c0):
             self._replan(now, f"the herders did not follow {self.config.max_holds + 1} partial moves of step "
@@ -362,7 +373,7 @@ class MissionScheduler:
         self._partial_steps.sent(s.path_index, c0, partial=fraction < 1.0)
         if fraction == 1.0:
             s.path_index += 1
-            s.replans_in_a_row = 0
+            s.replans_in_a_row = s.horizon_in_a_row = 0
         targets = self._held_positions.copy() if self._held_positions is not None else herders.copy()
         targets[team] = c1
         s.steps += 1
@@ -376,9 +387,12 @@ class MissionScheduler:
         if self.state.replans_in_a_row > self.config.max_replans:
             self._finish(now, False, f"gave up after {self.config.max_replans} re-plans in a row: {why}")
             return
+        self._plan_again(now, f"re-planning: {why}")
+
+    def _plan_again(self, now, reason: str):
         self.state.holds = self.state.widenings = 0
         self._stage = Stage.PLAN
-        self._set(Phase.HOLDING, 0.0, f"re-planning: {why}", now)
+        self._set(Phase.HOLDING, 0.0, reason, now)
 
     def _finish(self, now, success: bool, reason: str):
         s = self.state

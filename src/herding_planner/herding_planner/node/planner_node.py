@@ -22,6 +22,7 @@ Run with ``use_sim_time: true`` against the simulated world.
 """
 from __future__ import annotations
 
+import re
 import sys
 import threading
 import time
@@ -86,7 +87,7 @@ class PlannerNode(Node):
         self.mission_config = MissionConfig(p.herder_speed, p.sheep_speed, p.repulsion_ratio,
                                             p.safety_margin, p.acquisition_mode,
                                             step_slack=p.step_slack, recovery_margin=p.recovery_margin,
-                                            widening_reserve=p.widening_reserve)
+                                            widening_reserve=p.widening_reserve, horizon_replans=p.horizon_replans)
         diameter = self.map.workspace.diameter
         if p.safety_margin >= diameter:
             raise ValueError(f"safety_margin {p.safety_margin} m is larger than the map ({diameter:.2f} m)")
@@ -117,7 +118,7 @@ class PlannerNode(Node):
         self._mission_started_at: float | None = None
         self._reported_finish = False
         self._events_logged = 0
-        self._last_problem = ""
+        self._last_problem: dict[str, str] = {}     # per subject: the kind of its last pose problem
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         watch = BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
         self.herder_watch = HerderWatch(self.herder_names, watch, self.herder_lost_timeout)
@@ -165,9 +166,11 @@ class PlannerNode(Node):
     def _on_pose(self, name: str, msg: PoseStamped):
         self.pose_rates.count(name)
         problem = self.poses.offer_msg(name, msg)
-        if problem and problem != self._last_problem:
-            self._last_problem = problem
+        # Once per subject and kind of problem in a row, not once per pose (the numbers change).
+        kind = re.sub(r"[-+0-9.e]+", "#", problem)
+        if problem and kind != self._last_problem.get(name):
             self.get_logger().error(problem)
+        self._last_problem[name] = kind
 
     def _measured(self, now):
         herders, missing_h = self.poses.positions(self.herder_names, now)
@@ -297,7 +300,7 @@ class PlannerNode(Node):
         self.get_logger().info(f"mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started")
 
     def _start_planning(self, herders, sheep, fixed):
-        attempt = self.scheduler.state.replans
+        attempt = self.scheduler.state.plans_requested - 1     # each attempt its own seed, the first `seed`
         budget = self.params.planning_node_budget
         wall_cap = max(self.planning_wall_limit, self.planning_time_limit)
         limits = (dict(time_limit=wall_cap, time_clock="wall", max_nodes=budget) if budget > 0
@@ -337,7 +340,8 @@ class PlannerNode(Node):
                 self.record.ended()
             m = self.scheduler.monitor_
             text = (f"{'SUCCESS' if s.success else 'FAILED'}: {s.reason}; {s.steps} herding steps, "
-                    f"{s.replans} re-plans, smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
+                    f"{s.replans} re-plans (and {s.horizon_replans} from the measured state), "
+                    f"smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
                     f"escapes {m.escapes}, mission time {self._mission_time(now):.1f} s")
             (self.get_logger().info if s.success else self.get_logger().error)(text)
 

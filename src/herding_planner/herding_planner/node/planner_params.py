@@ -47,6 +47,9 @@ PARAMETERS = (
     Param("herder_lost_timeout", 5.0, "a herder the mocap has not seen for this long in a mission, while it "
                                       "sees the others, has failed and the cage is re-formed without it [s]; "
                                       "0: hold until it is seen again", 0.0, 3600.0),
+    Param("horizon_replans", 3, "a path step safe only in part for the measured flock is first planned anew "
+                                "from the measured state (a receding horizon), up to this many times in a row; "
+                                "0: take the part at once", 0, 1000),
     Param("recovery_margin", 0.06, "a cage measured below this margin is first widened in place, in safe "
                                    "moves, before each planning attempt, so that the plan's steps are not all "
                                    "tiny [m]; 0: never", 0.0, 100.0),
@@ -89,6 +92,7 @@ class PlannerParams:
     pose_timeout: float
     max_plausible_speed: float
     herder_lost_timeout: float
+    horizon_replans: int
     recovery_margin: float
     step_slack: float
     widening_reserve: float
