@@ -36,8 +36,11 @@ class MissionConfig:
     max_acquisitions: int = 5
     # A path step that is not safe in full for the measured flock (it drifted from the
     # plan's prediction) is planned anew from the measured state, a receding horizon, up to
-    # this many times in a row; then part of the step is taken. 0: part of it at once.
-    horizon_replans: int = 3
+    # this many times in a row; then part of the step is taken. 0 (the default): part of it
+    # at once. Offline (planning takes no simulated time) a horizon of 3 shortens missions;
+    # in the closed loop each attempt to the goal took seconds while the team held, and the
+    # demo became slower (docs/results/closed_loop_speed.md).
+    horizon_replans: int = 0
     # A step must beat Proposition 2 by this much [m]: poses are some tens of ms old when
     # the step is checked, and commands take as long to act; in that time a sheep in
     # repulsion (up to v_R = 0.2 m/s) covers about this far.

@@ -47,9 +47,10 @@ PARAMETERS = (
     Param("herder_lost_timeout", 5.0, "a herder the mocap has not seen for this long in a mission, while it "
                                       "sees the others, has failed and the cage is re-formed without it [s]; "
                                       "0: hold until it is seen again", 0.0, 3600.0),
-    Param("horizon_replans", 3, "a path step safe only in part for the measured flock is first planned anew "
+    Param("horizon_replans", 0, "a path step safe only in part for the measured flock is first planned anew "
                                 "from the measured state (a receding horizon), up to this many times in a row; "
-                                "0: take the part at once", 0, 1000),
+                                "0: take the part at once (each attempt plans to the goal: seconds while the "
+                                "team holds)", 0, 1000),
     Param("recovery_margin", 0.06, "a cage measured below this margin is first widened in place, in safe "
                                    "moves, before each planning attempt, so that the plan's steps are not all "
                                    "tiny [m]; 0: never", 0.0, 100.0),
