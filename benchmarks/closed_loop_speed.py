@@ -44,8 +44,11 @@ def _cpu_and_name(pid: int) -> tuple[float, str] | None:
         argv = pathlib.Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
     except OSError:
         return None
-    script = next((a.decode() for a in argv[1:2] if a), argv[0].decode())
-    return (int(fields[11]) + int(fields[12])) / TICKS, pathlib.Path(script).name
+    words = [a.decode() for a in argv if a]
+    # The node's script (python path/to/planner ...), else the command itself.
+    script = next((w for w in words[1:] if not w.startswith("-")), words[0] if words else "?")
+    name = pathlib.Path(script).name if "/" in script else " ".join(words)[:40]
+    return (int(fields[11]) + int(fields[12])) / TICKS, name
 
 
 def main(argv: list[str]) -> int:
