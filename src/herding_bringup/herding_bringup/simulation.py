@@ -40,7 +40,6 @@ class NodeLaunch:
             args += ["-p", f"{name}:={parameter_value(value)}"]
         return args
 
-
     @property
     def full_name(self) -> str:
         return f"/{self.namespace}/{self.node_name}" if self.namespace else f"/{self.node_name}"
