@@ -1,9 +1,8 @@
 """The simulation's stand-ins in one process: the simulated world, the sheep node and the
 local mocap bridges, each its own node (a bridge in its herder's namespace, as on the
-robots) on one executor. They stand in for machines of their own, so on a workstation
-they share one process: one DDS participant and one interpreter instead of eight, which
-took about as much CPU again as the nodes' own work (issue 21's measurement: the six
-bridges alone 54 % of a core).
+robots) on one executor. They stand in for machines of their own; on a workstation one
+DDS participant and one interpreter instead of eight took 75 % of a core for the default
+demo instead of about 125 % (docs/results/closed_loop_speed.md).
 
     simulation_host [--bridges herder_0,herder_1,...] --ros-args --params-file FILE ...
 
