@@ -40,8 +40,10 @@ FAIL_BRIDGE_QOS = QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOC
 
 
 class SimulationHost:
-    """The nodes of the simulation, and the bridges asked to fail (retired between spins:
-    a node is not destroyed from inside one of the executor's callbacks)."""
+    """The nodes of the simulation, and the bridges asked to fail. A failing bridge is
+    destroyed between spins, with the executor shut down first: an executor that still
+    holds a node's entities keeps them alive (rclpy defers destroying a handle in use),
+    and a bridge removed from a running events executor went on commanding its robot."""
 
     def __init__(self, bridge_names: list[str]):
         self.nodes: list[Node] = [SimulatedWorld(), SheepNode()]
@@ -60,19 +62,30 @@ class SimulationHost:
             self.control.get_logger().error(f"fail_bridge: no local bridge of {msg.data!r} "
                                             f"(bridges here: {sorted(self.bridges)})")
 
-    def fail_requested(self, executor) -> None:
+    @property
+    def failing(self) -> bool:
+        return bool(self._to_fail)
+
+    def fail_requested(self) -> None:
+        """Destroy the bridges asked to fail (with no executor holding them)."""
         while self._to_fail:
             name = self._to_fail.pop(0)
             bridge = self.bridges.pop(name, None)
             if bridge is not None:
                 self.control.get_logger().warning(f"the bridge of {name} fails (asked on {FAIL_BRIDGE_TOPIC})")
-                executor.remove_node(bridge)
                 bridge.destroy_node()
 
     def destroy(self) -> None:
         # The bridges first: their last zero goes out while the world still runs.
         for node in [*self.bridges.values(), self.control, *reversed(self.nodes)]:
             node.destroy_node()
+
+
+def _executor_for(host: SimulationHost):
+    executor = lightest_executor()
+    for node in host.all_nodes():
+        executor.add_node(node)
+    return executor
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -90,13 +103,15 @@ def main(args=None) -> int:
     host = executor = None
     try:
         host = SimulationHost(bridge_names)
-        executor = lightest_executor()
-        for node in host.all_nodes():
-            executor.add_node(node)
+        executor = _executor_for(host)
         never = Future()     # spins in the executor's own loop, back here every 0.1 s
         while not stop_requested and rclpy.ok():
             executor.spin_until_future_complete(never, timeout_sec=0.1)
-            host.fail_requested(executor)
+            if host.failing:
+                stop_executor(executor, timeout_sec=1.0)
+                executor = None
+                host.fail_requested()
+                executor = _executor_for(host)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:     # a node's parameters or map are unusable: the message names it
