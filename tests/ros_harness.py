@@ -153,6 +153,18 @@ class RosHarness:
         self.executor.add_node(node)
         return node
 
+    def in_executor(self, request):
+        """``request()`` (an action client's ``*_async`` call) from the executor's thread; its
+        future. rclpy's ActionClient files a request only after sending it: sent from another
+        thread, a quick answer (a refusal) can be handled in between and is dropped
+        ("Ignoring unexpected goal response"), and the future never completes."""
+        task = self.executor.create_task(request)
+        self.wait_until(task.done, 10.0, "the request to be sent")
+        return task.result()
+
+    def send_goal(self, client, goal, **kwargs):
+        return self.in_executor(lambda: client.send_goal_async(goal, **kwargs))
+
     def collect(self, node, msg_type, topic: str, qos=10) -> MessageCollector:
         return MessageCollector(node, msg_type, topic, qos)
 

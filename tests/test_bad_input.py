@@ -102,11 +102,11 @@ def test_an_unreachable_goal_ends_the_mission_at_once_and_says_why(ros, launch, 
     stream_poses(node, positions)
     client = ActionClient(node, Herd, "/herding/herd")
     assert client.wait_for_server(timeout_sec=30)
-    sent = client.send_goal_async(Herd.Goal())     # no region given: the map's goal
+    sent = ros.send_goal(client, Herd.Goal())     # no region given: the map's goal
     ros.wait_until(sent.done, 30, "the goal response")
     handle = sent.result()
     assert handle.accepted
-    got = handle.get_result_async()
+    got = ros.in_executor(handle.get_result_async)
     ros.wait_until(got.done, 60, "the mission's end")
     result = got.result().result
     assert not result.success and "goal unreachable" in result.reason

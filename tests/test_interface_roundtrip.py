@@ -86,11 +86,11 @@ def test_service_round_trip(ros, echo, name):
 
 
 def _run_goal(ros, client, goal, feedback):
-    send = client.send_goal_async(goal, feedback_callback=lambda fb: feedback.append(fb.feedback))
+    send = ros.send_goal(client, goal, feedback_callback=lambda fb: feedback.append(fb.feedback))
     ros.wait_until(send.done, timeout=15, what="the goal to be accepted or rejected")
     goal_handle = send.result()
     assert goal_handle.accepted
-    result = goal_handle.get_result_async()
+    result = ros.in_executor(goal_handle.get_result_async)
     ros.wait_until(result.done, timeout=15, what="the action result")
     return result.result()
 

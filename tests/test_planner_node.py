@@ -47,17 +47,17 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     # A goal outside the map is refused with the reason.
     bad = Herd.Goal()
     bad.goal_region.points = [Point32(x=5.0, y=0.0), Point32(x=6.0, y=0.0), Point32(x=6.0, y=1.0)]
-    handle = _wait(ros, client.send_goal_async(bad))
-    result = _wait(ros, handle.get_result_async()).result
+    handle = _wait(ros, ros.send_goal(client, bad))
+    result = _wait(ros, ros.in_executor(handle.get_result_async)).result
     assert not result.success and "not inside the map" in result.reason
 
     goal = Herd.Goal()
     goal.goal_region.points = [Point32(x=2.7, y=0.9), Point32(x=3.8, y=0.9), Point32(x=3.8, y=2.1),
                                Point32(x=2.7, y=2.1)]
-    handle = _wait(ros, client.send_goal_async(goal))
+    handle = _wait(ros, ros.send_goal(client, goal))
     assert handle.accepted
     # A second request while the mission runs is refused.
-    second = _wait(ros, client.send_goal_async(goal))
+    second = _wait(ros, ros.send_goal(client, goal))
     assert not second.accepted
 
     # The herders here never move (these poses are fixed), so the mission walks the first
@@ -99,8 +99,8 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     report = entries(diagnostics.wait_for(caged_and_seen, timeout=10))     # poses streamed at 50 Hz
     assert int(report["mission"]["planning attempts"]) >= 1
     assert float(report["cage"]["min margin [m]"]) > 0
-    _wait(ros, handle.cancel_goal_async())
-    result = _wait(ros, handle.get_result_async()).result
+    _wait(ros, ros.in_executor(handle.cancel_goal_async))
+    result = _wait(ros, ros.in_executor(handle.get_result_async)).result
     assert not result.success and "cancelled" in result.reason
     planner.wait_for_log("mission failed: cancelled by the client")
     ros.wait_until(lambda: not record.exists(), 5, "the ended mission's record deleted")
@@ -189,7 +189,7 @@ def test_a_restarted_planner_resumes_an_action_clients_mission_from_its_record(r
     corners = [(2.7, 0.9), (3.8, 0.9), (3.8, 2.1), (2.7, 2.1)]
     goal.goal_region.points = [Point32(x=x, y=y) for x, y in corners]
     goal.planning_time_limit = 4.0
-    assert _wait(ros, client.send_goal_async(goal)).accepted
+    assert _wait(ros, ros.send_goal(client, goal)).accepted
     phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     recorded = json.loads(record.read_text())
     assert np.allclose(recorded["goal"], corners, atol=1e-6) and recorded["planning_time_limit"] == 4.0
@@ -235,7 +235,7 @@ def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, 
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
     client = ActionClient(node, Herd, "/herding/herd")
     assert client.wait_for_server(timeout_sec=30)
-    assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted    # the map's own goal
+    assert _wait(ros, ros.send_goal(client, Herd.Goal())).accepted    # the map's own goal
     phases.wait_for(lambda m: m.phase == Phase.HERDING, timeout=60)
     n = len(phases.messages)
     # The action's wait loop runs in the executor's thread pool while the signal comes.
@@ -264,7 +264,7 @@ def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_s
     assert client.wait_for_server(timeout_sec=30)
     # A mission that starts before the planner has had h4's pose waits for it: that is no
     # lost herder (its time counts from the mission's start).
-    assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted
+    assert _wait(ros, ros.send_goal(client, Herd.Goal())).accepted
     phases.wait_for(lambda m: m.phase == Phase.HOLDING and "no fresh pose of h4" in m.reason, timeout=10)
     time.sleep(1.0)
     seen["h4"] = True
@@ -312,7 +312,7 @@ def test_a_mission_begun_before_the_simulated_clock_runs_loses_no_herder_when_it
     phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
     client = ActionClient(node, Herd, "/herding/herd")
     assert client.wait_for_server(timeout_sec=30)
-    assert _wait(ros, client.send_goal_async(Herd.Goal())).accepted
+    assert _wait(ros, ros.send_goal(client, Herd.Goal())).accepted
     phases.wait_for(lambda m: m.phase == Phase.HOLDING, timeout=10)
     time.sleep(0.5)
     sim["t"] = 30.0                 # the clock starts far beyond herder_lost_timeout ...
