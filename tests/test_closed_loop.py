@@ -72,9 +72,9 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
 
 
 def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_path):
-    # --fail-herder stops herder_2's bridge 15 s into the mission (its node in the simulation's
-    # process shuts down): its wheels stop, its bridge falls silent, the planner fails it
-    # after bridge_timeout and re-forms with the others.
+    # --fail-herder stops herder_2's bridge 15 s into the mission (a process of its own, as
+    # on its robot): its wheels stop, its bridge falls silent, the planner fails it after
+    # bridge_timeout and re-forms with the others.
     out = tmp_path / "mission"
     run = subprocess.run([str(node_executable("herding_bringup", "herding_demo")), "--map", "lab_small",
                           "--herders", "5", "--sheep", "1", "--time-limit", "300", "--output", str(out),
@@ -83,9 +83,7 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     log = read_mission_log(out / "mission.jsonl")
     assert [(f["subject"], f["what"]) for f in log.faults] == [("herder_2", "bridge stopped")]
-    simulation = (out / "logs" / "simulation.log").read_text()
-    assert "the bridge of herder_2 fails" in simulation
-    assert "herder_2: stopping: the bridge is shutting down" in simulation
+    assert "herder_2: stopping: the bridge is shutting down" in (out / "logs" / "bridge_herder_2.log").read_text()
     planner = (out / "logs" / "planner.log").read_text()
     assert "herder herder_2 failed: its bridge has been silent" in planner and "re-forming" in planner
     # From a second after the fault on, herder_2 stands where it stopped.

@@ -14,7 +14,6 @@
   <exec_depend>herding_sheep_sim</exec_depend>
   <exec_depend>herding_bridge</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -168,12 +168,16 @@ def run(args) -> dict:
     _compile_kernels(args.quiet)
     procs = Processes(out / "logs")
     nodes = simulation_nodes(args, local_bridges=args.bridges == "local")
+    # A bridge that is to fail runs alone, so that it dies as a robot's would (simulation_host.py).
+    failing = {name for _, name in args.failures}
+    alone = [n for n in nodes if not n.hosted or n.namespace in failing]
     procs.start("simulation", [executable("herding_bringup", "simulation_host"),
-                               *write_host_parameters(nodes, out / "logs" / "simulation_overrides.yaml")],
+                               *write_host_parameters([n for n in nodes if n not in alone],
+                                                      out / "logs" / "simulation_overrides.yaml")],
                 niceness=args.sim_niceness)
-    for node in nodes:
-        if not node.hosted:
-            procs.start(node.name, [executable(node.package, node.executable), *node.ros_arguments(params_file())])
+    for node in alone:
+        procs.start(node.name, [executable(node.package, node.executable), *node.ros_arguments(params_file())],
+                    niceness=args.sim_niceness if node.hosted else 0)
     writer = MissionLogWriter(out / "mission.jsonl")
     writer.write({"type": "meta", "t": 0.0, "map": herding_map.name, "map_spec": args.map,
                   "herders": herder_names, "sheep": sheep_names, "modes": args.modes.split(","),
@@ -208,10 +212,8 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from rclpy.signals import SignalHandlerOptions
-    from std_msgs.msg import String
 
     from herding_bringup.mission_recorder import MissionRecorder
-    from herding_bringup.simulation_host import FAIL_BRIDGE_QOS, FAIL_BRIDGE_TOPIC
 
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)    # the demo's own handlers stay
     node = rclpy.create_node("mission_recorder", parameter_overrides=[Parameter("use_sim_time", value=True)])
@@ -219,7 +221,6 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
     executor.add_node(node)
     recorder = MissionRecorder(node, writer, herder_names, sheep_names)
     client = ActionClient(node, Herd, "/herding/herd")
-    fail_bridge = node.create_publisher(String, FAIL_BRIDGE_TOPIC, FAIL_BRIDGE_QOS)
     result: dict = {"success": False, "reason": ""}
 
     def stopped_by() -> str:
@@ -274,7 +275,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
             executor.spin_once(timeout_sec=0.05)
             while failures and recorder.now() - t_start >= failures[0][0]:
                 _, name = failures.pop(0)
-                fail_bridge.publish(String(data=name))
+                procs.retire(f"bridge_{name}")
                 recorder.fault(name, "bridge stopped")
                 if not args.quiet:
                     print(f"[t={recorder.now() - t_start:6.1f} s] {name}: bridge stopped (--fail-herder)", flush=True)

@@ -100,6 +100,7 @@ class Processes:
     def __init__(self, log_dir: pathlib.Path):
         self.log_dir = log_dir
         self.running: list[tuple[str, subprocess.Popen]] = []
+        self.retired: set[str] = set()
 
     def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
         log = open(self.log_dir / f"{name}.log", "wb")
@@ -112,7 +113,14 @@ class Processes:
         """The processes that ended without being asked to."""
         return [Death(name, p.returncode, last_error_line(self.log_dir / f"{name}.log"),
                       self.log_dir / f"{name}.log")
-                for name, p in self.running if p.poll() is not None]
+                for name, p in self.running if p.poll() is not None and name not in self.retired]
+
+    def retire(self, name: str) -> None:
+        """Stop one process (SIGINT, as Ctrl-C would) without waiting for it; not a death."""
+        self.retired.add(name)
+        for running_name, popen in self.running:
+            if running_name == name and popen.poll() is None:
+                popen.send_signal(signal.SIGINT)
 
     def stop(self) -> None:
         for _, popen in self.running:

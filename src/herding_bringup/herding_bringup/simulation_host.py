@@ -7,11 +7,10 @@ demo instead of about 125 % (docs/results/closed_loop_speed.md).
     simulation_host [--bridges herder_0,herder_1,...] --ros-args --params-file FILE ...
 
 Parameters come from the parameter files, by each node's full name (``/simulated_world``,
-``/sheep``, ``/<herder>/mocap_bridge``; simulation.py writes them). A bridge can be made
-to fail alone, as a robot that dies (the demo's ``--fail-herder``): a herder's name on
-
-subscribes  /simulation/fail_bridge   std_msgs/String (reliable, transient local): that herder's bridge shuts
-                                      down (its last zero to the wheels) and falls silent
+``/sheep``, ``/<herder>/mocap_bridge``; simulation.py writes them). A bridge that is to
+fail during a mission (the demo's ``--fail-herder``) runs in a process of its own, so that
+it dies as a robot's would (with a bridge node destroyed inside this process, its herder was
+still seen moving afterwards in 2 of 3 runs; the cause was not found).
 
 The world is the clock; the other nodes follow it (``use_sim_time`` in their parameters).
 """
@@ -23,69 +22,30 @@ import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
-from std_msgs.msg import String
 
 from herding_bridge.bridge_node import MocapBridge
 from herding_common.node_runner import catch_stop_signals, lightest_executor, stop_executor
 from herding_sheep_sim.sheep_node import SheepNode
 from herding_sheep_sim.world_node import SimulatedWorld
 
-FAIL_BRIDGE_TOPIC = "/simulation/fail_bridge"
-# Transient local: a failure asked for while this host was still being discovered arrives.
-FAIL_BRIDGE_QOS = QoSProfile(depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
 
 class SimulationHost:
-    """The nodes of the simulation, and the bridges asked to fail. A failing bridge is
-    destroyed between spins, with the executor shut down first: an executor that still
-    holds a node's entities keeps them alive (rclpy defers destroying a handle in use),
-    and a bridge removed from a running events executor went on commanding its robot."""
+    """The nodes of the simulation."""
 
     def __init__(self, bridge_names: list[str]):
         self.nodes: list[Node] = [SimulatedWorld(), SheepNode()]
-        self.bridges = {name: MocapBridge(namespace=name) for name in bridge_names}
-        self.control = rclpy.create_node("simulation_host")
-        self._to_fail: list[str] = []
-        self.control.create_subscription(String, FAIL_BRIDGE_TOPIC, self._on_fail, FAIL_BRIDGE_QOS)
+        self.bridges = [MocapBridge(namespace=name) for name in bridge_names]
 
     def all_nodes(self) -> list[Node]:
-        return [*self.nodes, *self.bridges.values(), self.control]
-
-    def _on_fail(self, msg: String) -> None:
-        if msg.data in self.bridges:
-            self._to_fail.append(msg.data)
-        else:
-            self.control.get_logger().error(f"fail_bridge: no local bridge of {msg.data!r} "
-                                            f"(bridges here: {sorted(self.bridges)})")
-
-    @property
-    def failing(self) -> bool:
-        return bool(self._to_fail)
-
-    def fail_requested(self) -> None:
-        """Destroy the bridges asked to fail (with no executor holding them)."""
-        while self._to_fail:
-            name = self._to_fail.pop(0)
-            bridge = self.bridges.pop(name, None)
-            if bridge is not None:
-                self.control.get_logger().warning(f"the bridge of {name} fails (asked on {FAIL_BRIDGE_TOPIC})")
-                bridge.destroy_node()
+        return [*self.nodes, *self.bridges]
 
     def destroy(self) -> None:
         # The bridges first: their last zero goes out while the world still runs.
-        for node in [*self.bridges.values(), self.control, *reversed(self.nodes)]:
+        for node in [*self.bridges, *reversed(self.nodes)]:
             node.destroy_node()
-
-
-def _executor_for(host: SimulationHost):
-    executor = lightest_executor()
-    for node in host.all_nodes():
-        executor.add_node(node)
-    return executor
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -103,15 +63,12 @@ def main(args=None) -> int:
     host = executor = None
     try:
         host = SimulationHost(bridge_names)
-        executor = _executor_for(host)
+        executor = lightest_executor()
+        for node in host.all_nodes():
+            executor.add_node(node)
         never = Future()     # spins in the executor's own loop, back here every 0.1 s
         while not stop_requested and rclpy.ok():
             executor.spin_until_future_complete(never, timeout_sec=0.1)
-            if host.failing:
-                stop_executor(executor, timeout_sec=1.0)
-                executor = None
-                host.fail_requested()
-                executor = _executor_for(host)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:     # a node's parameters or map are unusable: the message names it
