@@ -20,9 +20,10 @@ from ros_harness import node_executable
 
 @pytest.fixture
 def bridge(launch):
+    # No start-up hold: these tests time what follows the first phase flag (the hold has its own test).
     process = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
                       "-r", "__ns:=/h0", "-p", "robot_names:=[h0]", "-p", "wheel_radius:=0.05",
-                      "-p", "base_radius:=0.1", "-p", "max_speed:=0.2"])
+                      "-p", "base_radius:=0.1", "-p", "max_speed:=0.2", "-p", "startup_hold:=0.0"])
     return process
 
 
@@ -270,6 +271,21 @@ def test_a_bridge_that_starts_while_the_operator_stop_is_set_does_not_drive(ros,
     commands = cmds.received()
     assert commands and all(m.twist.linear.x == 0.0 for m in commands)
     assert late.running
+
+
+def test_a_bridge_that_starts_into_a_running_plan_holds_its_startup_time_first(ros, launch):
+    # The latched operator stop may arrive after the first pose and phase flag (the test above
+    # saw it 16 ms after a first driving command): a new bridge holds startup_hold first.
+    node = ros.node("bridge_startup_hold_test")
+    herd_towards(node, "h1", 2)
+    cmds = ros.collect(node, TwistStamped, "/h1/cmd_vel")
+    launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
+            "-r", "__ns:=/h1", "-p", "robot_names:=[h1]", "-p", "startup_hold:=1.5"])
+    first_drive = cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
+    before = [m for m in cmds.received() if stamp_of(m) < stamp_of(first_drive)]
+    # Its commands reach us from discovery on, as its first pose and phase flag reach it.
+    assert stamp_of(first_drive) - stamp_of(before[0]) >= 1.5 - 0.1
+    assert all(m.twist.linear.x == 0.0 for m in before)
 
 
 def test_a_pose_in_another_frame_stops_the_robot(ros, bridge):

@@ -97,6 +97,8 @@ PARAMETERS = (
           1e-3, 60.0),
     Param("max_plausible_speed", 1.0, "a pose jumping faster than this is rejected [m/s]", 1e-3, 100.0),
     Param("control_rate", 50.0, "watchdog rate [Hz]", 0.1, 10000.0),
+    Param("startup_hold", 1.0, "after its first phase flag, the robot holds this long (wall time) so that latched "
+          "state, above all an operator stop, arrives before it first drives [s]", 0.0, 60.0),
     Param("status_rate", 5.0, "bridge_status rate [Hz] (wall time); the planner counts a silent bridge as failed",
           0.1, 1000.0),
 )
@@ -131,6 +133,11 @@ class MocapBridge(Node):
         self.plan_timeout = p["plan_timeout"]
         self.frame_id = p["frame_id"]
         self.link_timeout = p["link_timeout"]
+        self.startup_hold = p["startup_hold"]
+        self.drive_after: float | None = None     # steady time; set by the first phase flag
+        self.started_up = False
+        self.startup_fault = (f"holding {p['startup_hold']} s after the first phase flag "
+                              f"for latched state ({OPERATOR_STOP_TOPIC})")
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.phase_received = -math.inf
         self.phase: Phase | None = None
@@ -191,6 +198,8 @@ class MocapBridge(Node):
     def _on_phase(self, msg: Phase):
         self.phase = msg
         self.phase_received = self._steady_now()
+        if self.drive_after is None:
+            self.drive_after = self.phase_received + self.startup_hold
         self.expiry.update(msg.phase, msg.step, msg.duration, self._ros_now())
         for robot in self.robots.values():
             self._show_phase(robot, always=True)
@@ -244,8 +253,8 @@ class MocapBridge(Node):
         if pose is None:
             self._stop(robot, robot.watchdog.last_problem)
             return
-        why = (OPERATOR_STOP_FAULT if self.operator_stop else None) or self._link_problem(robot) \
-            or self._plan_problem(robot, now)
+        why = (OPERATOR_STOP_FAULT if self.operator_stop else None) or self._startup_problem() \
+            or self._link_problem(robot) or self._plan_problem(robot, now)
         if why is None:
             target = self._target(robot)
             if target is None:
@@ -255,6 +264,16 @@ class MocapBridge(Node):
             return
         limit = self.waypoints.max_speed if self.waypoints.max_speed > 0 else None
         self._publish(robot, self.controller.body_twist((pose.x, pose.y), pose.yaw, target, limit), "", now)
+
+    def _startup_problem(self) -> str | None:
+        """A latched operator stop may arrive after the first pose and phase flag (discovery
+        takes seconds and has no order): hold ``startup_hold`` after the first phase flag."""
+        if self.started_up or self.drive_after is None:
+            return None       # before the first phase flag, _plan_problem stops the robot
+        if self._steady_now() < self.drive_after:
+            return self.startup_fault
+        self.started_up = True
+        return None
 
     def _link_problem(self, robot: _Robot) -> str | None:
         """A fault if poses or phase flags have stopped arriving (wall time)."""
