@@ -56,15 +56,12 @@ from herding_common.phase import MOVING_PHASES
 from herding_common.phase_expiry import PhaseExpiry
 from herding_common.pose_watchdog import PoseWatchdog
 from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
+from herding_common.stamps import stamp_seconds
 
 # An operator's stop that does not depend on the planner: True on this latched topic stops
 # every bridge's wheels (and shows the fault colour) until False releases it.
 OPERATOR_STOP_TOPIC = "/herding/operator_stop"
 OPERATOR_STOP_FAULT = f"operator stop ({OPERATOR_STOP_TOPIC} is true)"
-
-
-def stamp_seconds(stamp) -> float:
-    return stamp.sec + 1e-9 * stamp.nanosec
 
 
 _NUMBER = re.compile(r"\d+(\.\d+)?")

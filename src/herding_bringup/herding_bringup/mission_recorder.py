@@ -17,6 +17,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from herding_bringup.mission_log import MissionLogWriter, finite_or_none
 from herding_common.phase import Phase as PhaseEnum
 from herding_common.phase import phase_name
+from herding_common.stamps import stamp_seconds
 
 # The planner's QoS, with a deep reader queue: phase changes come in bursts (a failure,
 # then re-forming) and the log must have every one of them.
@@ -81,7 +82,7 @@ class MissionRecorder:
 
         def rows(points, names):
             return [_xy(points[index[n]]) for n in names]
-        self.writer.write({"type": "poses", "t": msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec,
+        self.writer.write({"type": "poses", "t": stamp_seconds(msg.header.stamp),
                            "herders": rows(msg.measured_positions, self.herder_names),
                            "sheep": rows(msg.measured_positions, self.sheep_names),
                            "true_herders": rows(msg.true_positions, self.herder_names),

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from herding_common.pose_watchdog import PoseWatchdog
+from herding_common.stamps import stamp_seconds
 
 
 class SubjectPoses:
@@ -69,7 +70,7 @@ class SubjectPoses:
             return (f"pose of {name} ignored: it is in frame {msg.header.frame_id!r}, "
                     f"not {self.frame_id!r}")
         p, o = msg.pose.position, msg.pose.orientation
-        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        stamp = stamp_seconds(msg.header.stamp)
         return self.offer(name, p.x, p.y, p.z, (o.x, o.y, o.z, o.w), stamp)
 
     def last_kept(self, name: str) -> tuple[float, float] | None:
