@@ -19,15 +19,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
 from herding_bridge.bridge_node import MocapBridge
-from herding_common.node_runner import catch_stop_signals, lightest_executor, stop_executor
+from herding_common.node_runner import run_nodes, spin_in_executor_loop
 from herding_sheep_sim.sheep_node import SheepNode
 from herding_sheep_sim.world_node import SimulatedWorld
 
@@ -40,12 +36,8 @@ class SimulationHost:
         self.bridges = [MocapBridge(namespace=name) for name in bridge_names]
 
     def all_nodes(self) -> list[Node]:
+        # Destroyed in reverse: the bridges first, their last zero out while the world still runs.
         return [*self.nodes, *self.bridges]
-
-    def destroy(self) -> None:
-        # The bridges first: their last zero goes out while the world still runs.
-        for node in [*self.bridges, *reversed(self.nodes)]:
-            node.destroy_node()
 
 
 def parse_args(argv: list[str]) -> argparse.Namespace:
@@ -58,29 +50,8 @@ def main(args=None) -> int:
     argv = sys.argv if args is None else args
     options = parse_args(remove_ros_args(argv)[1:])
     bridge_names = [name for name in options.bridges.split(",") if name]
-    stop_requested = catch_stop_signals()
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    host = executor = None
-    try:
-        host = SimulationHost(bridge_names)
-        executor = lightest_executor()
-        for node in host.all_nodes():
-            executor.add_node(node)
-        never = Future()     # spins in the executor's own loop, back here every 0.1 s
-        while not stop_requested and rclpy.ok():
-            executor.spin_until_future_complete(never, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:     # a node's parameters or map are unusable: the message names it
-        print(f"simulation_host: cannot start: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        if executor is not None:
-            stop_executor(executor, timeout_sec=1.0)
-        if host is not None:
-            host.destroy()
-        rclpy.try_shutdown()
-    return 0
+    return run_nodes(lambda: SimulationHost(bridge_names).all_nodes(), "simulation_host", argv,
+                     spin=spin_in_executor_loop)
 
 
 if __name__ == "__main__":

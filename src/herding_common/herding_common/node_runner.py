@@ -25,6 +25,7 @@ import time
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -54,6 +55,14 @@ def spin_until_stopped(executor, stop_requested: list) -> None:
         executor.spin_once(timeout_sec=0.1)
 
 
+def spin_in_executor_loop(executor, stop_requested: list) -> None:
+    """As :func:`spin_until_stopped`, but in the executor's own loop, back here every 0.1 s:
+    for a process of many busy nodes, where the per-call cost of ``spin_once`` shows."""
+    never = Future()
+    while not stop_requested and rclpy.ok():
+        executor.spin_until_future_complete(never, timeout_sec=0.1)
+
+
 def stop_executor(executor, timeout_sec: float) -> None:
     """Once the spin loop has ended: wait (at most ``timeout_sec``) for the callbacks the
     executor has handed to its threads, running or queued, then shut it down. A
@@ -72,25 +81,35 @@ def run_node(factory, label: str, args=None, executor_factory=None, refused=(Val
     """Run the node ``factory()`` makes on ``executor_factory()`` (default:
     :func:`lightest_executor`) until it is stopped; 0, or 2 if ``factory`` raised one of
     ``refused`` (bad parameters or an unusable map file: the message names the problem)."""
+    return run_nodes(lambda: [factory()], label, args, executor_factory, refused)
+
+
+def run_nodes(factory, label: str, args=None, executor_factory=None, refused=(ValueError,),
+              spin=spin_until_stopped) -> int:
+    """:func:`run_node` for the nodes ``factory()`` returns, on one executor, spun by
+    ``spin(executor, stop_requested)``; added in the order given, destroyed in reverse."""
     stop_requested = catch_stop_signals()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    node = executor = None
+    nodes: list = []
+    executor = None
     try:
-        node = factory()
+        nodes = list(factory())
         executor = (executor_factory or lightest_executor)()
-        executor.add_node(node)
-        spin_until_stopped(executor, stop_requested)
+        for node in nodes:
+            executor.add_node(node)
+        spin(executor, stop_requested)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except refused as exc:
         print(f"{label}: cannot start: {exc}", file=sys.stderr)
         return 2
     finally:
-        if node is not None and hasattr(node, "request_stop"):
-            node.request_stop()      # ends callbacks that wait in a loop (the planner's action)
+        for node in nodes:
+            if hasattr(node, "request_stop"):
+                node.request_stop()      # ends callbacks that wait in a loop (the planner's action)
         if executor is not None:
             stop_executor(executor, timeout_sec=1.0)
-        if node is not None:
+        for node in reversed(nodes):
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
