@@ -56,20 +56,10 @@ from herding_planner.node.planner_diagnostics import planner_diagnostics
 from herding_planner.node.planner_messages import cage_markers, cage_status, team_waypoints
 from herding_planner.node.planner_params import NODE_NAME, PlannerParams
 from herding_planner.planning.background_planning import BackgroundPlanner
-from herding_planner.planning.maps import MapError, map_from_spec, with_goal
+from herding_planner.planning.maps import with_goal
 from herding_planner.planning.rrt_caging_planner import PlannerConfig
 
 SILENCE_CONFIRM = 0.5    # [s] a bridge's silence must last this much beyond bridge_timeout (bridge_watch.py)
-
-
-
-def _polygon_from_flat(values):
-    values = list(values)
-    if len(values) == 4:
-        return values
-    if len(values) < 6 or len(values) % 2:
-        raise MapError(f"goal_region needs 4 numbers (a rectangle) or >= 3 x, y pairs, got {len(values)} numbers")
-    return [values[i:i + 2] for i in range(0, len(values), 2)]
 
 
 class PlannerNode(Node):
@@ -81,9 +71,7 @@ class PlannerNode(Node):
         names = self.herder_names + self.sheep_names
         self.bridge_timeout = float(p.bridge_timeout)
         self.herder_lost_timeout = float(p.herder_lost_timeout)
-        self.map = map_from_spec(p.map)
-        if list(p.goal_region) != [0.0]:
-            self.map = with_goal(self.map, _polygon_from_flat(p.goal_region))
+        self.map = p.herding_map()
         self.mission_config = MissionConfig(p.herder_speed, p.sheep_speed, p.repulsion_ratio,
                                             p.safety_margin, p.acquisition_mode,
                                             step_slack=p.step_slack, recovery_margin=p.recovery_margin,

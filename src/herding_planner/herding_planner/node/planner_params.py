@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from herding_common.parameters import Param, declare_parameters
 from herding_planner.mission.mission_state import ACQUISITION_MODES
+from herding_planner.planning.maps import HerdingMap, MapError, map_from_spec, with_goal
 
 NODE_NAME = "herding_planner"
 
@@ -122,3 +123,20 @@ class PlannerParams:
             raise ValueError(f"planning_wall_limit ({p.planning_wall_limit} s) must be at least "
                              f"planning_time_limit ({p.planning_time_limit} s)")
         return p
+
+    def herding_map(self) -> HerdingMap:
+        """The map parameter's map, with the goal_region parameter's goal if it gives one."""
+        herding_map = map_from_spec(self.map)
+        if list(self.goal_region) != [0.0]:
+            herding_map = with_goal(herding_map, goal_region_polygon(self.goal_region))
+        return herding_map
+
+
+def goal_region_polygon(values) -> list:
+    """goal_region's numbers as with_goal takes them: a rectangle, or x, y pairs."""
+    values = list(values)
+    if len(values) == 4:
+        return values
+    if len(values) < 6 or len(values) % 2:
+        raise MapError(f"goal_region needs 4 numbers (a rectangle) or >= 3 x, y pairs, got {len(values)} numbers")
+    return [values[i:i + 2] for i in range(0, len(values), 2)]
