@@ -29,6 +29,7 @@ import numba
 # Every module with kernels; warm_up_kernels runs each one's ``warm_up`` (the samplers
 # are compiled with the search that calls them).
 KERNEL_MODULES = (
+    "herding_planner.caging.compiled_delaunay",
     "herding_planner.caging.compiled_cage",
     "herding_planner.planning.compiled_motion",
     "herding_planner.planning.sheep_prediction",
