@@ -132,7 +132,6 @@ class MocapBridge(Node):
         self.link_timeout = p["link_timeout"]
         self.startup_hold = p["startup_hold"]
         self.drive_after: float | None = None     # steady time; set by the first phase flag
-        self.started_up = False
         self.startup_fault = (f"holding {p['startup_hold']} s after the first phase flag "
                               f"for latched state ({OPERATOR_STOP_TOPIC})")
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -265,12 +264,9 @@ class MocapBridge(Node):
     def _startup_problem(self) -> str | None:
         """A latched operator stop may arrive after the first pose and phase flag (discovery
         takes seconds and has no order): hold ``startup_hold`` after the first phase flag."""
-        if self.started_up or self.drive_after is None:
+        if self.drive_after is None:
             return None       # before the first phase flag, _plan_problem stops the robot
-        if self._steady_now() < self.drive_after:
-            return self.startup_fault
-        self.started_up = True
-        return None
+        return self.startup_fault if self._steady_now() < self.drive_after else None
 
     def _link_problem(self, robot: _Robot) -> str | None:
         """A fault if poses or phase flags have stopped arriving (wall time)."""
