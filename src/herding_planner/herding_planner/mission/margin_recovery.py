@@ -33,7 +33,7 @@ from herding_planner.caging.cage_verification import CageReport, verify_cage
 from herding_planner.caging.points import as_points, positive
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
 from herding_planner.caging.safe_moves import check_move
-from herding_planner.mission.mission_state import PLANNING_ROOM, MissionConfig
+from herding_planner.mission.mission_state import PLANNING_ROOM, EventKind, MissionConfig
 from herding_planner.mission.step_timing import herding_duration
 from herding_planner.planning.team_motion import motion_is_free
 from herding_planner.planning.workspace import Workspace
@@ -151,6 +151,12 @@ class WideningAction:
     configuration: np.ndarray | None = None
     duration: float = 0.0                  # [s]
     why: str = ""
+
+    def event(self, margin: float, wanted: float) -> tuple[EventKind, str]:
+        """The mission event that starts a streak of such actions (margin, wanted [m])."""
+        if self.kind == "hold":
+            return EventKind.SETTLING, f"{self.why}: holding for the flock to settle before planning"
+        return EventKind.WIDENING, f"widening the cage before planning (margin {margin:.3f} m, wanted {wanted} m)"
 
 
 def next_widening(c0, sheep, report: CageReport, config: MissionConfig, sheep_age: float, workspace: Workspace,

@@ -4,17 +4,12 @@
 
 One handler per stage (mission_state.Stage): ACQUIRE keeps the measured cage or drives
 to a new one (acquisition_choice.py); ACQUIRING verifies it on arrival; PLAN widens a
-worn cage in safe moves (margin_recovery.py), then asks for a caging path (PLANNING:
-HOLDING while the node's background planner runs); STEP sends each path step that
-Proposition 2 allows *for the measured herders and sheep* (step_timing.py: the full step;
-if only part of it is safe, the path is planned anew from the measured state, a receding
-horizon, up to ``horizon_replans`` times in a row, and then that part is taken; else a
-hold) as a HERDING phase, then a REPULSION phase of
-t_R = ratio * T with the herders still; it re-plans after ``max_holds`` holds or partial
-moves not followed, and gives up after ``max_replans`` in a row. A cage lost in a herding
-phase sends the mission back to ACQUIRE; failed herders (team_membership.py) stay in the
-cage while they stand still, until it closes without them. DONE when every measured sheep
-is in the goal region. docs/design.md tells the whole story, with each rule's reason.
+worn cage (margin_recovery.py), then asks for a caging path (PLANNING: HOLDING while the
+node's background planner runs); STEP sends each path step, or the part of it that
+Proposition 2 allows for the measured herders and sheep (step_timing.py), as a HERDING
+phase, then a REPULSION phase of t_R = ratio * T with the herders still. Failed herders:
+team_membership.py. docs/design.md tells the whole story (holds, re-plans, the receding
+horizon, cage loss), with each rule's reason.
 
 ``sequence`` numbers the phase commands (waypoints belong to the phase of the same
 number); every step is a :class:`MissionEvent` in ``state.events``. Metres, seconds.
@@ -105,17 +100,14 @@ class MissionScheduler:
         if self._stage != Stage.PLANNING:
             return
         self.state.widenings = 0
-        if result.success and result.steps > 0:
+        if result.success:      # no step may be needed: in the goal, or a release already done
             self._plan = result
             self.state.path_index, self.state.path_length = 0, result.steps
-            self._partial_steps.reset()
-            self._event(now, EventKind.PLAN_READY, f"plan: {result.steps} steps in {result.planning_time:.2f} s")
             self._stage = Stage.STEP
-            self._set(Phase.REPULSION, 0.0, "plan ready", now)   # ends at once: the next update starts step 1
-        elif result.success:        # no step needed (in the goal, or a release already done)
-            self._plan = result
-            self.state.path_index, self.state.path_length = 0, 0
-            self._stage = Stage.STEP
+            if result.steps > 0:
+                self._partial_steps.reset()
+                self._event(now, EventKind.PLAN_READY, f"plan: {result.steps} steps in {result.planning_time:.2f} s")
+                self._set(Phase.REPULSION, 0.0, "plan ready", now)   # ends at once: the next update starts step 1
         else:
             self.state.replans += 1
             self.state.replans_in_a_row += 1
@@ -211,10 +203,9 @@ class MissionScheduler:
                 self._set(Phase.HOLDING, 0.0, "cage lost: re-acquiring", now)
                 return
         early = s.phase == Phase.ACQUIRING and arrived(s.targets, herders, self.config.arrival_tolerance)
-        if s.phase_duration > 0 and now < s.phase_start + s.phase_duration and not early:
-            return
-        if s.phase_duration == 0 and s.phase not in (Phase.HOLDING, Phase.REPULSION):
-            return
+        if ((s.phase_duration > 0 and now < s.phase_start + s.phase_duration and not early)
+                or (s.phase_duration == 0 and s.phase not in (Phase.HOLDING, Phase.REPULSION))):
+            return      # the phase runs on
         self.monitor(herders, sheep)     # every phase boundary is verified
         handler = self._handlers.get(self._stage)
         if handler is not None:
@@ -296,18 +287,14 @@ class MissionScheduler:
                                movable=~fixed)
         if action.kind == "none":
             return False
-        if action.kind == "hold":
-            if s.widenings == 0 or not self._widening_held:     # one event per streak of holds
-                self._event(now, EventKind.SETTLING, f"{action.why}: holding for the flock to settle before planning")
-            self._widening_held = True
-            s.widenings += 1
-            self._set(Phase.REPULSION, self.config.hold_time, f"{action.why}: holding", now)
-            return True
-        if s.widenings == 0 or self._widening_held:     # the first move, or the first after holds
-            self._event(now, EventKind.WIDENING, f"widening the cage before planning (margin "
-                                                 f"{report.min_margin:.3f} m, wanted {cfg.recovery_margin} m)")
-        self._widening_held = False
+        held = action.kind == "hold"
+        if s.widenings == 0 or held != self._widening_held:     # one event per streak of holds or of moves
+            self._event(now, *action.event(report.min_margin, cfg.recovery_margin))
+        self._widening_held = held
         s.widenings += 1
+        if held:
+            self._set(Phase.REPULSION, cfg.hold_time, f"{action.why}: holding", now)
+            return True
         s.steps += 1
         targets = herders.copy()
         targets[members] = action.configuration
