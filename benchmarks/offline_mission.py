@@ -27,7 +27,8 @@ from herding_bridge.waypoint_control import WaypointController
 from herding_common.phase import Phase
 from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
 from herding_planner.planning.maps import map_from_spec
-from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
+from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWriter
+from herding_planner.planning.rrt_caging_planner import PlannerConfig
 from herding_sheep_sim.scenario import default_names, default_start
 from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
@@ -47,6 +48,8 @@ def parse_args():
     parser.add_argument("--min-cage-margin", type=float, default=0.12, help="[m], as the planner node's")
     parser.add_argument("--fail", default="", metavar="HERDER:TIME", help="declare herder HERDER failed at TIME s")
     parser.add_argument("--time-limit", type=float, default=1500.0, help="simulated seconds")
+    parser.add_argument("--planning-log", default="", metavar="FILE",
+                        help="append every planning attempt to FILE (replay it with replay_planning)")
     add_budget_argument(parser)
     return parser.parse_args()
 
@@ -63,7 +66,8 @@ def main() -> int:
 
 
 def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander", ratio=1.0, seed=0,
-                min_cage_margin=0.12, fail="", time_limit=1500.0, max_nodes=DEFAULT_NODES, quiet=False) -> dict:
+                min_cage_margin=0.12, fail="", time_limit=1500.0, max_nodes=DEFAULT_NODES, planning_log="",
+                quiet=False) -> dict:
     """One offline mission; its result as plain values (the offline campaign's row). Times in
     seconds, margins in metres; ``uncaged``: 20 Hz instants with a true sheep outside every cage."""
     herding_map = map_from_spec(map_spec)
@@ -77,6 +81,7 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
     scheduler = MissionScheduler(herding_map, herders, config)
     controller = WaypointController(max_speed=config.herder_speed)     # the bridge's, with its defaults
     fail_herder, fail_time = (int(fail.split(":")[0]), float(fail.split(":")[1])) if fail else (-1, 0)
+    log = PlanningLogWriter(planning_log)
     scheduler.start()
     t, shown, smallest, uncaged = 0.0, 0, math.inf, 0
     started = time.perf_counter()
@@ -92,12 +97,15 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         scheduler.update(t, positions, flock_now)
         request = scheduler.take_plan_request()
         if request is not None:
-            planner = CagingPlanner(scheduler.planning_map, PlannerConfig(
+            attempt = PlanningAttempt(scheduler.planning_map, PlannerConfig(
                 herder_speed=config.herder_speed, sheep_speed=config.sheep_speed,
                 **limits(max_nodes, 10.0),
                 seed=seed + scheduler.state.plans_requested - 1, sheep_spacing=0.3, min_margin=min_cage_margin,
-                step_slack=scheduler.plan_slack))
-            scheduler.accept_plan(planner.plan(*request, release_fixed=True), t)
+                step_slack=scheduler.plan_slack), *request, time=t)
+            log.started(attempt)
+            result = attempt.run()
+            log.returned(result)
+            scheduler.accept_plan(result, t)
         s = scheduler.state
         if not quiet:
             for text in s.events[shown:]:

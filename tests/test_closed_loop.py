@@ -13,6 +13,8 @@ from herding_msgs.msg import Phase
 
 from herding_bringup.mission_check import check_escapes
 from herding_bringup.mission_log import read_mission_log
+from herding_planner.planning.planning_log import read as read_planning_log
+from herding_planner.planning.planning_log import same_decision
 from ros_harness import node_executable
 
 
@@ -37,6 +39,11 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     assert 2.7 <= x <= 3.8 and 0.9 <= y <= 2.1
     for name in ("trajectories.png", "p_max.png"):
         assert (out / name).stat().st_size > 10_000
+    # The planner logged its attempts (on the simulation's node budget): the first replays
+    # offline, in this process, to the path the planner node found.
+    attempts = read_planning_log(out / "planning.jsonl")
+    assert len(attempts) >= 1 and attempts[0].result["success"] and attempts[0].replays_exactly
+    assert same_decision(attempts[0].result, attempts[0].run())
 
 
 def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_path):

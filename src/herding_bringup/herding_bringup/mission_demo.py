@@ -7,8 +7,9 @@ a lower CPU priority, ``--sim-niceness``: it stands in for machines of its own, 
 simulated time slows rather than the planner starving); records the mission from an
 in-process recorder node (mission_recorder.py); asks the planner for the mission with the
 herding action; prints progress; and ends with a summary. In the output folder:
-``mission.jsonl`` (the log), ``trajectories.png`` (Figs. 10-13), ``p_max.png`` (Fig. 14),
-``summary.json`` and the processes' logs under ``logs/``.
+``mission.jsonl`` (the log), ``planning.jsonl`` (every planning attempt, planning_log.py),
+``trajectories.png`` (Figs. 10-13), ``p_max.png`` (Fig. 14), ``summary.json`` and the
+processes' logs under ``logs/``.
 DDS stays on this machine (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``) in a domain of
 its own, unless ``--discovery subnet``; with ``--bridges external`` the bridges run
 elsewhere (on the herders' Pis, or the multi-host test's namespaces) and the demo
@@ -19,6 +20,7 @@ silent, and the planner must notice and re-form the cage (paper Fig. 15).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import json
 import math
@@ -167,7 +169,11 @@ def run(args) -> dict:
     lock = _set_up_dds(args, out)
     _compile_kernels(args.quiet)
     procs = Processes(out / "logs")
-    nodes = simulation_nodes(args, local_bridges=args.bridges == "local")
+    # The planner logs its attempts beside the mission (replay_planning replays them).
+    planning_log = str((out / "planning.jsonl").resolve())
+    nodes = [dataclasses.replace(n, overrides=dict(n.overrides, planning_log=planning_log))
+             if n.package == "herding_planner" else n
+             for n in simulation_nodes(args, local_bridges=args.bridges == "local")]
     # A bridge that is to fail runs alone, so that it dies as a robot's would (simulation_host.py).
     failing = {name for _, name in args.failures}
     alone = [n for n in nodes if not n.hosted or n.namespace in failing]

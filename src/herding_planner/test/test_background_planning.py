@@ -7,6 +7,7 @@ import numpy as np
 
 from herding_planner.planning.background_planning import BackgroundPlanner
 from herding_planner.planning.maps import shipped_map
+from herding_planner.planning.planning_log import PlanningAttempt
 from herding_planner.planning.rrt_caging_planner import PlannerConfig
 
 CONFIG = PlannerConfig(herder_speed=0.2, sheep_speed=0.08, time_limit=60.0)
@@ -50,7 +51,7 @@ class SlowPoll:
 def test_the_child_s_result_comes_back():
     herding_map = shipped_map("lab_empty")
     planner = BackgroundPlanner()
-    planner.start(herding_map, CONFIG, *no_cage_start(herding_map))
+    planner.start(PlanningAttempt(herding_map, CONFIG, *no_cage_start(herding_map)))
     assert planner.busy
     result = wait_for(planner)
     assert not result.success
@@ -61,7 +62,7 @@ def test_the_child_s_result_comes_back():
 def test_a_result_sent_just_before_the_child_exits_is_not_lost():
     herding_map = shipped_map("lab_empty")
     planner = BackgroundPlanner()
-    planner.start(herding_map, CONFIG, *no_cage_start(herding_map))
+    planner.start(PlanningAttempt(herding_map, CONFIG, *no_cage_start(herding_map)))
     planner._connection = SlowPoll(planner._connection, planner._process)
     result = wait_for(planner)
     assert result.reason.startswith("no initial cage"), result.reason
@@ -70,7 +71,7 @@ def test_a_result_sent_just_before_the_child_exits_is_not_lost():
 def test_a_child_that_dies_is_reported_with_its_exit_code():
     herding_map = shipped_map("lab_clutter")
     planner = BackgroundPlanner()
-    planner.start(herding_map, CONFIG, herding_map.start_herders, herding_map.start_sheep)
+    planner.start(PlanningAttempt(herding_map, CONFIG, herding_map.start_herders, herding_map.start_sheep))
     os.kill(planner._process.pid, signal.SIGKILL)
     result = wait_for(planner)
     assert not result.success
@@ -81,7 +82,7 @@ def test_a_child_that_dies_is_reported_with_its_exit_code():
 def test_stop_ends_a_running_attempt():
     herding_map = shipped_map("lab_clutter")
     planner = BackgroundPlanner()
-    planner.start(herding_map, CONFIG, herding_map.start_herders, herding_map.start_sheep)
+    planner.start(PlanningAttempt(herding_map, CONFIG, herding_map.start_herders, herding_map.start_sheep))
     process = planner._process
     planner.stop()
     assert not planner.busy

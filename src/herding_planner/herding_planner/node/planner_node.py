@@ -57,7 +57,7 @@ from herding_planner.node.planner_messages import cage_markers, cage_status, tea
 from herding_planner.node.planner_params import NODE_NAME, PlannerParams
 from herding_planner.planning.background_planning import BackgroundPlanner
 from herding_planner.planning.maps import with_goal
-from herding_planner.planning.rrt_caging_planner import PlannerConfig
+from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWriter
 
 SILENCE_CONFIRM = 0.5    # [s] a bridge's silence must last this much beyond bridge_timeout (bridge_watch.py)
 
@@ -80,10 +80,6 @@ class PlannerNode(Node):
         if p.safety_margin >= diameter:
             raise ValueError(f"safety_margin {p.safety_margin} m is larger than the map ({diameter:.2f} m)")
         self.planning_time_limit = p.planning_time_limit
-        self.planning_wall_limit = p.planning_wall_limit
-        self.seed = int(p.seed)
-        self.sheep_spacing = float(p.sheep_spacing)
-        self.min_cage_margin = float(p.min_cage_margin)
         self.autostart = bool(p.autostart)
         self.record = RecordKeeper(MissionRecord(p.mission_record, p.mission_record_max_age),
                                    self.get_logger().error, self.get_logger().warning)
@@ -98,6 +94,7 @@ class PlannerNode(Node):
         # Compiled (once per machine) or loaded before any planning process starts.
         self.get_logger().info(f"planning kernels ready in {warm_up_kernels():.1f} s")
         self.planning = BackgroundPlanner()
+        self.planning_log = PlanningLogWriter(p.planning_log, self.get_logger().error)
         self._published_sequence = -1
         self._phase_msg: Phase | None = None      # the last phase flag sent
         self._phase_send_lock = threading.Lock()  # keeps flags in order: a re-send never follows a newer flag
@@ -256,6 +253,7 @@ class PlannerNode(Node):
                     self.get_logger().info(f"planning: {'found' if result.success else 'failed'} "
                                            f"({result.reason or f'{result.steps} steps'}) "
                                            f"in {result.planning_time:.2f} s")
+                    self.planning_log.returned(result)
                     self.scheduler.accept_plan(result, now)
                 sheep_age = max(self.poses.age(name, now) for name in self.sheep_names)
                 self.scheduler.update(now, herders, sheep, sheep_age)
@@ -288,17 +286,13 @@ class PlannerNode(Node):
         self.get_logger().info(f"mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started")
 
     def _start_planning(self, herders, sheep, fixed):
-        attempt = self.scheduler.state.plans_requested - 1     # each attempt its own seed, the first `seed`
-        budget = self.params.planning_node_budget
-        wall_cap = max(self.planning_wall_limit, self.planning_time_limit)
-        limits = (dict(time_limit=wall_cap, time_clock="wall", max_nodes=budget) if budget > 0
-                  else dict(time_limit=self.planning_time_limit, time_clock="cpu", wall_time_cap=wall_cap))
-        config = PlannerConfig(herder_speed=self.mission_config.herder_speed,
-                               sheep_speed=self.mission_config.sheep_speed, **limits,
-                               seed=self.seed + attempt,
-                               sheep_spacing=self.sheep_spacing, min_margin=self.min_cage_margin,
-                               step_slack=self.scheduler.plan_slack)
-        self.planning.start(self.scheduler.planning_map, config, herders, sheep, fixed)
+        # Each attempt its own seed, the first `seed`.
+        config = self.params.planner_config(self.scheduler.state.plans_requested - 1, self.scheduler.plan_slack,
+                                            self.planning_time_limit)
+        attempt = PlanningAttempt(self.scheduler.planning_map, config, herders, sheep, fixed,
+                                  self.scheduler.state.phase_start)
+        self.planning.start(attempt)
+        self.planning_log.started(attempt)
         self.planning_attempts += 1
 
     def request_stop(self):

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from herding_common.parameters import Param, declare_parameters
 from herding_planner.mission.mission_state import ACQUISITION_MODES
 from herding_planner.planning.maps import HerdingMap, MapError, map_from_spec, with_goal
+from herding_planner.planning.planner_config import PlannerConfig
 
 NODE_NAME = "herding_planner"
 
@@ -64,6 +65,8 @@ PARAMETERS = (
                                  "has failed [s]; 0: do not watch the bridges", 0.0, 3600.0),
     Param("mission_record", "", "file that holds the running mission until it ends, so that a restarted "
                                 "planner resumes it ('' = none)"),
+    Param("planning_log", "", "file to which every planning attempt is appended as one JSON line (the map, the "
+                              "request, the configuration, the result), for replay_planning ('' = none)"),
     Param("mission_record_max_age", 120.0, "a mission record last touched longer ago than this (wall time) is "
                                            "not resumed [s]", 1e-3, 1e6),
 )
@@ -100,6 +103,7 @@ class PlannerParams:
     widening_reserve: float
     bridge_timeout: float
     mission_record: str
+    planning_log: str
     mission_record_max_age: float
 
     @classmethod
@@ -123,6 +127,19 @@ class PlannerParams:
             raise ValueError(f"planning_wall_limit ({p.planning_wall_limit} s) must be at least "
                              f"planning_time_limit ({p.planning_time_limit} s)")
         return p
+
+    def planner_config(self, attempt: int, step_slack: float, time_limit: float) -> PlannerConfig:
+        """The RRT caging planner's configuration for the mission's planning attempt number
+        ``attempt`` (from 0; its seed is ``seed + attempt``), whose steps beat Proposition 2
+        by ``step_slack`` [m] (the phase scheduler's plan_slack), with ``time_limit`` [s] of
+        CPU (the mission's: a herding goal may set its own) unless a node budget is set."""
+        wall_cap = max(self.planning_wall_limit, time_limit)
+        budget = self.planning_node_budget
+        limits = (dict(time_limit=wall_cap, time_clock="wall", max_nodes=budget) if budget > 0
+                  else dict(time_limit=time_limit, time_clock="cpu", wall_time_cap=wall_cap))
+        return PlannerConfig(herder_speed=self.herder_speed, sheep_speed=self.sheep_speed, **limits,
+                             seed=self.seed + attempt, sheep_spacing=self.sheep_spacing,
+                             min_margin=self.min_cage_margin, step_slack=step_slack)
 
     def herding_map(self) -> HerdingMap:
         """The map parameter's map, with the goal_region parameter's goal if it gives one."""

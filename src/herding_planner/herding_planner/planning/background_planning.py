@@ -18,22 +18,19 @@ import os
 import threading
 from multiprocessing import forkserver
 
-import numpy as np
-
-from herding_planner.planning.maps import HerdingMap
-from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
+from herding_planner.planning.planner_config import PlanResult
+from herding_planner.planning.planning_log import PlanningAttempt
 
 PLANNING_NICENESS = 10
 _CONTEXT = multiprocessing.get_context("forkserver")
 _CONTEXT.set_forkserver_preload(["herding_planner.planning.planning_worker"])
 
 
-def _plan(connection, herding_map, config, herders, sheep, fixed) -> None:
+def _plan(connection, attempt: PlanningAttempt) -> None:
     # The node's own control (poses, heartbeats, the monitor) comes first on a busy machine.
     os.nice(PLANNING_NICENESS)
     try:
-        # Failed herders standing in the cage: first close it without them.
-        result = CagingPlanner(herding_map, config).plan(herders, sheep, fixed, release_fixed=True)
+        result = attempt.run()
     except ValueError as exc:    # a measured state the planner refuses: a failed attempt
         result = PlanResult(False, f"planner refused the measured state: {exc}")
     connection.send(result)
@@ -52,13 +49,11 @@ class BackgroundPlanner:
     def busy(self) -> bool:
         return self._process is not None
 
-    def start(self, herding_map: HerdingMap, config: PlannerConfig, herders: np.ndarray, sheep: np.ndarray,
-              fixed: np.ndarray | None = None) -> None:
+    def start(self, attempt: PlanningAttempt) -> None:
         """Begin one planning attempt (an attempt still running is stopped first)."""
         self.stop()
         receive, send = _CONTEXT.Pipe(duplex=False)
-        self._process = _CONTEXT.Process(target=_plan, args=(send, herding_map, config, herders, sheep, fixed),
-                                         name="caging-planner", daemon=True)
+        self._process = _CONTEXT.Process(target=_plan, args=(send, attempt), name="caging-planner", daemon=True)
         self._process.start()
         send.close()
         self._connection = receive
