@@ -5,7 +5,7 @@
 
 Each attempt is run again in this process with the map, request and configuration the
 planner logged (planning_log.py), and the result is set beside the logged one: the same
-verdict and, to the bit, the same path ("same"), or not. Under a node budget (the
+verdict, to the bit the same path, and a tree of the same size ("same"), or not. Under a node budget (the
 simulation's ``planning_node_budget``) every attempt must replay the same on any machine,
 and so must any attempt that ended before its time limit; one that timed out searches for
 as long again ("timed out": not comparable). ``--max-nodes`` replays under another budget

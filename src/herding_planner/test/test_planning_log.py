@@ -67,6 +67,9 @@ def test_the_digest_tells_paths_apart_by_one_bit():
     summary = result_summary(PlanResult(True, "", configurations))
     assert same_decision(summary, PlanResult(True, "", configurations))
     assert not same_decision(summary, PlanResult(False, "", configurations))
+    failure = result_summary(PlanResult(False, "time out", tree_size=900))
+    assert same_decision(failure, PlanResult(False, "time out", tree_size=900))
+    assert not same_decision(failure, PlanResult(False, "time out", tree_size=901))
 
 
 def test_an_attempt_that_ran_out_of_time_is_not_expected_to_replay_exactly():

@@ -77,8 +77,10 @@ def result_summary(result: PlanResult) -> dict:
 
 
 def same_decision(summary: dict, result: PlanResult) -> bool:
-    """The replayed ``result`` decides as the logged attempt did: the same verdict and path."""
-    return summary["success"] == result.success and summary["path"] == path_digest(result)
+    """The replayed ``result`` decides as the logged attempt did: the same verdict, the same
+    path and a tree of the same size (two failures differ by how far they searched)."""
+    return (summary["success"] == result.success and summary["path"] == path_digest(result)
+            and summary["tree_size"] == result.tree_size)
 
 
 def append(path: str | os.PathLike, attempt: PlanningAttempt) -> None:
