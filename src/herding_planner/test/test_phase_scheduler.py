@@ -366,6 +366,22 @@ def test_partial_steps_the_herders_do_not_follow_end_in_a_re_plan(herders_follow
         assert f"did not follow {scheduler.config.max_holds + 1} partial moves of step 1" in s.reason
 
 
+def test_a_part_of_a_step_too_short_for_the_herders_to_follow_is_a_hold_not_a_herding_phase():
+    # Margin 0.0225 m, 2.5 mm above the step slack: of a 3 mm step only 0.8 mm is safe,
+    # within the controllers' arrival tolerance. A herding phase for it would leave the
+    # herders standing and let the sheep roam; the herders hold instead, then re-plan.
+    scheduler, herders, sheep = _stepping_off_centre(0.2775, 0.003)
+    s, t = scheduler.state, 0.2
+    assert s.phase == Phase.REPULSION and "holding: step 1 unsafe" in s.reason, s.reason
+    for _ in range(scheduler.config.max_holds - 1):      # the first hold was the first of them
+        t += s.phase_duration + 0.01
+        scheduler.update(t, herders, sheep)
+        assert s.phase == Phase.REPULSION and s.steps == 0
+    t += s.phase_duration + 0.01
+    scheduler.update(t, herders, sheep)
+    assert s.replans == 1 and "too short for the herders to follow" in s.reason, s.reason
+
+
 def test_the_widening_reserve_is_kept_only_where_the_cage_has_room_above_it():
     config = MissionConfig(safety_margin=0.01, max_recovery_steps=0)    # no widening: plan at once
     for offset, slack in ((0.10, config.path_slack), (0.273, config.step_slack)):

@@ -32,8 +32,8 @@ from scipy.optimize import linprog
 from herding_planner.caging.cage_verification import CageReport, verify_cage
 from herding_planner.caging.points import as_points, positive
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
-from herding_planner.caging.safe_moves import check_move
-from herding_planner.mission.mission_state import PLANNING_ROOM, EventKind, MissionConfig
+from herding_planner.caging.safe_moves import check_move, max_displacement
+from herding_planner.mission.mission_state import MIN_PROGRESS, PLANNING_ROOM, EventKind, MissionConfig
 from herding_planner.mission.step_timing import herding_duration
 from herding_planner.planning.team_motion import motion_is_free
 from herding_planner.planning.workspace import Workspace
@@ -171,7 +171,9 @@ def next_widening(c0, sheep, report: CageReport, config: MissionConfig, sheep_ag
                     / (2.0 + cfg.sheep_speed / cfg.herder_speed))
     # No move this short can widen the cage.
     move = (widening_move(c0, sheep, budget, workspace, movable=movable, report=report)
-            if 2.0 * budget >= MIN_GAIN else None)
+            if 2.0 * budget >= MIN_GAIN and budget > MIN_PROGRESS else None)
+    if move is not None and max_displacement(c0, move.configuration) <= MIN_PROGRESS:
+        move = None             # the herders would not follow it
     duration = None
     if move is not None:
         safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)

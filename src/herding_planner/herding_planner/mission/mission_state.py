@@ -16,7 +16,9 @@ ACQUISITION_MODES = ("smallest_cage", "fewest_herders")
 # longer than its node spacing (a thousandth of a 1.5 m formation) and the search to start.
 PLANNING_ROOM = 0.002
 # A partial step after which no herder has moved this far [m] (well above mocap noise)
-# was not followed.
+# was not followed. Partial and widening moves no longer than this are not sent: the
+# herders' controllers (position_tolerance) would stand still while the sheep roam a
+# herding phase; a hold (herders still, the sheep repelled) replaces them.
 MIN_PROGRESS = 0.001
 
 

@@ -96,7 +96,8 @@ class StepChoice:
 def choose_step(c0, target, sheep, slack: float, config: MissionConfig, sheep_age: float) -> StepChoice:
     """The longest move from the team's measured ``c0`` toward ``target`` that Proposition 2
     allows for the measured ``sheep`` with ``slack``: the full one, else the largest share
-    of it the measured margin allows (largest_safe_fraction), else a half or a quarter of it."""
+    of it the measured margin allows (largest_safe_fraction), else a half or a quarter of it;
+    never a partial move of MIN_PROGRESS or less (the herders would not follow it)."""
     report = verify_cage(c0, sheep)
     largest = largest_safe_fraction(report.min_margin, max_displacement(c0, target), slack, config, sheep_age)
     fractions = [1.0] + [f for f in (min(largest, 1.0),) if STEP_FRACTIONS[-1] <= f < 1.0]
@@ -104,6 +105,9 @@ def choose_step(c0, target, sheep, slack: float, config: MissionConfig, sheep_ag
     move = None
     for fraction in fractions:
         c1 = c0 + fraction * (target - c0)
+        if fraction < 1.0 and max_displacement(c0, c1) <= MIN_PROGRESS:
+            return StepChoice(None, why_unsafe=f"its safe part is {MIN_PROGRESS * 1e3:g} mm or less, too short for "
+                                               f"the herders to follow")
         move = check_move(c0, c1, sheep, config.herder_speed, config.sheep_speed, report=report)
         if not move.safe and "does not cage" in move.reason:
             return StepChoice(None, not_caged=move.reason)
