@@ -2,16 +2,18 @@
 
     scripts/run_benchmark.sh offline_mission [--map lab_narrow_passage] [--herders 6]
         [--sheep 2] [--mode wander] [--seed 0] [--fail HERDER:TIME] [--time-limit 1500]
-        [--max-nodes 20000]
+        [--max-nodes 20000] [--planning-log FILE] [--start-from LOG[:K]]
 
 The same modules the nodes run -- the phase scheduler, the RRT caging planner (in this
 process, one attempt at a time), the simulated world and the sheep models -- stepped
 together at 20 Hz of simulated time, with each herder driven straight to its waypoint by
 the bridge's controller (waypoint_control.py: proportional, capped at v_r, its arrival
 tolerance included), without its DDS round trip, mocap latency or clock.
-``--fail k:t`` declares herder k failed at t seconds (it stops where it is). Prints the
-mission's events and a summary; much faster than the demo, but not a replacement for it:
-nothing here goes over DDS, and timing is ideal. Each planning attempt has a node budget
+``--fail k:t`` declares herder k failed at t seconds (it stops where it is);
+``--start-from LOG:K`` begins where a logged planning attempt stood (a stalled mission's
+state, to replay on with other code or settings). Prints the mission's events and a
+summary; much faster than the demo, but not a replacement for it: nothing here goes over
+DDS, and timing is ideal. Each planning attempt has a node budget
 (node_budget.py), so a seed gives the same mission on every run and machine.
 """
 from __future__ import annotations
@@ -28,6 +30,7 @@ from herding_common.phase import Phase
 from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
 from herding_planner.planning.maps import map_from_spec
 from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWriter
+from herding_planner.planning.planning_log import read as read_planning_log
 from herding_planner.planning.rrt_caging_planner import PlannerConfig
 from herding_sheep_sim.scenario import default_names, default_start
 from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
@@ -50,6 +53,10 @@ def parse_args():
     parser.add_argument("--time-limit", type=float, default=1500.0, help="simulated seconds")
     parser.add_argument("--planning-log", default="", metavar="FILE",
                         help="append every planning attempt to FILE (replay it with replay_planning)")
+    parser.add_argument("--start-from", default="", metavar="LOG[:K]",
+                        help="begin on the map and from the herders and sheep of planning attempt K (from 0; "
+                             "default the last) of the planning log LOG, e.g. a stalled mission's "
+                             "(--map, --herders and --sheep are then taken from it)")
     add_budget_argument(parser)
     return parser.parse_args()
 
@@ -67,12 +74,16 @@ def main() -> int:
 
 def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander", ratio=1.0, seed=0,
                 min_cage_margin=0.12, fail="", time_limit=1500.0, max_nodes=DEFAULT_NODES, planning_log="",
-                quiet=False) -> dict:
+                start_from="", quiet=False) -> dict:
     """One offline mission; its result as plain values (the offline campaign's row). Times in
     seconds, margins in metres; ``uncaged``: 20 Hz instants with a true sheep outside every cage."""
-    herding_map = map_from_spec(map_spec)
+    if start_from:
+        herding_map, herders0, sheep0 = logged_start(start_from)
+        herders, sheep = len(herders0), len(sheep0)
+    else:
+        herding_map = map_from_spec(map_spec)
+        herders0, sheep0 = default_start(herding_map, herders, sheep)
     herder_names, sheep_names = default_names(herders, sheep)
-    herders0, sheep0 = default_start(herding_map, herders, sheep)
     config = MissionConfig(repulsion_ratio=ratio)
     world = World(herding_map.workspace,
                   [Body(n, HERDER, *p, max_speed=config.herder_speed) for n, p in zip(herder_names, herders0)]
@@ -100,7 +111,8 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
             attempt = PlanningAttempt(scheduler.planning_map, PlannerConfig(
                 herder_speed=config.herder_speed, sheep_speed=config.sheep_speed,
                 **limits(max_nodes, 10.0),
-                seed=seed + scheduler.state.plans_requested - 1, sheep_spacing=0.3, min_margin=min_cage_margin,
+                seed=seed + scheduler.state.plans_requested - 1, sheep_spacing=0.3,
+                min_margin=min_cage_margin,
                 step_slack=scheduler.plan_slack), *request, time=t)
             log.started(attempt)
             result = attempt.run()
@@ -125,6 +137,20 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
     return {"success": bool(s.success), "reason": s.reason or f"time limit of {time_limit:g} s reached",
             "simulated": round(t, 2), "steps": s.steps, "replans": s.replans, "horizon_replans": s.horizon_replans,
             "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started}
+
+
+def logged_start(spec: str):
+    """(map, herders, sheep) of the planning attempt ``LOG[:K]`` (planning_log.py)."""
+    path, colon, number = spec.rpartition(":")
+    if not colon or not number.lstrip("-").isdigit():
+        path, number = spec, "-1"
+    attempts = read_planning_log(path)
+    if not attempts:
+        raise SystemExit(f"{path}: no planning attempt in it")
+    attempt = attempts[int(number)]
+    if attempt.fixed is not None and attempt.fixed.any():
+        raise SystemExit(f"{spec}: the attempt had failed herders standing in the cage; start from another")
+    return attempt.herding_map, attempt.herders, attempt.sheep
 
 
 if __name__ == "__main__":

@@ -1,0 +1,95 @@
+"""Replay the states where missions stalled: does today's code get out of them?
+
+    scripts/run_benchmark.sh stuck_states [--states NAME ...] [--seeds 0 1 2]
+        [--max-nodes 100000] [--time-limit 900] [--workers N] [--scheduler ADDRESS]
+
+Each stuck state (``tests/fixtures/stuck_states/index.yaml``) is a one-line planning log
+(planning_log.py): the planning attempt a stalled mission made there, with its map, the
+measured herders and sheep, and the planner's configuration. Per state this prints two
+things: whether the planner, run again on that attempt as logged, finds a path now; and,
+for each sheep seed, whether an offline mission (offline_mission.py) begun there with the
+state's sheep behaviour reaches the goal, and with how many re-plans. Missions run through
+the Dask engine (campaign_engine.py), one per core; every attempt has a node budget, so a
+row repeats. To add a state: run the stalled mission with ``--planning-log FILE``, keep the
+line of an attempt it made in the stall, and describe it in the index.
+"""
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+
+import yaml
+
+from campaign_engine import add_cluster_arguments, run_campaign
+from herding_planner.planning.planning_log import read, same_decision
+from node_budget import add_budget_argument
+from offline_mission import run_mission
+
+STATES = pathlib.Path(__file__).resolve().parents[1] / "tests" / "fixtures" / "stuck_states"
+
+
+def load_states(directory: pathlib.Path = STATES) -> list[dict]:
+    """The index's entries, each with ``path``: its planning log."""
+    states = yaml.safe_load((directory / "index.yaml").read_text())
+    for state in states:
+        state["path"] = directory / state["log"]
+    return states
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--states", nargs="+", default=None, help="names from the index (default all)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="sheep seeds per state")
+    parser.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds per mission")
+    parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/stuck_states"))
+    add_budget_argument(parser)
+    add_cluster_arguments(parser, cores_per_mission=1)
+    return parser.parse_args(argv)
+
+
+def mission(name: str, path: str, mode: str, ratio: float, seed: int, time_limit: float, max_nodes: int) -> dict:
+    """One offline mission from a stuck state (in a Dask worker), as a row."""
+    row = {"state": name, "seed": seed}
+    try:
+        result = run_mission(start_from=f"{path}:0", mode=mode, ratio=ratio, seed=seed, time_limit=time_limit,
+                             max_nodes=max_nodes, quiet=True)
+    except Exception as exc:      # a crash is a result, not the end of the run
+        return dict(row, error=f"{type(exc).__name__}: {exc}")
+    return dict(row, error="", **result)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    states = [s for s in load_states() if args.states is None or s["name"] in args.states]
+    print(f"{'state':<28} {'logged attempt':<24} {'replayed as logged':<24}")
+    for state in states:
+        (attempt,) = read(state["path"])
+        result = attempt.run()
+        logged = "path" if attempt.result["success"] else "no path"
+        now = "path" if result.success else "no path"
+        same = "" if same_decision(attempt.result, result) else " (differs from the log)"
+        print(f"{state['name']:<28} {logged:<24} {now + same:<24}")
+    args.output.mkdir(parents=True, exist_ok=True)
+    missions = [((s["name"], seed), mission, (s["name"], str(s["path"]), s["mode"], float(s.get("ratio", 1.0)), seed,
+                                              args.time_limit, args.max_nodes))
+                for s in states for seed in args.seeds]
+    rows = run_campaign(missions, args.output / "missions.json", args,
+                        key_of=lambda r: None if r.get("error") else (r["state"], r["seed"]), describe=_describe)
+    print(f"\n{'state':<28} {'missions':>8} {'done':>5} {'uncaged':>7} {'re-plans':>9}")
+    for state in states:
+        mine = [r for r in rows if r["state"] == state["name"] and not r["error"]]
+        print(f"{state['name']:<28} {len(mine):>8} {sum(r['success'] for r in mine):>5} "
+              f"{sum(r['uncaged'] for r in mine):>7} {' '.join(str(r['replans']) for r in mine):>9}")
+    return 1 if any(r.get("error") or r.get("uncaged") for r in rows) else 0
+
+
+def _describe(row: dict) -> str:
+    what = row["error"] or (f"{'done' if row['success'] else 'NOT DONE'}, {row['steps']} steps, "
+                            f"{row['replans']} re-plans, {row['simulated']:.0f} s simulated"
+                            + ("" if row["success"] else f" ({row['reason']})"))
+    return f"{row['state']} seed {row['seed']}: {what}"
+
+
+if __name__ == "__main__":
+    sys.exit(main())
