@@ -26,6 +26,7 @@ from herding_planner.planning.planning_log import read, same_decision
 from node_budget import add_budget_argument
 from offline_mission import run_mission
 
+SIMULATION_NODES = 100_000     # the simulation's planning_node_budget, which the campaigns use too
 STATES = pathlib.Path(__file__).resolve().parents[1] / "tests" / "fixtures" / "stuck_states"
 
 
@@ -43,7 +44,7 @@ def parse_args(argv=None):
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="sheep seeds per state")
     parser.add_argument("--time-limit", type=float, default=900.0, help="simulated seconds per mission")
     parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/stuck_states"))
-    add_budget_argument(parser)
+    add_budget_argument(parser, default=SIMULATION_NODES)
     add_cluster_arguments(parser, cores_per_mission=1)
     return parser.parse_args(argv)
 
@@ -62,24 +63,24 @@ def mission(name: str, path: str, mode: str, ratio: float, seed: int, time_limit
 def main(argv=None) -> int:
     args = parse_args(argv)
     states = [s for s in load_states() if args.states is None or s["name"] in args.states]
-    print(f"{'state':<28} {'logged attempt':<24} {'replayed as logged':<24}")
+    print(f"{'state':<36} {'logged attempt':<24} {'replayed as logged':<24}")
     for state in states:
         (attempt,) = read(state["path"])
         result = attempt.run()
         logged = "path" if attempt.result["success"] else "no path"
         now = "path" if result.success else "no path"
         same = "" if same_decision(attempt.result, result) else " (differs from the log)"
-        print(f"{state['name']:<28} {logged:<24} {now + same:<24}")
+        print(f"{state['name']:<36} {logged:<24} {now + same:<24}")
     args.output.mkdir(parents=True, exist_ok=True)
     missions = [((s["name"], seed), mission, (s["name"], str(s["path"]), s["mode"], float(s.get("ratio", 1.0)), seed,
                                               args.time_limit, args.max_nodes))
                 for s in states for seed in args.seeds]
     rows = run_campaign(missions, args.output / "missions.json", args,
                         key_of=lambda r: None if r.get("error") else (r["state"], r["seed"]), describe=_describe)
-    print(f"\n{'state':<28} {'missions':>8} {'done':>5} {'uncaged':>7} {'re-plans':>9}")
+    print(f"\n{'state':<36} {'missions':>8} {'done':>5} {'uncaged':>7} {'re-plans':>9}")
     for state in states:
         mine = [r for r in rows if r["state"] == state["name"] and not r["error"]]
-        print(f"{state['name']:<28} {len(mine):>8} {sum(r['success'] for r in mine):>5} "
+        print(f"{state['name']:<36} {len(mine):>8} {sum(r['success'] for r in mine):>5} "
               f"{sum(r['uncaged'] for r in mine):>7} {' '.join(str(r['replans']) for r in mine):>9}")
     return 1 if any(r.get("error") or r.get("uncaged") for r in rows) else 0
 

@@ -6,7 +6,7 @@
     robot_names: [herder_0]
     pose_topic: /vicon/{name}/{name}
     max_speed: 0.2            # v_r [m/s]; must match the planner's
-    gain: 5.0                 # [1/s]
+    gain: 20.0                # [1/s]; settles within the planner's settle_time (docs/deployment.md)
     position_tolerance: 0.001 # [m]; a thin cage's steps are a few mm
     heading: 0.0              # [rad]
     heading_gain: 2.0         # [1/s]

@@ -78,7 +78,7 @@ PARAMETERS = (
     Param("pose_topic", "/vicon/{name}/{name}", "pose topic per robot; {name} is replaced"),
     Param("frame_id", WORLD_FRAME, "frame the poses must be in (a pose in another frame stops the robot)"),
     Param("max_speed", 0.2, "v_r: the largest translational speed [m/s]; the plan's safety assumes it", 1e-3, 10.0),
-    Param("gain", 5.0, "proportional gain of the waypoint controller [1/s]", 1e-3, 1000.0),
+    Param("gain", WaypointController.gain, "proportional gain of the waypoint controller [1/s]", 1e-3, 1000.0),
     Param("position_tolerance", WaypointController.tolerance, "closer to the waypoint than this counts as arrived [m]",
           0.0, 1.0),
     Param("heading", 0.0, "yaw the herder holds [rad]", -math.pi, math.pi),

@@ -26,7 +26,11 @@ def world_to_body(vx: float, vy: float, yaw: float) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class WaypointController:
-    gain: float = 5.0                # proportional gain [1/s]
+    # Proportional gain [1/s]: a herder must settle on a waypoint within the planner's
+    # settle_time (0.3 s). From where the speed cap ends (v_r / gain) to the tolerance takes
+    # ln(v_r / (gain tolerance)) / gain: 0.12 s at 20; at 5 it took 0.74 s, and the short
+    # herding phases of a thin cage ended with a quarter of each step done.
+    gain: float = 20.0
     max_speed: float = 0.2           # v_r [m/s]
     # Closer than this counts as arrived [m]. Above mocap noise (VICON: well under a
     # millimetre), and small: near a thin cage the planner's steps are a few millimetres,
