@@ -184,6 +184,20 @@ def test_a_cage_with_a_standing_failed_herder_is_first_closed_without_it():
     assert problems == ["the path ends with sheep outside the goal"]     # it ends where the cage closed
 
 
+@pytest.mark.parametrize("sheep_x, refused", [(1.319, False), (1.1, True)])
+def test_a_sheep_touching_a_wall_is_a_start_and_one_inside_it_is_not(sheep_x, refused):
+    # A sheep robot against a wall, seen 1 mm into it (mocap calibration, or the sheep
+    # simulator's polygonal walls), must not stop the mission; one inside the wall must.
+    herding_map = build_map({"bounds": [0, 0, 3, 3], "obstacles": [[1.0, 1.0, 1.2, 1.2]], "goal": [2.4, 2.4, 3, 3]},
+                            "wall")
+    sheep = np.array([[sheep_x, 1.1]])
+    a = 2 * np.pi * np.arange(6) / 6
+    herders = sheep[0] + 0.6 * np.c_[np.cos(a), np.sin(a)]
+    assert herding_map.workspace.points_free(herders).all()
+    result = CagingPlanner(herding_map, PlannerConfig(**{**LAB, "max_nodes": 200})).plan(herders, sheep)
+    assert ("inside an obstacle" in result.reason) == refused, result.reason
+
+
 def test_a_start_margin_below_the_step_slack_fails_at_once_and_says_why():
     herding_map = shipped_map("lab_small")
     herders = herding_map.start_herders

@@ -64,6 +64,10 @@ from herding_planner.planning.team_motion import closest_approach, motion_is_fre
 from herding_planner.planning.workspace import line_edges
 
 # The configuration and the result are this module's API too.
+# A measured sheep may overlap a wall by this much [m]: a sheep robot touching one, seen
+# through the mocap's calibration and the simulators' polygonal walls, is still a start.
+SHEEP_WALL_TOLERANCE = 0.005
+
 __all__ = ["GOAL_TESTS", "TIME_CLOCKS", "VARIANTS", "CagingPlanner", "PlanResult", "PlannerConfig",
            "fixed_herders_released"]
 
@@ -169,9 +173,10 @@ class CagingPlanner:
         if not self.workspace.points_free(herders).all():
             blocked = np.flatnonzero(~self.workspace.points_free(herders)).tolist()
             return self._failure(f"no initial cage: herders {blocked} start in collision with the map", started)
-        if not self.workspace.points_free(sheep).all():
-            blocked = np.flatnonzero(~self.workspace.points_free(sheep)).tolist()
-            return self._failure(f"sheep {blocked} start inside an obstacle or outside the map", started)
+        sheep_free = self.workspace.points_free(sheep, max(0.0, self.workspace.robot_radius - SHEEP_WALL_TOLERANCE))
+        if not sheep_free.all():
+            return self._failure(f"sheep {np.flatnonzero(~sheep_free).tolist()} start inside an obstacle or outside "
+                                 f"the map", started)
         if closest_approach(herders, herders) < 2.0 * self.workspace.robot_radius:
             return self._failure("no initial cage: two herders start closer than two robot radii", started)
 

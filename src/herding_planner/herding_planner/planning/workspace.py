@@ -86,13 +86,15 @@ class Workspace:
         xmin, ymin, xmax, ymax = self.extent
         return float(np.hypot(xmax - xmin, ymax - ymin))
 
-    def points_free(self, points: ArrayLike) -> np.ndarray:
-        """Per point: may a herder stand there (touching an obstacle counts as free)? (bool array)"""
+    def points_free(self, points: ArrayLike, radius: float | None = None) -> np.ndarray:
+        """Per point: may a herder (a disc of ``radius``, default ``robot_radius``) stand
+        there (touching an obstacle counts as free)? (bool array)"""
         pts = as_points(points, "points")
         if not len(pts):
             return np.zeros(0, bool)
         inside = shapely.intersects_xy(self._region, pts[:, 0], pts[:, 1])
-        return inside & (shapely.distance(self._wall_lines, shapely.points(pts)) >= self.robot_radius)
+        reach = self.robot_radius if radius is None else radius
+        return inside & (shapely.distance(self._wall_lines, shapely.points(pts)) >= reach)
 
     def segments_free(self, starts: ArrayLike, ends: ArrayLike) -> np.ndarray:
         """Per segment: can a herder drive straight from start to end? (bool array)"""
