@@ -93,5 +93,24 @@ def run_campaign(missions: list[tuple[Hashable, Callable, tuple]], results: path
     return rows
 
 
+def guarded_row(row: dict, run: Callable[..., dict], **arguments) -> dict:
+    """``row`` with the result of ``run(**arguments)``, or with ``error`` if it raised: a
+    crash is a result of the campaign, not its end."""
+    try:
+        result = run(**arguments)
+    except Exception as exc:
+        return dict(row, error=f"{type(exc).__name__}: {exc}")
+    return dict(row, error="", **result)
+
+
+def outcome_text(row: dict) -> str:
+    """An offline mission row's outcome for a progress line (its error, if it crashed)."""
+    if row["error"]:
+        return row["error"]
+    return (f"{'done' if row['success'] else 'NOT DONE'}, {row['steps']} steps, {row['replans']} re-plans, "
+            f"{row['simulated']:.0f} s simulated, uncaged instants {row['uncaged']}"
+            + ("" if row["success"] else f" ({row['reason']})"))
+
+
 if __name__ == "__main__":
     sys.exit("campaign_engine is a module: run no_escape_campaign or offline_campaign")

@@ -25,7 +25,7 @@ import sys
 
 import numpy as np
 
-from campaign_engine import add_cluster_arguments, run_campaign
+from campaign_engine import add_cluster_arguments, guarded_row, outcome_text, run_campaign
 from node_budget import add_budget_argument
 from offline_mission import run_mission
 
@@ -51,12 +51,8 @@ def mission(herding_map: str, sheep: int, mode: str, ratio: float, seed: int, he
             max_nodes: int) -> dict:
     """One offline mission (in a Dask worker) as a campaign row."""
     row = {"map": herding_map, "sheep": sheep, "mode": mode, "ratio": ratio, "seed": seed}
-    try:
-        result = run_mission(map_spec=herding_map, herders=herders, sheep=sheep, mode=mode, ratio=ratio, seed=seed,
-                             time_limit=time_limit * (1.0 + ratio) / 2.0, max_nodes=max_nodes, quiet=True)
-    except Exception as exc:      # a crash is a result of the campaign, not its end
-        return dict(row, error=f"{type(exc).__name__}: {exc}")
-    return dict(row, error="", **result)
+    return guarded_row(row, run_mission, map_spec=herding_map, herders=herders, sheep=sheep, mode=mode, ratio=ratio,
+                       seed=seed, time_limit=time_limit * (1.0 + ratio) / 2.0, max_nodes=max_nodes, quiet=True)
 
 
 def key_of(row: dict):
@@ -64,10 +60,8 @@ def key_of(row: dict):
 
 
 def describe(row: dict) -> str:
-    what = row["error"] or (f"{'done' if row['success'] else 'NOT DONE'}, {row['steps']} steps, "
-                            f"{row['replans']} re-plans, {row['simulated']:.0f} s simulated, "
-                            f"uncaged instants {row['uncaged']}" + ("" if row["success"] else f" ({row['reason']})"))
-    return f"{row['map']} {row['sheep']} sheep {row['mode']} tR/tH {row['ratio']:g} seed {row['seed']}: {what}"
+    cell = f"{row['map']} {row['sheep']} sheep {row['mode']} tR/tH {row['ratio']:g} seed {row['seed']}"
+    return f"{cell}: {outcome_text(row)}"
 
 
 def cell_table(rows: list[dict]) -> list[str]:

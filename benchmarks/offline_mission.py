@@ -63,7 +63,11 @@ def parse_args():
 
 def main() -> int:
     args = parse_args()
-    result = run_mission(**vars(args))
+    try:
+        result = run_mission(**vars(args))
+    except ValueError as exc:     # a bad --start-from or --fail: the user's input, not a crash
+        print(f"offline_mission: {exc}", file=sys.stderr)
+        return 2
     print(f"\n{'SUCCESS' if result['success'] else 'FAILED'}: {result['reason']}")
     print(f"  simulated time {result['simulated']:.1f} s, {result['steps']} herding steps, "
           f"{result['replans']} re-plans (and {result['horizon_replans']} from the measured state), "
@@ -146,10 +150,10 @@ def logged_start(spec: str):
         path, number = spec, "-1"
     attempts = read_planning_log(path)
     if not attempts:
-        raise SystemExit(f"{path}: no planning attempt in it")
+        raise ValueError(f"{path}: no planning attempt in it")
     attempt = attempts[int(number)]
     if attempt.fixed is not None and attempt.fixed.any():
-        raise SystemExit(f"{spec}: the attempt had failed herders standing in the cage; start from another")
+        raise ValueError(f"{spec}: the attempt had failed herders standing in the cage; start from another")
     return attempt.herding_map, attempt.herders, attempt.sheep
 
 

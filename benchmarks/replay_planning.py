@@ -19,6 +19,7 @@ import dataclasses
 import sys
 
 from herding_planner.planning.planning_log import read, result_summary, same_decision
+from node_budget import limits
 
 
 def parse_args(argv=None):
@@ -42,8 +43,8 @@ def main(argv=None) -> int:
         attempt = attempts[k]
         if args.max_nodes > 0:
             attempt = dataclasses.replace(attempt, config=dataclasses.replace(
-                attempt.config, max_nodes=args.max_nodes, time_limit=max(attempt.config.time_limit, 3600.0),
-                time_clock="wall", wall_time_cap=None))
+                attempt.config, **limits(args.max_nodes, attempt.config.time_limit), time_clock="wall",
+                wall_time_cap=None))
         result = attempt.run()
         logged, replayed = attempt.result or {}, result_summary(result)
         same = bool(logged) and same_decision(logged, result)

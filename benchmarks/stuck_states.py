@@ -21,7 +21,7 @@ import sys
 
 import yaml
 
-from campaign_engine import add_cluster_arguments, run_campaign
+from campaign_engine import add_cluster_arguments, guarded_row, outcome_text, run_campaign
 from herding_planner.planning.planning_log import read, same_decision
 from node_budget import add_budget_argument
 from offline_mission import run_mission
@@ -51,13 +51,8 @@ def parse_args(argv=None):
 
 def mission(name: str, path: str, mode: str, ratio: float, seed: int, time_limit: float, max_nodes: int) -> dict:
     """One offline mission from a stuck state (in a Dask worker), as a row."""
-    row = {"state": name, "seed": seed}
-    try:
-        result = run_mission(start_from=f"{path}:0", mode=mode, ratio=ratio, seed=seed, time_limit=time_limit,
-                             max_nodes=max_nodes, quiet=True)
-    except Exception as exc:      # a crash is a result, not the end of the run
-        return dict(row, error=f"{type(exc).__name__}: {exc}")
-    return dict(row, error="", **result)
+    return guarded_row({"state": name, "seed": seed}, run_mission, start_from=f"{path}:0", mode=mode, ratio=ratio,
+                       seed=seed, time_limit=time_limit, max_nodes=max_nodes, quiet=True)
 
 
 def main(argv=None) -> int:
@@ -86,10 +81,7 @@ def main(argv=None) -> int:
 
 
 def _describe(row: dict) -> str:
-    what = row["error"] or (f"{'done' if row['success'] else 'NOT DONE'}, {row['steps']} steps, "
-                            f"{row['replans']} re-plans, {row['simulated']:.0f} s simulated"
-                            + ("" if row["success"] else f" ({row['reason']})"))
-    return f"{row['state']} seed {row['seed']}: {what}"
+    return f"{row['state']} seed {row['seed']}: {outcome_text(row)}"
 
 
 if __name__ == "__main__":
