@@ -2,7 +2,7 @@
 
     scripts/run_benchmark.sh no_escape_campaign [--maps lab_small lab_empty lab_clutter]
         [--sheep 1 2 3] [--modes wander escape away_from_goal] [--ratios 1 2 4 8] [--seeds 0]
-        [--herders 6] [--time-limit 900] [--output output/campaign] [--resume]
+        [--herders 6] [--fail-herder NAME:TIME] [--time-limit 900] [--output output/campaign] [--resume]
         [--workers N | --scheduler ADDRESS] [--report]
 
 Each run is the demo command (the planner and the simulation over DDS, simulated time) on
@@ -55,6 +55,8 @@ def parse_args():
     parser.add_argument("--ratios", nargs="+", type=float, default=[1.0, 2.0, 4.0, 8.0])
     parser.add_argument("--seeds", nargs="+", type=int, default=[0])
     parser.add_argument("--herders", type=int, default=6)
+    parser.add_argument("--fail-herder", default="", metavar="NAME:TIME",
+                        help="in every mission, the demo's herder failure (e.g. herder_3:60, the paper's Fig. 15)")
     parser.add_argument("--time-limit", type=float, default=900.0,
                         help="simulated seconds per mission at t_R/t_H = 1 (scaled by (1 + ratio) / 2)")
     parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/campaign"))
@@ -68,7 +70,7 @@ def demo_command(args, herding_map, sheep, mode, ratio, seed, out) -> list[str]:
     return ["herding_demo", "--map", herding_map, "--herders", str(args.herders), "--sheep", str(sheep),
             "--modes", mode, "--ratio", f"{ratio:g}", "--seed", str(seed),
             "--time-limit", f"{args.time_limit * (1.0 + ratio) / 2.0:g}",
-            "--quiet", "--output", str(out)]
+            "--quiet", "--output", str(out)] + (["--fail-herder", args.fail_herder] if args.fail_herder else [])
 
 
 def cell_of(row) -> tuple | None:
@@ -153,9 +155,11 @@ def main() -> int:
     # half-way has covered whole sheep counts on every map, not one map on everything.
     cells = [(herding_map, sheep, mode, ratio, seed) for seed, sheep, ratio, mode, herding_map
              in itertools.product(args.seeds, args.sheep, args.ratios, args.modes, args.maps)]
-    options = {"herders": args.herders, "time_limit": args.time_limit, "output": args.output}
+    options = {"herders": args.herders, "time_limit": args.time_limit, "output": args.output,
+               "fail_herder": args.fail_herder}
     missions = [(cell, run_one, (options, executable, *cell)) for cell in cells]
-    print(f"no-escape campaign, {args.herders} herders per mission, output in {args.output}", flush=True)
+    failure = f", {args.fail_herder.replace(':', ' fails at ')} s" if args.fail_herder else ""
+    print(f"no-escape campaign, {args.herders} herders per mission{failure}, output in {args.output}", flush=True)
     rows = run_campaign(missions, args.output / "campaign.json", args, key_of=cell_of, describe=_progress)
     return report(rows, args.output)
 

@@ -32,7 +32,7 @@ def _mission(folder: pathlib.Path, sheep_track, success=True):
 
 
 def _args(tmp_path):
-    return {"output": tmp_path, "herders": 6, "time_limit": 900.0}
+    return {"output": tmp_path, "herders": 6, "time_limit": 900.0, "fail_herder": ""}
 
 
 def _row(tmp_path, track, seed, success=True):
@@ -67,10 +67,18 @@ def test_a_mission_without_a_log_is_reported_and_run_again_on_resume(tmp_path, c
 
 
 def test_a_mission_gets_more_time_at_a_longer_repulsion():
-    args = types.SimpleNamespace(herders=6, time_limit=900.0)
+    args = types.SimpleNamespace(herders=6, time_limit=900.0, fail_herder="")
     command = campaign.demo_command(args, "lab_clutter", 2, "escape", 8.0, 4, "out")
     assert command[command.index("--time-limit") + 1] == "4050"     # 900 * (1 + 8) / 2
     assert command[command.index("--ratio") + 1] == "8" and "--quiet" in command
+    assert "--fail-herder" not in command
+
+
+def test_a_campaign_with_a_herder_failure_asks_every_demo_for_it():
+    args = types.SimpleNamespace(herders=7, time_limit=900.0, fail_herder="herder_3:60")
+    command = campaign.demo_command(args, "lab_narrow_passage", 2, "wander", 1.0, 0, "out")
+    assert command[command.index("--fail-herder") + 1] == "herder_3:60"
+    assert command[command.index("--herders") + 1] == "7"
 
 
 def test_the_offline_campaign_runs_on_a_local_cluster_and_resumes_where_it_stopped(tmp_path, capsys):
