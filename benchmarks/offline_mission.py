@@ -28,14 +28,14 @@ import numpy as np
 from herding_bridge.waypoint_control import WaypointController
 from herding_common.phase import Phase
 from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.node.planner_params import PARAMETERS, PlannerParams
 from herding_planner.planning.maps import map_from_spec
 from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWriter
 from herding_planner.planning.planning_log import read as read_planning_log
-from herding_planner.planning.rrt_caging_planner import PlannerConfig
 from herding_sheep_sim.scenario import default_names, default_start
 from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 from herding_sheep_sim.world import HERDER, SHEEP, Body, World
-from node_budget import DEFAULT_NODES, add_budget_argument, limits
+from node_budget import DEFAULT_NODES, NO_TIME_LIMIT, add_budget_argument
 
 DT = 0.05          # [s]
 
@@ -89,6 +89,7 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         herders0, sheep0 = default_start(herding_map, herders, sheep)
     herder_names, sheep_names = default_names(herders, sheep)
     config = MissionConfig(repulsion_ratio=ratio)
+    params = node_parameters(herder_names, sheep_names, seed, min_cage_margin, max_nodes)
     world = World(herding_map.workspace,
                   [Body(n, HERDER, *p, max_speed=config.herder_speed) for n, p in zip(herder_names, herders0)]
                   + [Body(n, SHEEP, *p, max_speed=0.2) for n, p in zip(sheep_names, sheep0)])
@@ -112,12 +113,9 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         scheduler.update(t, positions, flock_now)
         request = scheduler.take_plan_request()
         if request is not None:
-            attempt = PlanningAttempt(scheduler.planning_map, PlannerConfig(
-                herder_speed=config.herder_speed, sheep_speed=config.sheep_speed,
-                **limits(max_nodes, 10.0),
-                seed=seed + scheduler.state.plans_requested - 1, sheep_spacing=0.3,
-                min_margin=min_cage_margin,
-                step_slack=scheduler.plan_slack), *request, time=t)
+            planner_config = params.planner_config(scheduler.state.plans_requested - 1, scheduler.plan_slack,
+                                                   params.planning_time_limit)
+            attempt = PlanningAttempt(scheduler.planning_map, planner_config, *request, time=t)
             log.started(attempt)
             result = attempt.run()
             log.returned(result)
@@ -141,6 +139,18 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
     return {"success": bool(s.success), "reason": s.reason or f"time limit of {time_limit:g} s reached",
             "simulated": round(t, 2), "steps": s.steps, "replans": s.replans, "horizon_replans": s.horizon_replans,
             "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started}
+
+
+def node_parameters(herder_names, sheep_names, seed: int, min_cage_margin: float, max_nodes: int) -> PlannerParams:
+    """The planner node's parameters at their defaults, as the simulation sets them: the
+    planning attempts are the running system's, on a node budget with no wall-clock cap
+    (``max_nodes`` 0: the node's own CPU time limit)."""
+    values = {param.name: param.default for param in PARAMETERS}
+    values.update(herder_names=list(herder_names), sheep_names=list(sheep_names), seed=seed,
+                  min_cage_margin=min_cage_margin, planning_node_budget=max_nodes)
+    if max_nodes > 0:
+        values["planning_wall_limit"] = NO_TIME_LIMIT
+    return PlannerParams.from_values(values)
 
 
 def logged_start(spec: str):

@@ -65,7 +65,8 @@ def _outcome(summary: dict) -> str:
     if not summary:
         return "(not logged)"
     if summary["success"]:
-        return f"path {summary['steps']} steps, {summary['tree_size']} nodes"
+        kind = "partial path" if summary.get("partial") else "path"
+        return f"{kind} {summary['steps']} steps, {summary['tree_size']} nodes"
     return f"failed, {summary['tree_size']} nodes"
 
 

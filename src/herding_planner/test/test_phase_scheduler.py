@@ -1,5 +1,6 @@
 """The mission's phase scheduler without ROS: acquisition, planning hand-off, steps checked
 with Proposition 2 for the measured state, repulsion length, holds and the end."""
+import dataclasses
 import re
 
 import numpy as np
@@ -75,6 +76,40 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
             t += 0.05
     assert scheduler.state.phase == Phase.DONE and scheduler.state.success
     assert scheduler.state.steps >= plan.steps
+
+
+def test_a_partial_plan_is_followed_to_its_end_and_the_mission_plans_on_from_there():
+    herders, sheep = MAP.start_herders, MAP.start_sheep
+    config = MissionConfig()
+    scheduler = MissionScheduler(MAP, len(herders), config)
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    scheduler.update(0.05, herders, sheep)
+    request = scheduler.take_plan_request()
+    full = CagingPlanner(MAP, PlannerConfig(sheep_spacing=0.3, min_margin=0.1, step_slack=config.path_slack)).plan(
+        *request)
+    assert full.success and full.steps > 4
+    # The first three steps of the path, as a planner short of the goal returns them.
+    partial = dataclasses.replace(full, configurations=full.configurations[:4], sheep=full.sheep[:4],
+                                  margins=full.margins[:4], partial=True, flock_progress=0.3, path_length=2.0)
+    scheduler.accept_plan(partial, 1.0)
+    assert scheduler.state.events[-1].text.startswith("partial plan (no path to the goal in this attempt): 3 steps")
+    t, c, f = 1.0, herders.copy(), sheep.copy()
+    for _ in range(200):
+        scheduler.update(t, c, f)
+        s = scheduler.state
+        if scheduler.awaiting_plan:
+            break
+        if s.phase == Phase.HERDING:
+            c = s.targets.copy()                     # the herders arrive, the sheep do as predicted
+            f = partial.sheep[min(s.path_index, partial.steps)]
+        t += max(s.phase_duration, 0.05)
+    s = scheduler.state
+    assert scheduler.awaiting_plan and not s.finished
+    assert s.path_index == 3 and np.allclose(c, partial.configurations[-1])
+    assert s.events[-1].kind == EventKind.REPLAN and "the partial path ended" in s.events[-1].text
+    herders_now, sheep_now, _ = scheduler.take_plan_request()     # from where the path ended
+    assert np.allclose(herders_now, partial.configurations[-1]) and np.allclose(sheep_now, partial.sheep[-1])
 
 
 def test_a_step_unsafe_for_the_measured_sheep_is_not_taken():

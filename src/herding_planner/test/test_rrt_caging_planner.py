@@ -152,6 +152,38 @@ def test_a_start_below_the_margin_floor_may_use_any_margin_above_its_own():
     assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08) == []
 
 
+def _clutter_start_search(**config):
+    """lab_clutter with 6 herders about 3 sheep (the campaign's start) on a node budget far
+    too small to reach the goal."""
+    herding_map = shipped_map("lab_clutter")
+    herders = np.array([[1.75, 2.5], [1.375, 3.1495], [0.625, 3.1495], [0.25, 2.5], [0.625, 1.8505],
+                        [1.375, 1.8505]])
+    sheep = np.array([[1.0, 2.6732], [0.85, 2.4134], [1.15, 2.4134]])
+    config = PlannerConfig(herder_speed=0.2, sheep_speed=0.08, time_limit=300.0, max_nodes=2000, seed=1,
+                           sheep_spacing=0.3, min_margin=0.12, step_slack=0.03, **config)
+    return herding_map, sheep, CagingPlanner(herding_map, config).plan(herders, sheep)
+
+
+def test_a_search_short_of_the_goal_returns_the_path_of_its_farthest_flock_as_a_partial_plan():
+    _, _, full_only = _clutter_start_search()
+    assert not full_only.success and not full_only.partial and full_only.flock_progress > 0.5
+    herding_map, sheep, result = _clutter_start_search(partial_paths=True)
+    assert result.success and result.partial and result.steps > 0, result.reason
+    assert "a partial path" in result.reason and "time out" in result.reason
+    # It ends at least min_partial_progress along, in a cage of at least the floor, and
+    # every step is a valid caging step; only the goal is not reached.
+    assert result.flock_progress >= 0.1 and result.path_length == full_only.path_length
+    assert np.all(result.margins >= 0.12)
+    assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08, to_goal=False) == []
+    assert not herding_map.contains_goal(result.sheep[-1]).all()
+    assert np.linalg.norm(result.sheep[-1].mean(axis=0) - sheep.mean(axis=0)) > 0.5
+
+
+def test_a_search_whose_flock_got_too_little_farther_gives_no_partial_plan():
+    _, _, result = _clutter_start_search(partial_paths=True, min_partial_progress=100.0)
+    assert not result.success and not result.partial and "time out" in result.reason
+
+
 def test_fixed_herders_are_released_once_the_others_cage_alone_and_are_nearer():
     sheep = np.array([[2.0, 1.5]])
     a = 2 * np.pi * np.arange(4) / 4

@@ -106,7 +106,10 @@ class MissionScheduler:
             self._stage = Stage.STEP
             if result.steps > 0:
                 self._partial_steps.reset()
-                self._event(now, EventKind.PLAN_READY, f"plan: {result.steps} steps in {result.planning_time:.2f} s")
+                what = (f"partial plan (no path to the goal in this attempt): {result.steps} steps taking the flock "
+                        f"{result.flock_progress:.2f} of {result.path_length:.2f} m along its path"
+                        if result.partial else f"plan: {result.steps} steps")
+                self._event(now, EventKind.PLAN_READY, f"{what} in {result.planning_time:.2f} s")
                 self._set(Phase.REPULSION, 0.0, "plan ready", now)   # ends at once: the next update starts step 1
         else:
             self.state.replans += 1
@@ -325,6 +328,7 @@ class MissionScheduler:
         c0 = herders[team]
         if s.path_index >= self._plan.steps:
             self._replan(now, "the cage has closed in front of the failed herders" if self._plan.releases_fixed
+                         else "the partial path ended: planning on from here" if self._plan.partial
                          else "the path ended before the flock reached the goal")
             return
         choice = choose_step(c0, self._plan.configurations[s.path_index + 1], sheep, self.plan_slack, cfg,

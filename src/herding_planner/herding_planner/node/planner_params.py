@@ -53,6 +53,9 @@ PARAMETERS = (
                                 "from the measured state (a receding horizon), up to this many times in a row; "
                                 "0: take the part at once (each attempt plans to the goal: seconds while the "
                                 "team holds)", 0, 1000),
+    Param("partial_plans", True, "a planning attempt that finds no path to the goal returns the path to the "
+                                 "cage that took the flock farthest along (at least 0.1 m), and the mission "
+                                 "plans on from where it ends (a receding horizon); false: only full paths"),
     Param("recovery_margin", 0.06, "a cage measured below this margin is first widened in place, in safe "
                                    "moves, before each planning attempt, so that the plan's steps are not all "
                                    "tiny [m]; 0: never", 0.0, 100.0),
@@ -98,6 +101,7 @@ class PlannerParams:
     max_plausible_speed: float
     herder_lost_timeout: float
     horizon_replans: int
+    partial_plans: bool
     recovery_margin: float
     step_slack: float
     widening_reserve: float
@@ -139,7 +143,8 @@ class PlannerParams:
                   else dict(time_limit=time_limit, time_clock="cpu", wall_time_cap=wall_cap))
         return PlannerConfig(herder_speed=self.herder_speed, sheep_speed=self.sheep_speed, **limits,
                              seed=self.seed + attempt, sheep_spacing=self.sheep_spacing,
-                             min_margin=self.min_cage_margin, step_slack=step_slack)
+                             min_margin=self.min_cage_margin, step_slack=step_slack,
+                             partial_paths=self.partial_plans)
 
     def herding_map(self) -> HerdingMap:
         """The map parameter's map, with the goal_region parameter's goal if it gives one."""

@@ -4,7 +4,8 @@ Checks every step of a :class:`~herding_planner.planning.rrt_caging_planner.Plan
 with the caging core, without the planner's own shortcuts: the team motion is
 collision-free, the move is safe for the sheep at its start (Proposition 2 through
 :func:`~herding_planner.caging.safe_moves.check_move`), and the end configuration cages the
-predicted sheep. Used by the tests and before a plan is executed. An independent judge:
+predicted sheep; and that it ends in the goal, unless it is a partial path (a release
+or a receding-horizon step). Used by the tests. An independent judge:
 it verifies cages through gudhi and motions through shapely, not the planner's compiled
 kernels.
 """
@@ -19,8 +20,10 @@ from herding_planner.planning.team_motion import motion_is_free_reference
 
 
 def path_problems(herding_map: HerdingMap, configurations: np.ndarray, sheep: np.ndarray,
-                  herder_speed: float, sheep_speed: float, goal_test: str = "sheep") -> list[str]:
-    """Every way the path breaks a rule (empty when it is a valid caging path)."""
+                  herder_speed: float, sheep_speed: float, goal_test: str = "sheep",
+                  to_goal: bool = True) -> list[str]:
+    """Every way the path breaks a rule (empty when it is a valid caging path; with
+    ``to_goal`` False it need not end in the goal)."""
     problems = []
     if len(configurations) == 0:
         return ["the path is empty"]
@@ -36,8 +39,8 @@ def path_problems(herding_map: HerdingMap, configurations: np.ndarray, sheep: np
         report = verify_cage_reference(c1, sheep[k + 1])
         if not report.all_caged:
             problems.append(f"step {k + 1}: no cage ({next(s.reason for s in report.sheep if not s.caged)})")
-    if not herding_map.contains_goal(sheep[-1]).all():
+    if to_goal and not herding_map.contains_goal(sheep[-1]).all():
         problems.append("the path ends with sheep outside the goal")
-    if goal_test == "sheep_and_herders" and not herding_map.contains_goal(configurations[-1]).all():
+    if to_goal and goal_test == "sheep_and_herders" and not herding_map.contains_goal(configurations[-1]).all():
         problems.append("the path ends with herders outside the goal")
     return problems

@@ -45,12 +45,19 @@ class PlannerConfig:
     step_slack: float = 0.0
     potential: DistancePotential = DEFAULT_POTENTIAL
     max_nodes: int = 500_000
+    # guided: a search that ends without reaching the goal returns the path to the node
+    # that took the flock farthest along its guidance path, if that is at least
+    # min_partial_progress [m] beyond the start (PlanResult.partial): a receding-horizon
+    # mission executes it and plans on from there. Off for benchmarks of full paths.
+    partial_paths: bool = False
+    min_partial_progress: float = 0.1
 
     def __post_init__(self):
         positive(self.herder_speed, "herder_speed")
         non_negative(self.sheep_speed, "sheep_speed")
         non_negative(self.min_margin, "min_margin")
         non_negative(self.step_slack, "step_slack")
+        positive(self.min_partial_progress, "min_partial_progress")
         positive(self.time_limit, "time_limit")
         if self.time_clock not in TIME_CLOCKS:
             raise ValueError(f"time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}")
@@ -93,6 +100,9 @@ class PlanResult:
     # "stuck half-way".
     flock_progress: float = 0.0
     path_length: float = 0.0
+    # The path ends at that node, not in the goal (PlannerConfig.partial_paths): a step
+    # of a receding horizon, to be planned on from where it ends.
+    partial: bool = False
 
     @property
     def steps(self) -> int:

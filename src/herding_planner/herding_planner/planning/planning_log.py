@@ -71,8 +71,8 @@ def path_digest(result: PlanResult) -> str:
 
 
 def result_summary(result: PlanResult) -> dict:
-    return {"success": bool(result.success), "reason": result.reason, "steps": result.steps,
-            "tree_size": int(result.tree_size), "iterations": int(result.iterations),
+    return {"success": bool(result.success), "partial": bool(result.partial), "reason": result.reason,
+            "steps": result.steps, "tree_size": int(result.tree_size), "iterations": int(result.iterations),
             "planning_time": float(result.planning_time), "path": path_digest(result)}
 
 

@@ -31,6 +31,10 @@ Fixed herders (a failed robot standing in the cage) keep their places. With
 ``release_fixed`` the search first only closes the cage without them
 (:func:`fixed_herders_released`), so that they can be left behind.
 
+With ``partial_paths`` (the running system's receding horizon) a guided search that ends
+without reaching the goal returns the path to the node that took the flock farthest along
+its guidance path, if that is far enough to count; the mission executes it and plans on.
+
 Sheep prediction: sheep_prediction.py (the sheep move with the cage, then settle away
 from the nearest herder). It is only used to *plan*: safety never rests on it, as
 each step is checked against the sheep's worst case (Proposition 2) and the running
@@ -239,9 +243,12 @@ class CagingPlanner:
         if path is None or self.releasing:
             return self._failure(reason, started, iterations, tree.size)
         best = float(tree.progress[:tree.size].max())
-        return replace(self._failure(f"{reason}; the flock got {best:.2f} of {path.length:.2f} m along its path",
-                                     started, iterations, tree.size),
-                       flock_progress=best, path_length=path.length)
+        reason = f"{reason}; the flock got {best:.2f} of {path.length:.2f} m along its path"
+        partial = self._partial_result(tree, path, started, iterations, reason) if cfg.partial_paths else None
+        if partial is not None:
+            return partial
+        return replace(self._failure(reason, started, iterations, tree.size), flock_progress=best,
+                       path_length=path.length)
 
     # ------------------------------------------------------------------ results
 
@@ -249,13 +256,34 @@ class CagingPlanner:
         return PlanResult(False, reason, planning_time=time.perf_counter() - started,
                           iterations=iterations, tree_size=size, variant=self.config.variant)
 
-    def _result(self, tree: SearchTree, goal: int, started: float, iterations: int) -> PlanResult:
+    def _partial_result(self, tree: SearchTree, path, started: float, iterations: int, why: str) -> PlanResult | None:
+        """The path to the tree's most advanced node as a partial plan, or None if the flock
+        gets less than ``min_partial_progress`` beyond the start there. Every node keeps the
+        margin floor, so it ends in a cage no thinner than the start's (or than min_margin)."""
+        progress = tree.progress[:tree.size]
+        farthest = int(np.argmax(progress))
+        wanted = float(progress[0]) + self.config.min_partial_progress
+        if progress[farthest] < wanted:
+            return None
+
+        def far_enough(config, sheep) -> bool:
+            return compiled_extension.path_progress(sheep, path.points, path.arclength) >= wanted
+
+        result = self._result(tree, farthest, started, iterations, accept=far_enough)
+        reached = compiled_extension.path_progress(result.sheep[-1], path.points, path.arclength)
+        return replace(result, partial=True, flock_progress=reached, path_length=path.length,
+                       reason=f"a partial path of {result.steps} steps: {why}; it takes the flock from "
+                              f"{progress[0]:.2f} to {reached:.2f} m")
+
+    def _result(self, tree: SearchTree, goal: int, started: float, iterations: int, accept=None) -> PlanResult:
+        """The path to node ``goal``, shortcut (guided) where the shorter path still ends
+        where ``accept(configuration, sheep)`` holds (default: in the goal)."""
         chain = tree.branch(goal)
         configs = tree.configs[chain].copy()
         sheep = tree.sheep[chain].copy()
         margins = tree.margin[chain].copy()
         if self.config.variant == "guided" and self.config.shortcut and len(chain) > 2:
-            configs, sheep, margins = self._shortcut(configs, sheep, margins)
+            configs, sheep, margins = self._shortcut(configs, sheep, margins, accept or self._in_goal)
         eps_r = np.linalg.norm(np.diff(configs, axis=0), axis=2).max(axis=1) if len(configs) > 1 else np.zeros(0)
         longest = np.where(margins[:-1] - 2 * eps_r > 0,
                            (margins[:-1] - 2 * eps_r) / self.config.sheep_speed
@@ -264,13 +292,13 @@ class CagingPlanner:
                           longest, time.perf_counter() - started, iterations, tree.size, self.config.variant,
                           releases_fixed=self.releasing)
 
-    def _shortcut(self, configs, sheep, margins):
+    def _shortcut(self, configs, sheep, margins, accept):
         """Greedy shortcuts, every edge of the result re-checked like a tree edge.
 
         From each kept node, jump to the farthest of a few later nodes whose direct
         edge passes the checks, with the sheep predicted along the new path. If even
-        the next node fails under the new predictions, or they leave the flock outside
-        the goal at the end, the original path is kept.
+        the next node fails under the new predictions, or they leave the flock where
+        ``accept(configuration, sheep)`` fails at the end, the original path is kept.
         """
         keep = [(configs[0], sheep[0], margins[0])]
         i, last = 0, len(configs) - 1
@@ -287,7 +315,7 @@ class CagingPlanner:
                     break
             else:
                 return configs, sheep, margins
-        if not self._in_goal(keep[-1][0], keep[-1][1]):
+        if not accept(keep[-1][0], keep[-1][1]):
             # The new predictions leave the flock short of the goal: keep the found path.
             return configs, sheep, margins
         return (np.array([k[0] for k in keep]), np.array([k[1] for k in keep]),
