@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from shapely.geometry import box
 
-from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.caging.cage_verification import verify_cage, verify_cage_reference
 from herding_planner.planning.maps import build_map, shipped_map
 from herding_planner.planning.path_verification import path_problems
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, fixed_herders_released
@@ -131,6 +131,19 @@ def test_every_planned_step_beats_proposition_2_by_the_step_slack():
     need = result.step_displacement * (2.0 + 0.08 / 0.2) + 0.03
     assert np.all(result.margins[:-1] > need)
     assert np.all(result.margins >= min(0.08, result.margins[0]))
+
+
+@pytest.mark.parametrize("name", ["lab_small", "lab_narrow_passage"])
+def test_with_a_wear_floor_no_planned_step_lets_the_sheep_wear_a_cage_thinner(name):
+    herding_map, result = plan_on(name, step_slack=0.03, min_margin=0.12, sheep_spacing=0.3, wear_floor=0.06,
+                                  max_nodes=100_000, time_limit=300.0)
+    assert result.success, result.reason
+    assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08) == []
+    for k in range(result.steps):
+        # The sheep where the step starts, run at v_s for the step at full herder speed.
+        worst = verify_cage_reference(result.configurations[k + 1], result.sheep[k]).min_margin \
+            - 0.08 / 0.2 * result.step_displacement[k]
+        assert worst >= min(result.margins[k], 0.06) - 1e-9, k
 
 
 def test_a_start_below_the_margin_floor_may_use_any_margin_above_its_own():

@@ -34,7 +34,7 @@ from herding_planner.caging.points import as_points, positive
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
 from herding_planner.caging.safe_moves import check_move, max_displacement
 from herding_planner.mission.mission_state import MIN_PROGRESS, PLANNING_ROOM, EventKind, MissionConfig
-from herding_planner.mission.step_timing import herding_duration
+from herding_planner.mission.step_timing import herding_duration, wear_limited_duration
 from herding_planner.planning.team_motion import motion_is_free
 from herding_planner.planning.workspace import Workspace
 
@@ -178,6 +178,9 @@ def next_widening(c0, sheep, report: CageReport, config: MissionConfig, sheep_ag
     if move is not None:
         safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)
         duration = herding_duration(safety, cfg.step_slack, cfg, sheep_age) if safety.safe else None
+        if duration is not None:     # it must gain more than the flock can take back in its phase
+            duration = wear_limited_duration(move.configuration, sheep, duration, safety.shortest_phase,
+                                             cfg.kept_margin(report.min_margin), cfg, sheep_age)
     if duration is None:
         if report.min_margin > cfg.step_slack + PLANNING_ROOM:
             return WideningAction("none")       # as wide as moves make it, and wide enough to plan from

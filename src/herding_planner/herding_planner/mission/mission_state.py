@@ -57,6 +57,15 @@ class MissionConfig:
     # widening moves by step_slack alone. A path step may wear the measured cage down to its
     # slack; one worn down to step_slack could not be widened at all (no move is allowed).
     widening_reserve: float = 0.01
+    # A path step or widening move may not leave the measured sheep, wherever they run in
+    # its phase at v_s, a margin below this [m], or below the measured one if that is
+    # lower: an escaping flock cannot wear the cage down to the slack, where no move is
+    # allowed. 0: Proposition 2 alone.
+    wear_floor: float = 0.0
+
+    def kept_margin(self, margin: float) -> float:
+        """The margin [m] a move from a cage of ``margin`` must leave in the worst case (0: none)."""
+        return min(margin, self.wear_floor) if self.wear_floor > 0 else 0.0
 
     @property
     def hold_time(self) -> float:
@@ -77,6 +86,7 @@ class MissionConfig:
         non_negative(self.step_slack, "step_slack")
         non_negative(self.recovery_margin, "recovery_margin")
         non_negative(self.widening_reserve, "widening_reserve")
+        non_negative(self.wear_floor, "wear_floor")
         positive(self.arrival_tolerance, "arrival_tolerance")
         if self.acquisition not in ACQUISITION_MODES:
             raise ValueError(f"acquisition must be one of {ACQUISITION_MODES}, got {self.acquisition!r}")

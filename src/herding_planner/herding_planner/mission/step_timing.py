@@ -26,6 +26,23 @@ def herding_duration(move, slack: float, config: MissionConfig, sheep_age: float
     return min(shortest + config.settle_time, shortest + 0.9 * (longest - shortest))
 
 
+def wear_limited_duration(c1, sheep, duration: float, shortest: float, keep: float, config: MissionConfig,
+                          sheep_age: float) -> float | None:
+    """``duration`` [s], shortened so that the sheep, wherever they run at v_s from their
+    measured places (``sheep_age`` old) in the phase, leave the cage ``c1`` a margin of at
+    least ``keep`` [m]; None if no phase longer than ``shortest`` (the move at full speed)
+    does. ``keep`` 0: ``duration`` as it is."""
+    if keep <= 0.0:
+        return duration
+    report = verify_cage(c1, sheep)
+    if not report.all_caged:
+        return None
+    longest = (report.min_margin - keep) / config.sheep_speed - sheep_age
+    if longest <= shortest:
+        return None
+    return min(duration, shortest + 0.9 * (longest - shortest))
+
+
 class PartialStepWatch:
     """Partial moves of one path step that the herders did not follow: each left every
     herder within ``MIN_PROGRESS`` of where it stood (they stand within their controllers'
@@ -95,14 +112,15 @@ class StepChoice:
 
 def choose_step(c0, target, sheep, slack: float, config: MissionConfig, sheep_age: float) -> StepChoice:
     """The longest move from the team's measured ``c0`` toward ``target`` that Proposition 2
-    allows for the measured ``sheep`` with ``slack``: the full one, else the largest share
-    of it the measured margin allows (largest_safe_fraction), else a half or a quarter of it;
-    never a partial move of MIN_PROGRESS or less (the herders would not follow it)."""
+    allows for the measured ``sheep`` with ``slack``, and the wear floor
+    (wear_limited_duration): the full one, else the largest share of it the measured
+    margin allows (largest_safe_fraction), else a half or a quarter of it; never a partial
+    move of MIN_PROGRESS or less (the herders would not follow it)."""
     report = verify_cage(c0, sheep)
     largest = largest_safe_fraction(report.min_margin, max_displacement(c0, target), slack, config, sheep_age)
     fractions = [1.0] + [f for f in (min(largest, 1.0),) if STEP_FRACTIONS[-1] <= f < 1.0]
     fractions += [f for f in STEP_FRACTIONS[1:] if f < fractions[-1]]
-    move = None
+    move, worn, keep = None, False, config.kept_margin(report.min_margin)
     for fraction in fractions:
         c1 = c0 + fraction * (target - c0)
         if fraction < 1.0 and max_displacement(c0, c1) <= MIN_PROGRESS:
@@ -113,6 +131,11 @@ def choose_step(c0, target, sheep, slack: float, config: MissionConfig, sheep_ag
             return StepChoice(None, not_caged=move.reason)
         duration = herding_duration(move, slack, config, sheep_age)
         if move.safe and duration is not None:
-            return StepChoice(c1, fraction, duration)
+            duration = wear_limited_duration(c1, sheep, duration, move.shortest_phase, keep, config, sheep_age)
+            if duration is not None:
+                return StepChoice(c1, fraction, duration)
+            worn = True
+    if worn:
+        return StepChoice(None, why_unsafe=f"the flock could wear the cage below {keep:.3f} m in any share of it")
     return StepChoice(None, why_unsafe=move.reason or (f"slack {move.slack:.3f} m at full speed leaves no phase "
                                                        f"above the path's slack {slack} m"))

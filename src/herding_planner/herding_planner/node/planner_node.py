@@ -50,7 +50,7 @@ from herding_planner.jit import warm_up_kernels
 from herding_planner.mission.bridge_watch import BridgeWatch
 from herding_planner.mission.herder_watch import HerderWatch
 from herding_planner.mission.mission_record import MissionRecord, RecordedMission, RecordKeeper
-from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.mission.phase_scheduler import MissionScheduler
 from herding_planner.node.herd_action import HerdAction
 from herding_planner.node.planner_diagnostics import planner_diagnostics
 from herding_planner.node.planner_messages import cage_markers, cage_status, team_waypoints
@@ -72,10 +72,7 @@ class PlannerNode(Node):
         self.bridge_timeout = float(p.bridge_timeout)
         self.herder_lost_timeout = float(p.herder_lost_timeout)
         self.map = p.herding_map()
-        self.mission_config = MissionConfig(p.herder_speed, p.sheep_speed, p.repulsion_ratio,
-                                            p.safety_margin, p.acquisition_mode,
-                                            step_slack=p.step_slack, recovery_margin=p.recovery_margin,
-                                            widening_reserve=p.widening_reserve, horizon_replans=p.horizon_replans)
+        self.mission_config = p.mission_config()
         diameter = self.map.workspace.diameter
         if p.safety_margin >= diameter:
             raise ValueError(f"safety_margin {p.safety_margin} m is larger than the map ({diameter:.2f} m)")

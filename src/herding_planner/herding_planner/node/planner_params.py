@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from herding_common.parameters import Param, declare_parameters
-from herding_planner.mission.mission_state import ACQUISITION_MODES
+from herding_planner.mission.mission_state import ACQUISITION_MODES, MissionConfig
 from herding_planner.planning.maps import HerdingMap, MapError, map_from_spec, with_goal
 from herding_planner.planning.planner_config import PlannerConfig
 
@@ -64,6 +64,11 @@ PARAMETERS = (
     Param("widening_reserve", 0.01, "path steps (and the planner's) beat Proposition 2 by step_slack plus "
                                     "this, widening moves by step_slack alone, so that a cage worn down by the "
                                     "path can still be widened [m]", 0.0, 1.0),
+    Param("wear_floor", 0.0, "> 0: a path step or widening move (and the planner's) may not leave the sheep, "
+                             "wherever they run in its herding phase, a margin below this or below the "
+                             "measured one if that is lower, so that an escaping flock cannot wear the cage "
+                             "down to step_slack, where no move is allowed [m]; 0 (default): Proposition 2 "
+                             "alone (docs/results/wear_floor.md)", 0.0, 1.0),
     Param("bridge_timeout", 2.0, "a herder whose bridge was heard and then is silent this long (wall time) "
                                  "has failed [s]; 0: do not watch the bridges", 0.0, 3600.0),
     Param("mission_record", "", "file that holds the running mission until it ends, so that a restarted "
@@ -105,6 +110,7 @@ class PlannerParams:
     recovery_margin: float
     step_slack: float
     widening_reserve: float
+    wear_floor: float
     bridge_timeout: float
     mission_record: str
     planning_log: str
@@ -144,7 +150,14 @@ class PlannerParams:
         return PlannerConfig(herder_speed=self.herder_speed, sheep_speed=self.sheep_speed, **limits,
                              seed=self.seed + attempt, sheep_spacing=self.sheep_spacing,
                              min_margin=self.min_cage_margin, step_slack=step_slack,
-                             partial_paths=self.partial_plans)
+                             partial_paths=self.partial_plans, wear_floor=self.wear_floor)
+
+    def mission_config(self) -> MissionConfig:
+        """The phase scheduler's configuration."""
+        return MissionConfig(self.herder_speed, self.sheep_speed, self.repulsion_ratio, self.safety_margin,
+                             self.acquisition_mode, step_slack=self.step_slack, recovery_margin=self.recovery_margin,
+                             widening_reserve=self.widening_reserve, horizon_replans=self.horizon_replans,
+                             wear_floor=self.wear_floor)
 
     def herding_map(self) -> HerdingMap:
         """The map parameter's map, with the goal_region parameter's goal if it gives one."""

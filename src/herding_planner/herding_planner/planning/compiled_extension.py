@@ -4,7 +4,8 @@ One call grows the tree from node ``near`` towards a sample by up to ``connect``
 discretised actions, each admitted exactly as rrt_caging_planner.py describes: the
 team motion up to the last free configuration (compiled_motion.py), Proposition 2 at
 full herder speed with the step slack, the sheep prediction (sheep_prediction.py),
-CageVerification of the end configuration with the margin floor (compiled_cage.py),
+the wear floor (keeps_margin), CageVerification of the end configuration with the
+margin floor (compiled_cage.py),
 and no tree node within epsilon (compiled_tree.py). Random draws come from the
 caller's numpy generator, drawn before the call, so one seed gives one tree.
 
@@ -23,8 +24,8 @@ from herding_planner.planning.sheep_prediction import _predict
 
 # Indices into the ``params`` array of extend().
 RHO, DIRECTIONS, MAGNITUDES, STEP_FRACTION, STEP_SLACK, SPEED_RATIO, FLOOR, EPSILON, RELAXATION, SPACING, \
-    RADIUS, ORIGIN_X, ORIGIN_Y, RESOLUTION, SLIDE = range(15)
-PARAMS = 15
+    RADIUS, ORIGIN_X, ORIGIN_Y, RESOLUTION, SLIDE, WEAR_FLOOR = range(16)
+PARAMS = 16
 # Progress measures (what the tree's ``progress`` holds) and goal tests.
 NO_PROGRESS, PATH_PROGRESS, RELEASE_PROGRESS = 0, 1, 2
 GOAL_SHEEP, GOAL_ALL, GOAL_RELEASE = 0, 1, 2
@@ -142,6 +143,21 @@ def path_progress(sheep, path_points, path_arclength):
 
 
 @njit
+def keeps_margin(c1, f0, margin0, eps_r, params):
+    """The wear floor (params[WEAR_FLOOR] > 0): the sheep, wherever they run from f0 at v_s
+    in the step's phase at full herder speed, keep a margin at c1 of at least the wear
+    floor, or of margin0 if that is lower: a step does not wear a thin cage thinner."""
+    if params[WEAR_FLOOR] <= 0.0:
+        return True
+    keep = min(margin0, params[WEAR_FLOOR])
+    eps_s = params[SPEED_RATIO] * eps_r
+    if margin0 - 2.0 * eps_r - eps_s >= keep:
+        return True      # Proposition 2's bound on the margin at c1 already keeps it: no verification
+    caged, worst = min_cage_margin(c1, f0)
+    return caged and worst - eps_s >= keep
+
+
+@njit
 def admit(configs, heads, following, bucket_shape, c0, f0, margin0, target, fixed, walls, safe_grid, params):
     """AddVertex (Algorithm 6) for the edge c0 -> target: (ok, c1, f1, margin at c1)."""
     target = target.copy()
@@ -158,6 +174,8 @@ def admit(configs, heads, following, bucket_shape, c0, f0, margin0, target, fixe
         return False, c1, f0, 0.0
     # AreSafelyConnected: Proposition 2 at full herder speed, with the step slack (strict).
     if not (margin0 - params[STEP_SLACK] > params[SPEED_RATIO] * eps_r + 2.0 * eps_r):
+        return False, c1, f0, 0.0
+    if not keeps_margin(c1, f0, margin0, eps_r, params):
         return False, c1, f0, 0.0
     f1 = _predict(f0, c0, c1, params[RELAXATION], params[SPACING], 6)
     caged, margin = min_cage_margin(c1, f1)
@@ -251,7 +269,7 @@ def extend(configs, sheep, parent, margins, progress, heads, following, bucket_s
     return size, -1
 
 
-KERNELS = (extend, admit)
+KERNELS = (extend, admit, keeps_margin)
 
 
 def warm_up() -> None:
@@ -271,6 +289,7 @@ def warm_up() -> None:
     max_step(0.5, 0.9, 0.0, 0.4)
     release_score(start, sheep[0], np.zeros(n, np.bool_))
     path_progress(sheep[0], np.zeros((2, 2)), np.zeros(2))
+    keeps_margin(start, sheep[0], 0.5, 0.01, params)
     extend(configs, sheep, np.zeros(8, np.int64), margins, np.zeros(8), heads, following, shape, 1, 0,
            start + 0.2, np.zeros(connect),
            np.zeros((connect, n), np.int64), np.zeros((connect, n), np.int64), np.zeros(n, np.bool_),

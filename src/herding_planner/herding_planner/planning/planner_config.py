@@ -43,6 +43,10 @@ class PlannerConfig:
     # Every step must beat Proposition 2 by this much [m], as the running system demands
     # of a step before it executes it (phase_scheduler.MissionConfig.step_slack).
     step_slack: float = 0.0
+    # A step may not leave the sheep, wherever they run in it at v_s, a margin below this
+    # [m] (or below its start node's own, if that is lower): a worst-case flock cannot wear
+    # a path's cages thinner. 0: Proposition 2 alone, as the paper.
+    wear_floor: float = 0.0
     potential: DistancePotential = DEFAULT_POTENTIAL
     max_nodes: int = 500_000
     # guided: a search that ends without reaching the goal returns the path to the node
@@ -58,6 +62,7 @@ class PlannerConfig:
         non_negative(self.min_margin, "min_margin")
         non_negative(self.step_slack, "step_slack")
         positive(self.min_partial_progress, "min_partial_progress")
+        non_negative(self.wear_floor, "wear_floor")
         positive(self.time_limit, "time_limit")
         if self.time_clock not in TIME_CLOCKS:
             raise ValueError(f"time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}")

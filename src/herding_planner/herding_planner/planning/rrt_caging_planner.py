@@ -8,7 +8,9 @@ A tree node holds a herder configuration c (n, 2) and the predicted sheep positi
 2. c_new cages the predicted sheep f' (CageVerification, Algorithm 3),
 3. c_near and c_new are safely connected for the sheep f at c_near (AreSafelyConnected,
    Proposition 2 at full herder speed: margin > eps_s + 2 eps_r + step_slack,
-   eps_s = (v_s/v_r) eps_r; the slack is 0 unless the running system asks for one),
+   eps_s = (v_s/v_r) eps_r; the slack is 0 unless the running system asks for one), and
+   with a ``wear_floor`` (the running system's) the sheep, wherever they run from f in
+   the step, keep at c_new a margin of at least the floor or c_near's own if lower,
 4. c_new is more than epsilon from every node of the tree.
 
 Both variants share that function, so every edge of every returned path passes the
@@ -113,6 +115,8 @@ class CagingPlanner:
         eps_s = self.config.sheep_speed / self.config.herder_speed * eps_r
         if not is_safe_step(margin0 - self.config.step_slack, eps_r, eps_s):
             return None
+        if not compiled_extension.keeps_margin(c1, f0, margin0, eps_r, self._kernel_params()):
+            return None
         f1 = predict_sheep(f0, c0, c1, self._relaxation, self.config.sheep_spacing)
         caged, margin = cage_margin(c1, f1)
         if not caged or margin < self._floor:
@@ -139,6 +143,7 @@ class CagingPlanner:
         params[x.SPACING], params[x.RADIUS] = cfg.sheep_spacing, self.workspace.robot_radius
         params[x.ORIGIN_X], params[x.ORIGIN_Y], params[x.RESOLUTION] = grid.origin[0], grid.origin[1], grid.resolution
         params[x.SLIDE] = 1.0 if cfg.variant == "guided" else 0.0
+        params[x.WEAR_FLOOR] = cfg.wear_floor
         return params
 
     # ------------------------------------------------------------------ planning
