@@ -27,7 +27,7 @@ import numpy as np
 
 from herding_bridge.waypoint_control import WaypointController
 from herding_common.phase import Phase
-from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+from herding_planner.mission.phase_scheduler import MissionScheduler
 from herding_planner.node.planner_params import PARAMETERS, PlannerParams
 from herding_planner.planning.maps import map_from_spec
 from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWriter
@@ -88,8 +88,8 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         herding_map = map_from_spec(map_spec)
         herders0, sheep0 = default_start(herding_map, herders, sheep)
     herder_names, sheep_names = default_names(herders, sheep)
-    config = MissionConfig(repulsion_ratio=ratio)
-    params = node_parameters(herder_names, sheep_names, seed, min_cage_margin, max_nodes)
+    params = node_parameters(herder_names, sheep_names, ratio, seed, min_cage_margin, max_nodes)
+    config = params.mission_config()
     world = World(herding_map.workspace,
                   [Body(n, HERDER, *p, max_speed=config.herder_speed) for n, p in zip(herder_names, herders0)]
                   + [Body(n, SHEEP, *p, max_speed=0.2) for n, p in zip(sheep_names, sheep0)])
@@ -138,15 +138,18 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
     s = scheduler.state
     return {"success": bool(s.success), "reason": s.reason or f"time limit of {time_limit:g} s reached",
             "simulated": round(t, 2), "steps": s.steps, "replans": s.replans, "horizon_replans": s.horizon_replans,
-            "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started}
+            "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started,
+            "flock_start": np.mean(sheep0, axis=0).tolist(),     # the true flock's centre [m]
+            "flock_end": world.positions(sheep_names).mean(axis=0).tolist()}
 
 
-def node_parameters(herder_names, sheep_names, seed: int, min_cage_margin: float, max_nodes: int) -> PlannerParams:
+def node_parameters(herder_names, sheep_names, ratio: float, seed: int, min_cage_margin: float,
+                    max_nodes: int) -> PlannerParams:
     """The planner node's parameters at their defaults, as the simulation sets them: the
     planning attempts are the running system's, on a node budget with no wall-clock cap
     (``max_nodes`` 0: the node's own CPU time limit)."""
     values = {param.name: param.default for param in PARAMETERS}
-    values.update(herder_names=list(herder_names), sheep_names=list(sheep_names), seed=seed,
+    values.update(herder_names=list(herder_names), sheep_names=list(sheep_names), repulsion_ratio=ratio, seed=seed,
                   min_cage_margin=min_cage_margin, planning_node_budget=max_nodes)
     if max_nodes > 0:
         values["planning_wall_limit"] = NO_TIME_LIMIT
