@@ -9,8 +9,8 @@ A tree node holds a herder configuration c (n, 2) and the predicted sheep positi
 3. c_near and c_new are safely connected for the sheep f at c_near (AreSafelyConnected,
    Proposition 2 at full herder speed: margin > eps_s + 2 eps_r + step_slack,
    eps_s = (v_s/v_r) eps_r; the slack is 0 unless the running system asks for one), and
-   with a ``wear_floor`` (the running system's) the sheep, wherever they run from f in
-   the step, keep at c_new a margin of at least the floor or c_near's own if lower,
+   with a ``wear_floor`` > 0 the sheep, wherever they run from f in the step, keep at
+   c_new a margin of at least the floor or c_near's own if lower,
 4. c_new is more than epsilon from every node of the tree.
 
 Both variants share that function, so every edge of every returned path passes the
@@ -264,7 +264,8 @@ class CagingPlanner:
     def _partial_result(self, tree: SearchTree, path, started: float, iterations: int, why: str) -> PlanResult | None:
         """The path to the tree's most advanced node as a partial plan, or None if the flock
         gets less than ``min_partial_progress`` beyond the start there. Every node keeps the
-        margin floor, so it ends in a cage no thinner than the start's (or than min_margin)."""
+        margin floor (min_margin, or the start's margin if lower), so the path ends in a
+        cage of at least that margin for the predicted sheep."""
         progress = tree.progress[:tree.size]
         farthest = int(np.argmax(progress))
         wanted = float(progress[0]) + self.config.min_partial_progress
