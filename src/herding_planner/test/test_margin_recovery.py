@@ -5,7 +5,8 @@ import pytest
 from shapely.geometry import box
 
 from herding_planner.caging.cage_verification import verify_cage
-from herding_planner.mission.margin_recovery import cage_margin, widening_move
+from herding_planner.mission.margin_recovery import cage_margin, next_widening, widening_move
+from herding_planner.mission.mission_state import MissionConfig
 from herding_planner.planning.team_motion import motion_is_free
 from herding_planner.planning.workspace import Workspace
 
@@ -68,3 +69,22 @@ def test_no_move_for_a_flock_that_is_not_caged():
     herders = _ring(offset=(0.5, 0.0))          # the sheep is outside the ring
     assert not verify_cage(herders, SHEEP).all_caged
     assert widening_move(herders, SHEEP, 0.01, OPEN) is None
+
+
+def test_a_widening_phase_gains_more_than_a_flock_running_for_the_gap_can_take_back():
+    # While the herders move the sheep may run at v_s anywhere (an escaping flock runs for
+    # the weakest gap): the move's margin, less what the sheep cover in its whole phase,
+    # must still beat the margin it started from, or repeated widening wears the cage down.
+    config = MissionConfig()
+    moves = 0
+    for offset in np.linspace(0.24, 0.275, 8):          # margins 0.06 .. 0.025 m
+        for sheep_age in (0.0, 0.02, 0.05):
+            herders = _ring(offset=(offset, 0.0))
+            report = verify_cage(herders, SHEEP)
+            action = next_widening(herders, SHEEP, report, config, sheep_age, OPEN, np.ones(6, dtype=bool))
+            if action.kind != "move":
+                continue
+            moves += 1
+            worst = cage_margin(action.configuration, SHEEP) - config.sheep_speed * (sheep_age + action.duration)
+            assert worst > report.min_margin, (offset, sheep_age)
+    assert moves >= 12

@@ -178,9 +178,13 @@ def next_widening(c0, sheep, report: CageReport, config: MissionConfig, sheep_ag
     if move is not None:
         safety = check_move(c0, move.configuration, sheep, cfg.herder_speed, cfg.sheep_speed, report=report)
         duration = herding_duration(safety, cfg.step_slack, cfg, sheep_age) if safety.safe else None
-        if duration is not None:     # it must gain more than the flock can take back in its phase
+        if duration is not None:
+            # It must gain more than the flock can take back in its phase: an escaping
+            # flock runs for the weakest gap while the herders move, and a widening that
+            # nets a loss wears the cage to the slack, where no move is allowed at all.
+            keep = max(cfg.kept_margin(report.min_margin), report.min_margin + 0.5 * MIN_GAIN)
             duration = wear_limited_duration(move.configuration, sheep, duration, safety.shortest_phase,
-                                             cfg.kept_margin(report.min_margin), cfg, sheep_age)
+                                             keep, cfg, sheep_age)
     if duration is None:
         if report.min_margin > cfg.step_slack + PLANNING_ROOM:
             return WideningAction("none")       # as wide as moves make it, and wide enough to plan from
