@@ -182,7 +182,7 @@ def test_a_search_short_of_the_goal_returns_the_path_of_its_farthest_flock_as_a_
     assert not full_only.success and not full_only.partial and full_only.flock_progress > 0.5
     herding_map, sheep, result = _clutter_start_search(partial_paths=True)
     assert result.success and result.partial and result.steps > 0, result.reason
-    assert "a partial path" in result.reason and "time out" in result.reason
+    assert "a partial path" in result.reason and "node budget spent" in result.reason
     # It ends at least min_partial_progress along, in a cage of at least the floor, and
     # every step is a valid caging step; only the goal is not reached.
     assert result.flock_progress >= 0.1 and result.path_length == full_only.path_length
@@ -194,7 +194,7 @@ def test_a_search_short_of_the_goal_returns_the_path_of_its_farthest_flock_as_a_
 
 def test_a_search_whose_flock_got_too_little_farther_gives_no_partial_plan():
     _, _, result = _clutter_start_search(partial_paths=True, min_partial_progress=100.0)
-    assert not result.success and not result.partial and "time out" in result.reason
+    assert not result.success and not result.partial and "node budget spent" in result.reason
 
 
 def test_fixed_herders_are_released_once_the_others_cage_alone_and_are_nearer():

@@ -244,7 +244,10 @@ class CagingPlanner:
             if goal >= 0 and self._in_goal(tree.configs[goal], tree.sheep[goal]):
                 return self._result(tree, goal, started, search.iterations)
         iterations = search.iterations
-        reason = f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)"
+        if tree.size >= cfg.max_nodes:
+            reason = f"node budget spent: {tree.size} nodes in {out_of_time.spent()} ({iterations} iterations)"
+        else:
+            reason = f"time out after {out_of_time.spent()} ({iterations} iterations, {tree.size} nodes)"
         if path is None or self.releasing:
             return self._failure(reason, started, iterations, tree.size)
         best = float(tree.progress[:tree.size].max())
