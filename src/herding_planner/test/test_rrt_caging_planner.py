@@ -165,6 +165,36 @@ def test_a_start_below_the_margin_floor_may_use_any_margin_above_its_own():
     assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08) == []
 
 
+def _worn_clutter_plan(**config):
+    """A plan from the cage an escaping pair wore to 3.7 cm in lab_clutter (offline mission,
+    seed 1, after 127 s), on a node budget far too small to reach the goal."""
+    herding_map = shipped_map("lab_clutter")
+    # As logged, to the bit: rounded, herder 0 would touch the clearance of a post.
+    herders = np.array([[4.079985590352416, 2.680592927919482], [4.182771653215847, 3.250871995220149],
+                        [3.689337327451911, 3.5329405674066683], [3.1837599502557836, 3.2131194245836214],
+                        [3.128464275925866, 2.640062037885109], [3.6375288198732676, 2.324300076046715]])
+    sheep = np.array([[3.5935963921386747, 2.88481571994638], [3.4633683943481763, 2.6124279591802884]])
+    config = PlannerConfig(herder_speed=0.2, sheep_speed=0.08, time_limit=300.0, max_nodes=3000, seed=3,
+                           sheep_spacing=0.3, min_margin=0.12, step_slack=0.03, partial_paths=True, **config)
+    return herding_map, CagingPlanner(herding_map, config).plan(herders, sheep)
+
+
+def test_a_plan_from_a_worn_cage_first_widens_it_then_herds_from_the_wide_cage():
+    # Grown from the thin start itself, the tree keeps about its margin, every step a few
+    # millimetres: on this budget the flock gets nowhere.
+    herding_map, thin = _worn_clutter_plan()
+    assert not thin.success and thin.flock_progress < 0.1, thin.reason
+    herding_map, result = _worn_clutter_plan(start_widening=40)
+    assert result.success and result.flock_progress > 0.1, result.reason
+    assert result.margins[0] < 0.04
+    widened = int(np.argmax(result.margins >= 0.12))
+    assert result.margins[widened] >= 0.12 and 0 < widened <= 40
+    assert np.all(np.diff(result.margins[:widened + 1]) > 0)          # the chain widens at every edge
+    assert np.all(result.margins[widened:] >= 0.12 - 1e-12)           # the floor rose with it
+    assert np.median(result.step_displacement[widened:]) > 3 * result.step_displacement[0]
+    assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08, to_goal=False) == []
+
+
 def _clutter_start_search(**config):
     """lab_clutter with 6 herders about 3 sheep (the campaign's start) on a node budget far
     too small to reach the goal."""

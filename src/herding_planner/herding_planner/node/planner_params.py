@@ -56,6 +56,10 @@ PARAMETERS = (
     Param("partial_plans", True, "a planning attempt that finds no path to the goal returns the path to the "
                                  "cage that took the flock farthest along (at least 0.1 m), and the mission "
                                  "plans on from where it ends (a receding horizon); false: only full paths"),
+    Param("start_widening", 0, "> 0: a plan from a cage below min_cage_margin first widens it in up to this "
+                               "many widening steps of its own and searches on from the widened cage, its "
+                               "margin the floor; 0 (default): the search grows from the thin cage itself "
+                               "(docs/results/start_widening.md)", 0, 1000),
     Param("recovery_margin", 0.06, "a cage measured below this margin is first widened in place, in safe "
                                    "moves, before each planning attempt, so that the plan's steps are not all "
                                    "tiny [m]; 0: never", 0.0, 100.0),
@@ -107,6 +111,7 @@ class PlannerParams:
     herder_lost_timeout: float
     horizon_replans: int
     partial_plans: bool
+    start_widening: int
     recovery_margin: float
     step_slack: float
     widening_reserve: float
@@ -150,7 +155,8 @@ class PlannerParams:
         return PlannerConfig(herder_speed=self.herder_speed, sheep_speed=self.sheep_speed, **limits,
                              seed=self.seed + attempt, sheep_spacing=self.sheep_spacing,
                              min_margin=self.min_cage_margin, step_slack=step_slack,
-                             partial_paths=self.partial_plans, wear_floor=self.wear_floor)
+                             partial_paths=self.partial_plans, wear_floor=self.wear_floor,
+                             start_widening=self.start_widening)
 
     def mission_config(self) -> MissionConfig:
         """The phase scheduler's configuration."""

@@ -55,6 +55,11 @@ class PlannerConfig:
     # mission executes it and plans on from there. Off for benchmarks of full paths.
     partial_paths: bool = False
     min_partial_progress: float = 0.1
+    # A start below min_margin (a worn cage) is first widened in up to this many edges of
+    # widening moves (caging/widening.py), each admitted like any edge, and the search
+    # grows from the widened cage with its margin as the floor: a tree grown from the thin
+    # start itself keeps its margin and creeps in millimetre steps. 0: off, as the paper.
+    start_widening: int = 0
 
     def __post_init__(self):
         positive(self.herder_speed, "herder_speed")
@@ -62,6 +67,8 @@ class PlannerConfig:
         non_negative(self.min_margin, "min_margin")
         non_negative(self.step_slack, "step_slack")
         positive(self.min_partial_progress, "min_partial_progress")
+        if self.start_widening < 0:
+            raise ValueError(f"start_widening must be >= 0, got {self.start_widening}")
         non_negative(self.wear_floor, "wear_floor")
         positive(self.time_limit, "time_limit")
         if self.time_clock not in TIME_CLOCKS:

@@ -58,6 +58,7 @@ from herding_planner.caging.cage_verification import cage_margin, verify_cage
 from herding_planner.caging.points import as_points
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
 from herding_planner.caging.safe_moves import is_safe_step
+from herding_planner.caging.widening import widening_move
 from herding_planner.planning import compiled_extension
 from herding_planner.planning import rrt_samplers as samplers
 from herding_planner.planning.compiled_search import ITERATIONS, grow
@@ -73,6 +74,9 @@ from herding_planner.planning.workspace import line_edges
 # A measured sheep may overlap a wall by this much [m]: a sheep robot touching one, seen
 # through the mocap's calibration and the simulators' polygonal walls, is still a start.
 SHEEP_WALL_TOLERANCE = 0.005
+# An edge of the start's widening chain must raise the predicted flock's margin by this
+# much [m]: steps from a thin cage are a few millimetres, and gain a fraction of that.
+_WIDENING_GAIN = 1e-4
 
 __all__ = ["GOAL_TESTS", "TIME_CLOCKS", "VARIANTS", "CagingPlanner", "PlanResult", "PlannerConfig",
            "fixed_herders_released"]
@@ -103,11 +107,12 @@ class CagingPlanner:
             return False
         return self.config.goal_test == "sheep" or bool(self.map.contains_goal(config).all())
 
-    def _safe_and_caging(self, c0, f0, margin0: float, c1):
+    def _safe_and_caging(self, c0, f0, margin0: float, c1, settle: bool = True):
         """(sheep, margin) at c1 if c0 -> c1 is a safe move that ends in a cage, else None.
 
         AreSafelyConnected (Proposition 2 at full herder speed, for the sheep f0 at c0),
-        then CageVerification of c1 with the predicted sheep.
+        then CageVerification of c1 with the predicted sheep (``settle`` False: sheep that
+        move with the cage but do not settle in its middle).
         """
         eps_r = float(np.linalg.norm(c1 - c0, axis=1).max())
         if eps_r <= 0.0:
@@ -117,7 +122,7 @@ class CagingPlanner:
             return None
         if not compiled_extension.keeps_margin(c1, f0, margin0, eps_r, self._kernel_params()):
             return None
-        f1 = predict_sheep(f0, c0, c1, self._relaxation, self.config.sheep_spacing)
+        f1 = predict_sheep(f0, c0, c1, self._relaxation if settle else 0.0, self.config.sheep_spacing)
         caged, margin = cage_margin(c1, f1)
         if not caged or margin < self._floor:
             return None
@@ -236,6 +241,8 @@ class CagingPlanner:
         tree.add(herders, sheep, -1, report.min_margin, start_progress)
         if self._in_goal(herders, sheep):
             return self._result(tree, 0, started, 0)
+        if cfg.start_widening > 0 and not self.releasing and report.min_margin < cfg.min_margin:
+            self._widen_start(tree, path)
 
         connect = cfg.connect_steps if cfg.variant == "guided" else 1
         search = _Search(self, tree, path, progress_kind, connect)
@@ -257,6 +264,29 @@ class CagingPlanner:
             return partial
         return replace(self._failure(reason, started, iterations, tree.size), flock_progress=best,
                        path_length=path.length)
+
+    def _widen_start(self, tree: SearchTree, path) -> None:
+        """Grow a chain of widening edges from a start below min_margin (the tree's only
+        node), each a widening move in place (caging/widening.py) within the node's step
+        bound and admitted like any edge, until the margin reaches min_margin or stops
+        rising; then raise the floor to the chain's last margin, so that the search grows
+        from the widened cage rather than creep from the thin one."""
+        cfg, node = self.config, 0
+        for _ in range(cfg.start_widening):
+            c, f, margin = tree.configs[node], tree.sheep[node], float(tree.margin[node])
+            if margin >= cfg.min_margin:
+                break
+            move = widening_move(c, f, self._max_step(margin), self.workspace, movable=~self.fixed_herders,
+                                 min_gain=_WIDENING_GAIN, potential=cfg.potential, in_place=True)
+            # The sheep are held where they are: the chain is made for the measured flock,
+            # which need not settle as the prediction has it (a jammed flock does not).
+            edge = None if move is None else self._edge(c, f, margin, move.configuration, settle=False)
+            if move is None or edge is None or edge[1] < margin + _WIDENING_GAIN:
+                break
+            progress = compiled_extension.path_progress(edge[0], path.points, path.arclength) \
+                if path is not None else 0.0
+            node = tree.add(move.configuration, edge[0], node, edge[1], progress)
+        self._floor = min(cfg.min_margin, float(tree.margin[node]))
 
     # ------------------------------------------------------------------ results
 
@@ -330,11 +360,11 @@ class CagingPlanner:
         return (np.array([k[0] for k in keep]), np.array([k[1] for k in keep]),
                 np.array([k[2] for k in keep]))
 
-    def _edge(self, c0, f0, margin0, c1):
+    def _edge(self, c0, f0, margin0, c1, settle: bool = True):
         """(sheep, margin) at c1 if the edge c0 -> c1 passes AddVertex's checks, else None."""
         if not motion_is_free(self.workspace, c0, c1, self.grid):
             return None
-        return self._safe_and_caging(c0, f0, margin0, c1)
+        return self._safe_and_caging(c0, f0, margin0, c1, settle)
 
 
 def fixed_herders_released(herders: ArrayLike, sheep: ArrayLike, fixed: ArrayLike, min_margin: float = 0.0,
