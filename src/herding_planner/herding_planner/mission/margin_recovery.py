@@ -5,8 +5,7 @@ step is bounded by the margin, Proposition 2), so the running system first resha
 with widening moves (caging/widening.py), each checked against the measured sheep with
 Proposition 2 like a path step (and, with a wear floor, cut so that it gains more than
 the flock can take back in its phase); a cage too thin for any such move is held for the
-flock to settle.
-Metres, seconds; arrays (n, 2) of herders, (m, 2) of sheep.
+flock to settle. Metres, seconds; arrays (n, 2) of herders, (m, 2) of sheep.
 """
 from __future__ import annotations
 
