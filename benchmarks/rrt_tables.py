@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""Reproduce the paper's Tables 2 and 3 (RRT caging planner), ours beside the baseline.
+"""Reproduce the paper's Tables 2 and 3 (RRT caging planner): ours beside two baselines.
+
+    scripts/run_benchmark.sh rrt_tables [--tables 2 3] [--sheep 1|2|3] [--full]
+        [--starts S --runs R --baseline-starts B] [--max-nodes N] [--baseline-nodes N]
+        [--output output/rrt_tables] [--resume] [--workers N | --scheduler ADDRESS] [--report]
 
 The authors' statistics mode: random start formations of n = 4..7 herders (see
-herding_planner/statistics_mode.py) with one sheep (--sheep 2 or 3 for the variant), goal
-test "every sheep and every herder inside the goal rectangle", v_s = v_r (their 3 eps_r
-safety rule). Environments come from shared/envs. Each run has a node budget
-(``--max-nodes``, default 200,000: the same table on every run and machine), or with
-``--max-nodes 0`` the paper's 30 s of wall time.
+herding_planner/planning/statistics_mode.py) with one sheep (--sheep 2 or 3 for the
+variant), goal test "every sheep and every herder inside the goal rectangle", v_s = v_r
+(their 3 eps_r safety rule). Environments come from shared/envs.
 
 * Table 2: narrow_passage_90deg_<p>, gaps 10, 9, 8, 7, 6 (rows 1.0 ... 0.6),
   goal [-50, -20, -30, 0].
@@ -15,20 +17,35 @@ safety rule). Environments come from shared/envs. Each run has a node budget
   most densely surrounded 20 x 20 square we found (obstacles cover 31 % of the 8-unit
   ring around it and 26 % of its inside), and G4 = [28, 28, 48, 48], an open corner.
 
-Each cell runs ``--starts`` start formations x ``--runs`` seeds of the guided planner
-and, on the first ``--baseline-starts`` of the same starts, ``--baseline-runs`` seeds of
-the plain Algorithm 4. ``--full`` is the paper's size (20 starts x 50 runs for both).
-Runs go to ``--jobs`` processes.
-Run: scripts/run_benchmark.sh rrt_tables [--tables 2 3] [--full]
+Per cell: ``--starts`` start formations x ``--runs`` seeds of our guided planner and, on
+the first ``--baseline-starts`` of the same starts, one run of each baseline:
+(a) Algorithm 4 exactly as published, every edge checked with Proposition 2
+(``variant="paper"``); (b) the authors' code's rule (planning/authors_code_baseline.py:
+states with a hole of persistence >= 0.25, translation-removed displacements below half
+the cage's epsilon, no sheep), each of its paths re-checked with Proposition 2 for the
+sheep our prediction carries along it. ``--full`` is the paper's size: 20 starts x 50
+runs, baselines on all 20 starts.
+
+Every run has a node budget, so a seed gives the same table on any machine: ``--max-nodes``
+(default 200,000) for ours and (a), ``--baseline-nodes`` (default 20,000, about 30 s of
+the Python baseline here) for (b); ``--max-nodes 0`` gives the paper's 30 s instead. Runs
+go through the Dask engine (campaign_engine.py); ``runs.json`` in ``--output`` keeps every
+run, ``--resume`` runs only the missing ones, ``--report`` prints the tables again.
+Success rates carry 95 % intervals from a bootstrap over the starts (runs of one start
+are not independent).
 """
+from __future__ import annotations
+
 import argparse
-import multiprocessing
+import json
 import pathlib
 import sys
 import time
 
 import numpy as np
 
+from campaign_engine import add_cluster_arguments, run_campaign
+from herding_planner.planning.authors_code_baseline import AuthorsCodePlanner, AuthorsCodeSettings, proposition_2_breaks
 from herding_planner.planning.maps import load_benchmark_environment
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_planner.planning.statistics_mode import random_start
@@ -50,117 +67,184 @@ TABLE3 = {  # goal: (rectangle, paper's (time, success) per team size)
     "3": ((-10.0, 10.0, 10.0, 30.0), [(17.1, 16), (5.2, 1), (6.3, 2), (5.9, 2)]),
     "4": ((28.0, 28.0, 48.0, 48.0), [(2.9, 96), (5.3, 90), (7.4, 89), (4.7, 91)]),
 }
+# Every cell of both tables, in one fixed order: a cell's starts depend on its place here,
+# not on which tables a run selects.
+CELLS = [("Table 2", f"gap/d {row}", f"narrow_passage_90deg_{param}.json", TABLE2_GOAL, paper)
+         for row, (param, paper) in TABLE2.items()] + \
+        [("Table 3", f"goal {row}", "random_polygons_really_planar.json", goal, paper)
+         for row, (goal, paper) in TABLE3.items()]
+VARIANTS = ("guided", "paper", "authors_code")
+LABELS = {"guided": "ours (guided)", "paper": "(a) Algorithm 4", "authors_code": "(b) authors' code's rule"}
 
-_planners: dict = {}
-
-
-def _planner(env_file: str, goal: tuple, variant: str, max_nodes: int) -> CagingPlanner:
-    key = (env_file, goal, variant, max_nodes)
-    if key not in _planners:
-        herding_map = load_benchmark_environment(env_file, goal=goal)
-        config = PlannerConfig(herder_speed=1.0, sheep_speed=1.0, variant=variant,
-                               goal_test="sheep_and_herders", time_limit=30.0,
-                               max_nodes=max_nodes or UNBOUNDED_NODES)
-        _planners[key] = CagingPlanner(herding_map, config)
-    return _planners[key]
+_maps: dict = {}
 
 
-def _run(task):
-    env_file, goal, variant, n, sheep_count, start_seed, run_seed, timeout, max_nodes = task
-    planner = _planner(env_file, goal, variant, max_nodes)
-    herders, sheep = random_start(planner.map, n, sheep_count, np.random.default_rng(start_seed))
-    result = planner.plan(herders, sheep, time_limit=timeout, seed=run_seed)
-    return task, result.success, result.planning_time, result.reason
+def _map(env_file: str, goal: tuple):
+    if (env_file, goal) not in _maps:
+        _maps[env_file, goal] = load_benchmark_environment(env_file, goal=goal)
+    return _maps[env_file, goal]
 
 
-def _cells(args, envs: pathlib.Path):
-    cells = []
-    if 2 in args.tables:
-        for row, (param, paper) in TABLE2.items():
-            cells.append(("Table 2", f"gap/d {row}", str(envs / f"narrow_passage_90deg_{param}.json"),
-                          TABLE2_GOAL, paper))
-    if 3 in args.tables:
-        for row, (goal, paper) in TABLE3.items():
-            cells.append(("Table 3", f"goal {row}", str(envs / "random_polygons_really_planar.json"),
-                          goal, paper))
-    return cells
+def plan_run(cell: int, env_file: str, variant: str, n: int, sheep_count: int, start: int, start_seed: int,
+             run: int, timeout: float, max_nodes: int) -> dict:
+    """One planner run from one start (in a Dask worker) as a row."""
+    table, label, _, goal, _ = CELLS[cell]
+    herding_map = _map(env_file, goal)
+    herders, sheep = random_start(herding_map, n, sheep_count, np.random.default_rng(start_seed))
+    nodes = max_nodes or UNBOUNDED_NODES
+    row = {"table": table, "cell": label, "variant": variant, "herders": n, "sheep": sheep_count, "start": start,
+           "run": run}
+    if variant == "authors_code":
+        planner = AuthorsCodePlanner(herding_map, AuthorsCodeSettings(time_limit=timeout, max_nodes=nodes))
+        result = planner.plan(herders, sheep, seed=run)
+        steps = result.steps
+        breaks = proposition_2_breaks(result.configurations, result.sheep, 1.0, 1.0) if result.success else 0
+        row.update(breaking_steps=breaks, steps=steps)
+    else:
+        config = PlannerConfig(herder_speed=1.0, sheep_speed=1.0, variant=variant, goal_test="sheep_and_herders",
+                               time_limit=timeout, max_nodes=nodes)
+        result = CagingPlanner(herding_map, config).plan(herders, sheep, seed=run)
+        row.update(steps=result.steps)
+    return dict(row, success=bool(result.success), seconds=result.planning_time, nodes=result.tree_size,
+                reason=result.reason)
 
 
-def budget_text(args) -> str:
-    if args.max_nodes:
-        return f"{args.max_nodes} nodes per run (at most {args.timeout:.0f} s of wall time)"
-    return f"{args.timeout:.0f} s limit"
+def key_of(row: dict):
+    return (row["table"], row["cell"], row["variant"], row["herders"], row["sheep"], row["start"], row["run"])
 
 
-def main():
+def describe(row: dict) -> str:
+    outcome = f"path in {row['seconds']:.1f} s" if row["success"] else f"no path ({row['reason']})"
+    return (f"{row['table']} {row['cell']} {row['herders']} robots, {LABELS[row['variant']]}, start {row['start']} "
+            f"run {row['run']}: {outcome}")
+
+
+def success_interval(per_start: list[list[bool]], draws: int = 2000) -> tuple[float, float]:
+    """95 % bootstrap interval [%] of the success rate, resampling whole starts."""
+    rates = np.array([np.mean(runs) for runs in per_start])
+    if len(rates) < 2:
+        return float(100 * rates.mean()), float(100 * rates.mean())
+    picks = np.random.default_rng(0).integers(0, len(rates), (draws, len(rates)))
+    means = rates[picks].mean(axis=1)
+    return float(100 * np.percentile(means, 2.5)), float(100 * np.percentile(means, 97.5))
+
+
+def cell_text(rows: list[dict]) -> str:
+    if not rows:
+        return "(not run)"
+    per_start: dict = {}
+    for r in rows:
+        per_start.setdefault(r["start"], []).append(r["success"])
+    times = [r["seconds"] for r in rows if r["success"]]
+    rate = 100.0 * len(times) / len(rows)
+    low, high = success_interval(list(per_start.values()))
+    spread = f" [{low:.0f}, {high:.0f}]" if len(per_start) > 1 else ""
+    return f"{np.mean(times):.1f} s, {rate:.0f} %{spread}" if times else f"-, {rate:.0f} %{spread}"
+
+
+def breaks_text(rows: list[dict]) -> str:
+    found = [r for r in rows if r["success"]]
+    if not found:
+        return "-"
+    bad_paths = sum(r["breaking_steps"] > 0 for r in found)
+    return (f"{sum(r['breaking_steps'] for r in found)} of {sum(r['steps'] for r in found)} steps; "
+            f"{bad_paths} of {len(found)} paths")
+
+
+def report(rows: list[dict], sheep: int) -> str:
+    """The tables in Markdown, every run of ``rows`` with ``sheep`` sheep."""
+    rows = [r for r in rows if r["sheep"] == sheep]
+    lines = []
+    for table in ("Table 2", "Table 3"):
+        cells = [c for c in CELLS if c[0] == table and any(r["cell"] == c[1] and r["table"] == table for r in rows)]
+        if not cells:
+            continue
+        lines += ["", f"**{table}**, {sheep} sheep: mean time of the successful runs, success rate [95 % interval "
+                      "over starts]", "",
+                  "| cell | robots | ours (guided) | (a) Algorithm 4 | (b) authors' code's rule | (b): steps "
+                  "breaking Prop. 2 | paper |",
+                  "|---|---:|---|---|---|---|---|"]
+        for _, label, _, _, paper in cells:
+            for n, (paper_time, paper_rate) in zip(TEAM_SIZES, paper):
+                mine = {v: [r for r in rows if r["table"] == table and r["cell"] == label and r["herders"] == n
+                            and r["variant"] == v] for v in VARIANTS}
+                lines.append(f"| {label} | {n} | {cell_text(mine['guided'])} | {cell_text(mine['paper'])} | "
+                             f"{cell_text(mine['authors_code'])} | {breaks_text(mine['authors_code'])} | "
+                             f"{paper_time:.1f} s, {paper_rate} % |")
+    return "\n".join(lines)
+
+
+def parse_args(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--envs", type=pathlib.Path, default=ROOT.parent / "shared" / "envs",
                         help="folder of the benchmark environments (default: ../shared/envs)")
     parser.add_argument("--tables", type=int, nargs="+", default=[2, 3], choices=[2, 3])
     parser.add_argument("--starts", type=int, default=3, help="start formations per cell")
     parser.add_argument("--runs", type=int, default=2, help="guided runs per start")
-    parser.add_argument("--baseline-runs", type=int, default=1, help="Algorithm 4 runs per start")
     parser.add_argument("--baseline-starts", type=int, default=1,
-                        help="starts per cell the baseline runs on (it mostly times out, 30 s a run)")
+                        help="starts per cell the baselines run on, one run each")
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     parser.add_argument("--sheep", type=int, default=1, choices=[1, 2, 3])
     parser.add_argument("--timeout", type=float, default=None,
                         help="wall seconds per run: the limit with --max-nodes 0 (default 30), else a cap far "
                              "above the budget's need (default 600)")
     add_budget_argument(parser, default=200_000, seconds=30.0)
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--full", action="store_true", help="the paper's size: 20 starts x 50 runs")
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args()
+    parser.add_argument("--baseline-nodes", type=int, default=20_000,
+                        help="node budget of baseline (b) (default 20,000; 0: the time limit)")
+    parser.add_argument("--full", action="store_true",
+                        help="the paper's size: 20 starts x 50 runs, the baselines on all 20 starts")
+    parser.add_argument("--seed", type=int, default=0, help="of the start formations")
+    parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/rrt_tables"))
+    add_cluster_arguments(parser, cores_per_mission=1)
+    parser.add_argument("--report", action="store_true", help="run nothing: print the tables of --output")
+    args = parser.parse_args(argv)
     args.timeout = args.timeout or (600.0 if args.max_nodes else 30.0)
     if args.full:
-        args.starts, args.runs, args.baseline_runs, args.baseline_starts = 20, 50, 50, 20
-    if not args.envs.is_dir():
-        sys.exit(f"no benchmark environments in {args.envs} (pass --envs)")
+        args.starts, args.runs, args.baseline_starts = 20, 50, 20
+    return args
 
-    cells = _cells(args, args.envs)
-    tasks = []
-    for c, (_, _, env_file, goal, _) in enumerate(cells):
+
+def runs(args) -> list:
+    """(key, function, arguments) of every run the arguments ask for."""
+    todo = []
+    for c, (table, label, env_name, _, _) in enumerate(CELLS):
+        if int(table.split()[1]) not in args.tables:
+            continue
         for n in TEAM_SIZES:
             for s in range(args.starts):
                 start_seed = args.seed * 1_000_003 + c * 10_007 + n * 101 + s
-                baseline_runs = args.baseline_runs if s < args.baseline_starts else 0
-                for variant, runs in (("guided", args.runs), ("paper", baseline_runs)):
-                    for r in range(runs):
-                        tasks.append((env_file, goal, variant, n, args.sheep, start_seed, r, args.timeout,
-                                      args.max_nodes))
-    print(f"{len(tasks)} planner runs on {args.jobs} processes: per cell {args.starts} starts x "
-          f"{args.runs} guided runs, {min(args.starts, args.baseline_starts)} starts x {args.baseline_runs} "
-          f"baseline runs; {args.sheep} sheep, {budget_text(args)}", flush=True)
+                for variant in args.variants:
+                    count = args.runs if variant == "guided" else (1 if s < args.baseline_starts else 0)
+                    budget = args.baseline_nodes if variant == "authors_code" else args.max_nodes
+                    for r in range(count):
+                        arguments = (c, str(args.envs / env_name), variant, n, args.sheep, s, start_seed, r,
+                                     args.timeout, budget)
+                        todo.append(((table, label, variant, n, args.sheep, s, r), plan_run, arguments))
+    return todo
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    args.output.mkdir(parents=True, exist_ok=True)
+    results = args.output / "runs.json"
+    if args.report:
+        print(report(json.loads(results.read_text()), args.sheep))
+        return 0
+    if not args.envs.is_dir():
+        sys.exit(f"no benchmark environments in {args.envs} (pass --envs)")
+    todo = runs(args)
+    budget = (f"{args.max_nodes} nodes per run" if args.max_nodes else f"{args.timeout:.0f} s per run") + \
+        (f", (b) {args.baseline_nodes} nodes" if args.baseline_nodes else "")
+    print(f"Tables {' and '.join(map(str, args.tables))}: per cell {args.starts} starts x {args.runs} guided runs, "
+          f"baselines on {min(args.starts, args.baseline_starts)} starts; {args.sheep} sheep; {budget}; "
+          f"output in {args.output}", flush=True)
     started = time.perf_counter()
-    outcomes: dict = {}
-    with multiprocessing.Pool(args.jobs) as pool:
-        for k, (task, success, seconds, _reason) in enumerate(pool.imap_unordered(_run, tasks, chunksize=1)):
-            env_file, goal, variant, n = task[:4]
-            outcomes.setdefault((env_file, goal, variant, n), []).append((success, seconds))
-            if (k + 1) % 50 == 0:
-                print(f"  {k + 1}/{len(tasks)} runs, {time.perf_counter() - started:.0f} s", flush=True)
-
-    def cell_text(key):
-        runs = outcomes.get(key, [])
-        if not runs:
-            return "     (none)   "
-        times = [t for ok, t in runs if ok]
-        rate = 100.0 * len(times) / len(runs)
-        return f"{np.mean(times):5.1f} s {rate:4.0f}%" if times else f"  -   {rate:4.0f}%"
-
-    for table in ("Table 2", "Table 3"):
-        rows = [c for c in cells if c[0] == table]
-        if not rows:
-            continue
-        print(f"\n{table}: mean time of successful runs and success rate; per team size: "
-              "ours (guided) / Algorithm 4 baseline / paper")
-        print(f"{'':>11} | " + " | ".join(f"{f'{n} robots':^42}" for n in TEAM_SIZES))
-        for _, label, env_file, goal, paper in rows:
-            parts = [f"{cell_text((env_file, goal, 'guided', n))} / {cell_text((env_file, goal, 'paper', n))}"
-                     f" / {pt:4.1f} s {ps:3d}%" for n, (pt, ps) in zip(TEAM_SIZES, paper)]
-            print(f"{label:>11} | " + " | ".join(parts))
+    rows = run_campaign(todo, results, args, key_of=key_of, describe=describe)
+    wanted = {key for key, _, _ in todo}
+    print(report([r for r in rows if key_of(r) in wanted], args.sheep))
     print(f"\nwall time {time.perf_counter() - started:.0f} s")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
