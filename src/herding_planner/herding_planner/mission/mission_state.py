@@ -116,6 +116,9 @@ class MissionState:
     holds: int = 0
     widenings: int = 0                      # widening moves and holds before this planning attempt
     steps: int = 0                          # herding phases executed (path steps and widening moves)
+    # Path steps found unsafe in full for the measured flock (Proposition 2 with the step
+    # slack): each was then held, taken in part or re-planned from.
+    unsafe_steps: int = 0
     finished: bool = False
     success: bool = False
     team: tuple[int, ...] = ()

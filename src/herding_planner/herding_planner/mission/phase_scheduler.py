@@ -338,6 +338,8 @@ class MissionScheduler:
             self._stage = Stage.ACQUIRE
             self._set(Phase.HOLDING, 0.0, "cage lost: re-acquiring", now)
             return
+        if choice.configuration is None or choice.fraction < 1.0:
+            s.unsafe_steps += 1
         if choice.configuration is None:
             s.holds += 1
             if s.holds > cfg.max_holds:
