@@ -78,9 +78,16 @@ def main() -> int:
 
 def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander", ratio=1.0, seed=0,
                 min_cage_margin=0.12, fail="", time_limit=1500.0, max_nodes=DEFAULT_NODES, planning_log="",
-                start_from="", quiet=False) -> dict:
+                start_from="", quiet=False, planner_seed=None, p_max_rate=0.0) -> dict:
     """One offline mission; its result as plain values (the offline campaign's row). Times in
-    seconds, margins in metres; ``uncaged``: 20 Hz instants with a true sheep outside every cage."""
+    seconds, margins in metres; ``uncaged``: 20 Hz instants with a true sheep outside every cage.
+
+    ``planner_seed`` (default ``seed``) seeds the planning attempts apart from the sheep:
+    missions of one planner seed and start plan the same first path, whatever the sheep do
+    later (the paper's "the same path, repeated"). ``p_max_rate`` > 0 [Hz] samples the
+    paper's P_max of the true flock into ``p_max`` at times ``p_max_t``, and the team's
+    width (``formation_width``) into ``team_width``.
+    """
     if start_from:
         herding_map, herders0, sheep0 = logged_start(start_from)
         herders, sheep = len(herders0), len(sheep0)
@@ -88,7 +95,8 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         herding_map = map_from_spec(map_spec)
         herders0, sheep0 = default_start(herding_map, herders, sheep)
     herder_names, sheep_names = default_names(herders, sheep)
-    params = node_parameters(herder_names, sheep_names, ratio, seed, min_cage_margin, max_nodes)
+    params = node_parameters(herder_names, sheep_names, ratio, seed if planner_seed is None else planner_seed,
+                             min_cage_margin, max_nodes)
     config = params.mission_config()
     world = World(herding_map.workspace,
                   [Body(n, HERDER, *p, max_speed=config.herder_speed) for n, p in zip(herder_names, herders0)]
@@ -99,11 +107,18 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
     fail_herder, fail_time = (int(fail.split(":")[0]), float(fail.split(":")[1])) if fail else (-1, 0)
     log = PlanningLogWriter(planning_log)
     scheduler.start()
-    t, shown, smallest, uncaged = 0.0, 0, math.inf, 0
+    t, shown, smallest, uncaged, tick = 0.0, 0, math.inf, 0, 0
+    sample_every = max(1, round(1.0 / (p_max_rate * DT))) if p_max_rate > 0 else 0
+    p_max, p_max_t, team_width = [], [], []
     started = time.perf_counter()
     while t < time_limit and not scheduler.state.finished:
         positions, flock_now = world.positions(herder_names), world.positions(sheep_names)
         report = scheduler.monitor(positions, flock_now)
+        if sample_every and tick % sample_every == 0:
+            p_max.append(round(float(report.p_max), 5))
+            p_max_t.append(round(t, 2))
+            team_width.append(round(formation_width(positions[scheduler.members(positions)]), 4))
+        tick += 1
         if report.all_caged:
             smallest = min(smallest, report.min_margin)
         else:
@@ -139,8 +154,22 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
     return {"success": bool(s.success), "reason": s.reason or f"time limit of {time_limit:g} s reached",
             "simulated": round(t, 2), "steps": s.steps, "replans": s.replans, "horizon_replans": s.horizon_replans,
             "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started,
-            "flock_start": np.mean(sheep0, axis=0).tolist(),     # the true flock's centre [m]
-            "flock_end": world.positions(sheep_names).mean(axis=0).tolist()}
+            "unsafe_steps": s.unsafe_steps, "flock_start": np.mean(sheep0, axis=0).tolist(),  # true centres [m]
+            "flock_end": world.positions(sheep_names).mean(axis=0).tolist(),
+            **({"p_max": p_max, "p_max_t": p_max_t, "team_width": team_width} if sample_every else {})}
+
+
+def formation_width(points: np.ndarray) -> float:
+    """The smallest width of the points' convex hull [m] (a team deforming through a
+    passage narrows): the least extent over the directions normal to a pair of points,
+    among which lie the hull's edges, where the least width is attained."""
+    if len(points) < 2:
+        return 0.0
+    i, j = np.triu_indices(len(points), 1)
+    along = points[j] - points[i]
+    normals = np.c_[-along[:, 1], along[:, 0]] / np.maximum(np.linalg.norm(along, axis=1), 1e-12)[:, None]
+    extents = points @ normals.T
+    return float((extents.max(axis=0) - extents.min(axis=0)).min())
 
 
 def node_parameters(herder_names, sheep_names, ratio: float, seed: int, min_cage_margin: float,
