@@ -49,6 +49,7 @@ from herding_planner.planning.authors_code_baseline import AuthorsCodePlanner, A
 from herding_planner.planning.maps import load_benchmark_environment
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_planner.planning.statistics_mode import random_start
+from intervals import bootstrap_interval
 from node_budget import UNBOUNDED_NODES, add_budget_argument
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -119,16 +120,6 @@ def describe(row: dict) -> str:
             f"run {row['run']}: {outcome}")
 
 
-def success_interval(per_start: list[list[bool]], draws: int = 2000) -> tuple[float, float]:
-    """95 % bootstrap interval [%] of the success rate, resampling whole starts."""
-    rates = np.array([np.mean(runs) for runs in per_start])
-    if len(rates) < 2:
-        return float(100 * rates.mean()), float(100 * rates.mean())
-    picks = np.random.default_rng(0).integers(0, len(rates), (draws, len(rates)))
-    means = rates[picks].mean(axis=1)
-    return float(100 * np.percentile(means, 2.5)), float(100 * np.percentile(means, 97.5))
-
-
 def cell_text(rows: list[dict]) -> str:
     if not rows:
         return "(not run)"
@@ -137,7 +128,7 @@ def cell_text(rows: list[dict]) -> str:
         per_start.setdefault(r["start"], []).append(r["success"])
     times = [r["seconds"] for r in rows if r["success"]]
     rate = 100.0 * len(times) / len(rows)
-    low, high = success_interval(list(per_start.values()))
+    low, high = (100.0 * x for x in bootstrap_interval([np.mean(runs) for runs in per_start.values()]))
     spread = f" [{low:.0f}, {high:.0f}]" if len(per_start) > 1 else ""
     return f"{np.mean(times):.1f} s, {rate:.0f} %{spread}" if times else f"-, {rate:.0f} %{spread}"
 
@@ -162,7 +153,7 @@ def report(rows: list[dict], sheep: int) -> str:
         lines += ["", f"**{table}**, {sheep} sheep: mean time of the successful runs, success rate [95 % interval "
                       "over starts]", "",
                   "| cell | robots | ours (guided) | (a) Algorithm 4 | (b) authors' code's rule | (b): steps "
-                  "breaking Prop. 2 | paper |",
+                  f"breaking Prop. 2 | {'paper' if sheep == 1 else 'paper (1 sheep)'} |",
                   "|---|---:|---|---|---|---|---|"]
         for _, label, _, _, paper in cells:
             for n, (paper_time, paper_rate) in zip(TEAM_SIZES, paper):
