@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""Reproduce the paper's experiments in one command: every table and figure into a report.
+
+    scripts/run_benchmark.sh reproduce_paper [--quick] [--only tables table1 fig9 fig11 fig12 fig13_14 fig15]
+        [--output output/reproduce_paper] [--report-dir DIR] [--resume] [--workers N | --scheduler ADDRESS]
+
+Runs the studies of paper_studies.py through the Dask engine (campaign_engine.py), each
+into its own results file under ``--output`` (``--resume`` runs only what a file lacks, so
+a stopped reproduction goes on where it stopped), then writes ``README.md`` and the
+figures (PNG) into ``--report-dir``: our numbers beside the paper's, with the command,
+commit, machine, sizes and wall time of each study. Every planner run has a node budget, so
+a seed gives the same numbers on any machine. The full size takes a day or more on two
+cores (Tables 2-3 at the paper's 20 starts x 50 runs dominate); ``--quick`` runs a small
+version of every study in minutes and writes its report under ``--output``, not over the
+full one in docs/results/paper/.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import pathlib
+import platform
+import shlex
+import subprocess
+import sys
+import time
+
+from campaign_engine import add_cluster_arguments, run_campaign
+from paper_studies import STUDIES
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="a small version of every study (minutes)")
+    parser.add_argument("--only", nargs="+", choices=list(STUDIES), default=list(STUDIES), metavar="STUDY",
+                        help=f"run these studies only (default all: {' '.join(STUDIES)})")
+    parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/reproduce_paper"))
+    parser.add_argument("--report-dir", type=pathlib.Path, default=None,
+                        help="where README.md and the figures go (default docs/results/paper, or "
+                             "OUTPUT/quick-report with --quick)")
+    add_cluster_arguments(parser, cores_per_mission=1)
+    args = parser.parse_args(argv)
+    args.output = args.output / ("quick" if args.quick else "full")
+    if args.report_dir is None:
+        args.report_dir = args.output / "quick-report" if args.quick else ROOT / "docs" / "results" / "paper"
+    return args
+
+
+def commit() -> str:
+    def git(*words):
+        return subprocess.run(["git", "-C", str(ROOT), *words], capture_output=True, text=True).stdout.strip()
+    head = git("rev-parse", "--short", "HEAD") or "unknown"
+    return head + (" (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no") else "")
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    try:
+        memory = f", {os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2 ** 30:.0f} GiB"
+    except (ValueError, OSError):
+        memory = ""
+    return f"{os.cpu_count()} cores, {cpu}{memory}, {platform.platform()}, Python {platform.python_version()}"
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    args.output.mkdir(parents=True, exist_ok=True)
+    args.report_dir.mkdir(parents=True, exist_ok=True)
+    command = "scripts/run_benchmark.sh reproduce_paper " + shlex.join(sys.argv[1:] if argv is None else argv)
+    sections, started_all = [], time.perf_counter()
+    for name in args.only:
+        study = STUDIES[name]
+        print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
+        started = time.perf_counter()
+        rows = run_campaign(study.runs(args.quick), args.output / f"{name}.json", args, key_of=study.key_of,
+                            describe=study.describe)
+        wanted = {key for key, _, _ in study.runs(args.quick)}
+        rows = [r for r in rows if study.key_of(r) in wanted]
+        wall = time.perf_counter() - started
+        sections += [f"## {study.title}", "",
+                     f"- **Size:** {study.size(args.quick)}; {len(rows)} of {len(wanted)} runs in the results",
+                     f"- **Wall time of this command for it:** {wall:.0f} s"
+                     + (" (runs already done were taken from the results file)" if args.resume else ""),
+                     "", study.section(rows, args.report_dir), ""]
+    header = ["# The paper's experiments, reproduced" + (" (quick version)" if args.quick else ""), "",
+              "Song et al., \"Herding by caging\", Autonomous Robots: our numbers beside the paper's. Each section "
+              "says what was run; benchmarks/paper_studies.py says how.", "",
+              f"- **Command:** `{command}`",
+              f"- **Commit:** {commit()}",
+              f"- **Date:** {datetime.date.today().isoformat()}",
+              f"- **Machine:** {machine()}",
+              f"- **Wall time:** {time.perf_counter() - started_all:.0f} s", ""]
+    report = args.report_dir / "README.md"
+    report.write_text("\n".join(header + sections))
+    print(f"\nreport: {report}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
