@@ -8,16 +8,18 @@ Runs the studies of paper_studies.py through the Dask engine (campaign_engine.py
 into its own results file under ``--output`` (``--resume`` runs only what a file lacks, so
 a stopped reproduction goes on where it stopped), then writes ``README.md`` and the
 figures (PNG) into ``--report-dir``: our numbers beside the paper's, with the command,
-commit, machine, sizes and wall time of each study. Every planner run has a node budget, so
-a seed gives the same numbers on any machine. The full size takes a day or more on two
-cores (Tables 2-3 at the paper's 20 starts x 50 runs dominate); ``--quick`` runs a small
-version of every study in minutes and writes its report under ``--output``, not over the
-full one in docs/results/paper/.
+commit, machine, sizes and wall time of each study. The report holds every study with
+results, whether this command or an earlier one ran it (``--only`` adds studies to it).
+Every planner run has a node budget, so a seed gives the same numbers on any machine. The
+full size takes a day or more on two cores (Tables 2-3 at the paper's 20 starts x 50 runs
+dominate); ``--quick`` runs a small version of every study in minutes and writes its
+report under ``--output``, not over the full one in docs/results/paper/.
 """
 from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import os
 import pathlib
 import platform
@@ -69,36 +71,55 @@ def machine() -> str:
     return f"{os.cpu_count()} cores, {cpu}{memory}, {platform.platform()}, Python {platform.python_version()}"
 
 
+def run_study(name: str, args, command: str) -> None:
+    """Run one study's missing runs and note how, beside its results."""
+    study = STUDIES[name]
+    print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
+    started = time.perf_counter()
+    run_campaign(study.runs(args.quick), args.output / f"{name}.json", args, key_of=study.key_of,
+                 describe=study.describe)
+    note = {"command": command, "commit": commit(), "date": datetime.date.today().isoformat(), "machine": machine(),
+            "wall": round(time.perf_counter() - started), "resumed": bool(args.resume)}
+    (args.output / f"{name}.run.json").write_text(json.dumps(note, indent=1) + "\n")
+
+
+def section(name: str, args) -> list[str]:
+    """A study's section of the report, from its results and the note of its last run."""
+    study = STUDIES[name]
+    wanted = {key for key, _, _ in study.runs(args.quick)}
+    rows = [r for r in json.loads((args.output / f"{name}.json").read_text()) if study.key_of(r) in wanted]
+    note = json.loads((args.output / f"{name}.run.json").read_text())
+    return [f"## {study.title}", "",
+            f"- **Size:** {study.size(args.quick)}; {len(rows)} of {len(wanted)} runs in the results",
+            f"- **Command:** `{note['command']}`",
+            f"- **Commit:** {note['commit']}; **date:** {note['date']}",
+            f"- **Machine:** {note['machine']}",
+            f"- **Wall time:** {note['wall']} s" + (" (its last run, which went on from earlier runs' results)"
+                                                     if note["resumed"] else ""),
+            "", study.section(rows, args.report_dir), ""]
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
     args.report_dir.mkdir(parents=True, exist_ok=True)
     command = "scripts/run_benchmark.sh reproduce_paper " + shlex.join(sys.argv[1:] if argv is None else argv)
-    sections, started_all = [], time.perf_counter()
     for name in args.only:
-        study = STUDIES[name]
-        print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
-        started = time.perf_counter()
-        rows = run_campaign(study.runs(args.quick), args.output / f"{name}.json", args, key_of=study.key_of,
-                            describe=study.describe)
-        wanted = {key for key, _, _ in study.runs(args.quick)}
-        rows = [r for r in rows if study.key_of(r) in wanted]
-        wall = time.perf_counter() - started
-        sections += [f"## {study.title}", "",
-                     f"- **Size:** {study.size(args.quick)}; {len(rows)} of {len(wanted)} runs in the results",
-                     f"- **Wall time of this command for it:** {wall:.0f} s"
-                     + (" (runs already done were taken from the results file)" if args.resume else ""),
-                     "", study.section(rows, args.report_dir), ""]
-    header = ["# The paper's experiments, reproduced" + (" (quick version)" if args.quick else ""), "",
-              "Song et al., \"Herding by caging\", Autonomous Robots: our numbers beside the paper's. Each section "
-              "says what was run; benchmarks/paper_studies.py says how.", "",
-              f"- **Command:** `{command}`",
-              f"- **Commit:** {commit()}",
-              f"- **Date:** {datetime.date.today().isoformat()}",
-              f"- **Machine:** {machine()}",
-              f"- **Wall time:** {time.perf_counter() - started_all:.0f} s", ""]
+        run_study(name, args, command)
+    # Every study with results, run by this command or an earlier one: one report.
+    done = [name for name in STUDIES if (args.output / f"{name}.run.json").exists()]
+    lines = ["# The paper's experiments, reproduced" + (" (quick version)" if args.quick else ""), "",
+             "Song et al., \"Herding by caging\", Autonomous Robots: our numbers beside the paper's, one section "
+             "per study with the command, commit and machine that produced it; benchmarks/paper_studies.py says "
+             "what each study runs. Regenerate with `scripts/run_benchmark.sh reproduce_paper"
+             + (" --quick" if args.quick else "") + " --resume`.", ""]
+    missing = [STUDIES[name].title for name in STUDIES if name not in done]
+    if missing:
+        lines += ["Not run yet: " + "; ".join(missing) + ".", ""]
+    for name in done:
+        lines += section(name, args)
     report = args.report_dir / "README.md"
-    report.write_text("\n".join(header + sections))
+    report.write_text("\n".join(lines))
     print(f"\nreport: {report}")
     return 0
 

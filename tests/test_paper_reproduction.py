@@ -21,6 +21,7 @@ def test_the_deformation_study_runs_a_real_mission_writes_its_report_and_resumes
     report = (tmp_path / "quick" / "quick-report" / "README.md").read_text()
     assert "## Figs. 13-14" in report and "(quick version)" in report
     assert "- **Commit:** " in report and "- **Machine:** " in report and "--only fig13_14" in report
+    assert "Not run yet: Tables 2 and 3" in report
     rows = json.loads((tmp_path / "quick" / "fig13_14.json").read_text())
     assert len(rows) == 1 and rows[0]["success"] and rows[0]["uncaged"] == 0
     # 5 Hz samples of P_max and of the team's width over the whole mission.
