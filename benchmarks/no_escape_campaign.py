@@ -67,10 +67,12 @@ def parse_args():
 
 
 def demo_command(args, herding_map, sheep, mode, ratio, seed, out) -> list[str]:
+    planner_seed = getattr(args, "planner_seed", None)
     return ["herding_demo", "--map", herding_map, "--herders", str(args.herders), "--sheep", str(sheep),
             "--modes", mode, "--ratio", f"{ratio:g}", "--seed", str(seed),
             "--time-limit", f"{args.time_limit * (1.0 + ratio) / 2.0:g}",
-            "--quiet", "--output", str(out)] + (["--fail-herder", args.fail_herder] if args.fail_herder else [])
+            "--quiet", "--output", str(out)] + (["--fail-herder", args.fail_herder] if args.fail_herder else []) \
+        + (["--planner-seed", str(planner_seed)] if planner_seed is not None else [])
 
 
 def cell_of(row) -> tuple | None:
@@ -102,7 +104,8 @@ def run_one(options: dict, executable: str, herding_map, sheep, mode, ratio, see
     row.update(success=bool(summary["success"]), escapes=check.escapes, judged_on=check.judged_on,
                replans=summary.get("replans"), steps=summary.get("steps"), caged=check.caged_from is not None,
                reason=summary.get("reason", ""), simulated=summary.get("simulated_time"),
-               p_max=[c["p_max"] for c in log.cages if c.get("p_max") is not None])
+               p_max=[c["p_max"] for c in log.cages if c.get("p_max") is not None],
+               p_max_t=[c["t"] for c in log.cages if c.get("p_max") is not None])
     return row
 
 

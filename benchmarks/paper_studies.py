@@ -36,6 +36,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import no_escape_campaign  # noqa: E402
 import rrt_tables  # noqa: E402
 from campaign_engine import guarded_row, outcome_text  # noqa: E402
 from intervals import bootstrap_interval  # noqa: E402
@@ -55,11 +56,12 @@ RATIOS = (1.0, 2.0, 4.0, 8.0)
 class Study:
     name: str
     title: str
-    runs: Callable[[bool], list]                              # quick -> [(key, function, arguments)]
+    runs: Callable[[bool, pathlib.Path], list]                # quick, output -> [(key, function, arguments)]
     section: Callable[[list[dict], pathlib.Path], str]        # rows, figure folder -> Markdown
     key_of: Callable[[dict], Hashable | None]
     describe: Callable[[dict], str]
     size: Callable[[bool], str]                               # quick -> what is run, in words
+    cores_per_run: int = 1                                    # a closed-loop mission needs two
 
 
 # ---------------------------------------------------------------------------------- missions
@@ -72,6 +74,21 @@ def mission(study: str, herding_map: str, herders: int, sheep: int, mode: str, r
     return guarded_row(row, run_mission, map_spec=herding_map, herders=herders, sheep=sheep, mode=mode, ratio=ratio,
                        seed=seed, planner_seed=0, fail=fail, time_limit=TIME_LIMIT * (1.0 + ratio) / 2.0,
                        max_nodes=OFFLINE_NODES, p_max_rate=P_MAX_RATE, quiet=True)
+
+
+def closed_loop_mission(study: str, herding_map: str, herders: int, sheep: int, mode: str, ratio: float, seed: int,
+                        fail: str, output: str) -> dict:
+    """One closed-loop mission (the demo: every node over DDS, in a Dask worker) as a row
+    like an offline mission's; escapes judged on the log's ground truth (mission_check.py).
+    The demo's summary does not count unsafe steps: ``unsafe_steps`` is None."""
+    from ament_index_python.packages import get_package_prefix
+
+    executable = str(pathlib.Path(get_package_prefix("herding_bringup"), "lib", "herding_bringup", "herding_demo"))
+    fail_herder = f"herder_{fail}" if fail else ""
+    options = {"herders": herders, "time_limit": TIME_LIMIT, "output": pathlib.Path(output) / study,
+               "fail_herder": fail_herder, "planner_seed": 0}
+    row = no_escape_campaign.run_one(options, executable, herding_map, sheep, mode, ratio, seed)
+    return dict(row, study=study, herders=herders, fail=fail, uncaged=row["escapes"] or 0, unsafe_steps=None)
 
 
 def mission_key(row: dict):
@@ -87,13 +104,20 @@ def mission_text(row: dict) -> str:
             f"t_R/t_H {row['ratio']:g}{fail}, seed {row['seed']}: {outcome_text(row)}")
 
 
-def missions(study: str, cells, seeds) -> list:
-    """(key, function, arguments) per cell (map, herders, sheep, mode, ratio, fail) and seed."""
+def missions(study: str, cells, seeds, output: pathlib.Path | None = None) -> list:
+    """(key, function, arguments) per cell (map, herders, sheep, mode, ratio, fail) and seed:
+    offline missions, or with an ``output`` folder for their logs closed-loop ones."""
     out = []
     for seed, (herding_map, herders, sheep, mode, ratio, fail) in itertools.product(seeds, cells):
         arguments = (study, herding_map, herders, sheep, mode, float(ratio), seed, fail)
-        out.append(((study, herding_map, herders, sheep, mode, float(ratio), seed, fail), mission, arguments))
+        run, extra = (mission, ()) if output is None else (closed_loop_mission, (str(output),))
+        out.append(((study, herding_map, herders, sheep, mode, float(ratio), seed, fail), run, arguments + extra))
     return out
+
+
+def unsafe_text(group: list[dict]) -> str:
+    counts = [r["unsafe_steps"] for r in group]
+    return "-" if None in counts else str(sum(counts))
 
 
 def mean_text(values) -> str:
@@ -119,13 +143,28 @@ def done_text(group: list[dict]) -> str:
 FIG9_MAPS = ("lab_small", "lab_empty", "lab_clutter")
 
 
-def fig9_runs(quick: bool) -> list:
+def fig9_runs(quick: bool, output: pathlib.Path) -> list:
     ratios = (1.0, 8.0) if quick else RATIOS
     cells = [(m, 4, 1, mode, r, "") for m in FIG9_MAPS for mode in MODES for r in ratios]
     return missions("fig9", cells, range(2) if quick else range(20))
 
 
+def fig9_closed_loop_runs(quick: bool, output: pathlib.Path) -> list:
+    if quick:
+        return missions("fig9_closed_loop", [("lab_small", 4, 1, "wander", 1.0, "")], range(1), output)
+    cells = [(m, 4, 1, mode, r, "") for m in FIG9_MAPS for mode in MODES for r in RATIOS]
+    return missions("fig9_closed_loop", cells, range(5), output)
+
+
 def fig9_section(rows: list[dict], figures: pathlib.Path) -> str:
+    return _fig9(rows, figures, "fig9_p_max_by_mode_and_ratio", "offline missions")
+
+
+def fig9_closed_loop_section(rows: list[dict], figures: pathlib.Path) -> str:
+    return _fig9(rows, figures, "fig9_closed_loop_p_max_by_mode_and_ratio", "closed-loop missions")
+
+
+def _fig9(rows: list[dict], figures: pathlib.Path, name: str, what: str) -> str:
     rows = ran(rows)
     lines = ["| map | t_R/t_H | mode | missions done | P_max: mean of the missions' means [95 %] | "
              "P_max 5-95 % of samples | unsafe steps | re-plans |", "|---|---:|---|---|---|---|---:|---:|"]
@@ -142,22 +181,24 @@ def fig9_section(rows: list[dict], figures: pathlib.Path) -> str:
                 stats[mode] = (np.mean([np.mean(r["p_max"]) for r in group]), high - low)
                 lines.append(f"| {herding_map} | {ratio:g} | {mode} | {done_text(group)} | "
                              f"{mean_text([np.mean(r['p_max']) for r in group])} | {low:.3f}-{high:.3f} | "
-                             f"{sum(r['unsafe_steps'] for r in group)} | {sum(r['replans'] for r in group)} |")
+                             f"{unsafe_text(group)} | {sum(r['replans'] for r in group)} |")
             if "escape" in stats and "wander" in stats:
                 compared += 1
                 higher += stats["escape"][0] > stats["wander"][0]
                 wider += stats["escape"][1] > stats["wander"][1]
-    _fig9_plot(rows, figures / "fig9_p_max_by_mode_and_ratio.png")
+    _fig9_plot(rows, figures / f"{name}.png", what)
     finding = (f"The paper's finding, escape's mean P_max above wander's at every t_R/t_H, holds in {higher} of "
                f"{compared} (map, t_R/t_H) cells here; escape's range of P_max (5-95 %) is the wider in {wider} of "
-               f"{compared}. The two escape models differ: the paper's sheep heads for the closest edge of its "
+               f"{compared}." if compared else "No cell here ran both escape and wander: the paper's finding "
+               "(escape's mean P_max above wander's) cannot be judged.")
+    finding += (" The two escape models differ: the paper's sheep heads for the closest edge of its "
                "cage, ours for the midpoint of the longest edge of its caging chain (sheep_behaviours.py), the "
                "cage's weakest point and the point of that edge farthest from its two herders, where their "
                "potential is lowest; a sheep heading there need not feel more of it than a wandering one.")
-    return "\n".join([finding, "", *lines, "", "![Fig. 9](fig9_p_max_by_mode_and_ratio.png)"])
+    return "\n".join([finding, "", *lines, "", f"![Fig. 9]({name}.png)"])
 
 
-def _fig9_plot(rows, path: pathlib.Path) -> None:
+def _fig9_plot(rows, path: pathlib.Path, what: str) -> None:
     ratios = sorted({r["ratio"] for r in rows})
     fig, axes = plt.subplots(1, len(FIG9_MAPS), figsize=(5 * len(FIG9_MAPS), 4), sharey=True, squeeze=False)
     for axis, herding_map in zip(axes[0], FIG9_MAPS):
@@ -174,7 +215,7 @@ def _fig9_plot(rows, path: pathlib.Path) -> None:
         axis.set_title(herding_map)
     axes[0][0].set_ylabel("P_max (5 Hz samples, all seeds)")
     axes[0][0].legend()
-    fig.suptitle("P_max by sheep mode and t_R/t_H: 4 herders, 1 sheep, one path per map (paper Fig. 9)")
+    fig.suptitle(f"P_max by sheep mode and t_R/t_H: 4 herders, 1 sheep, one path per map, {what} (paper Fig. 9)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -182,12 +223,12 @@ def _fig9_plot(rows, path: pathlib.Path) -> None:
 
 # ---------------------------------------------------------------------------------- Figs. 11, 12
 
-def fig11_runs(quick: bool) -> list:
+def fig11_runs(quick: bool, output: pathlib.Path) -> list:
     return missions("fig11", [("lab_corridor", 6, m, "wander", 4.0, "") for m in (1, 2, 3)],
                     range(2) if quick else range(10))
 
 
-def fig12_runs(quick: bool) -> list:
+def fig12_runs(quick: bool, output: pathlib.Path) -> list:
     return missions("fig12", [("lab_empty", n, 1, "wander", 4.0, "") for n in (4, 5, 6, 7, 8)],
                     range(2) if quick else range(10))
 
@@ -203,7 +244,7 @@ def _team_section(rows, figures: pathlib.Path, by: str, label: str, claim: str, 
         samples = np.concatenate([r["p_max"] for r in group])
         means.append(np.mean([np.mean(r["p_max"]) for r in group]))
         lines.append(f"| {v} | {done_text(group)} | {mean_text([np.mean(r['p_max']) for r in group])} | "
-                     f"{np.median(samples):.3f} | {samples.max():.3f} | {sum(r['unsafe_steps'] for r in group)} |")
+                     f"{np.median(samples):.3f} | {samples.max():.3f} | {unsafe_text(group)} |")
     rising = all(b > a for a, b in zip(means, means[1:]))
     fig, (trace, box) = plt.subplots(1, 2, figsize=(11, 4))
     for v in values:
@@ -240,7 +281,7 @@ def fig12_section(rows, figures):
 DEFORMED = 0.9      # the team counts as deformed below this share of its starting width
 
 
-def fig13_runs(quick: bool) -> list:
+def fig13_runs(quick: bool, output: pathlib.Path) -> list:
     return missions("fig13_14", [("lab_narrow_passage", 4, 1, "wander", 4.0, "")], range(1) if quick else range(5))
 
 
@@ -283,12 +324,26 @@ FIG15_CASES = (("lab_narrow_passage", 7, 2, "3:60"), ("lab_small", 5, 1, "2:15")
 SPIKE_WINDOW = 10.0      # [s] after the failure
 
 
-def fig15_runs(quick: bool) -> list:
+def fig15_runs(quick: bool, output: pathlib.Path) -> list:
     return missions("fig15", [(m, n, s, "wander", 1.0, fail) for m, n, s, fail in FIG15_CASES],
                     range(1) if quick else range(5))
 
 
+def fig15_closed_loop_runs(quick: bool, output: pathlib.Path) -> list:
+    cases = FIG15_CASES[1:] if quick else FIG15_CASES
+    return missions("fig15_closed_loop", [(m, n, s, "wander", 1.0, fail) for m, n, s, fail in cases],
+                    range(1) if quick else range(5), output)
+
+
 def fig15_section(rows, figures: pathlib.Path) -> str:
+    return _fig15(rows, figures, "fig15_p_max_and_failure")
+
+
+def fig15_closed_loop_section(rows, figures: pathlib.Path) -> str:
+    return _fig15(rows, figures, "fig15_closed_loop_p_max_and_failure")
+
+
+def _fig15(rows, figures: pathlib.Path, name: str) -> str:
     rows = sorted(ran(rows), key=lambda r: (r["herders"], r["seed"]))
     lines = ["| case | seed | done | P_max mean before the failure | largest in the 10 s after it | mean after "
              "those 10 s |", "|---|---:|---|---:|---:|---:|"]
@@ -310,11 +365,11 @@ def fig15_section(rows, figures: pathlib.Path) -> str:
             axis.set_xlabel("simulated time [s]")
     axes[0][0].set_ylabel("P_max")
     fig.tight_layout()
-    fig.savefig(figures / "fig15_p_max_and_failure.png", dpi=110)
+    fig.savefig(figures / f"{name}.png", dpi=110)
     plt.close(fig)
     return "\n".join(["The dashed line marks the failure. The paper: P_max similar before and after the "
                       "re-formation, with a short rise while the team is one herder short.", "", *lines, "",
-                      "![Fig. 15](fig15_p_max_and_failure.png)"])
+                      f"![Fig. 15]({name}.png)"])
 
 
 # ---------------------------------------------------------------------------------- Table 1
@@ -333,7 +388,7 @@ def table1_chunk(ratio: float, sheep: int, chunk: int, placements: int) -> dict:
     return {"study": "table1", "ratio": ratio, "sheep": sheep, "chunk": chunk, "sizes": sizes, "error": ""}
 
 
-def table1_runs(quick: bool) -> list:
+def table1_runs(quick: bool, output: pathlib.Path) -> list:
     placements = 20 if quick else 1000
     out = []
     for ratio, sheep in itertools.product(TABLE1_PAPER, (1, 2, 3)):
@@ -395,7 +450,7 @@ def _tables_args(quick: bool, sheep: int):
     return rrt_tables.parse_args(size + ["--sheep", str(sheep)])
 
 
-def tables_runs(quick: bool) -> list:
+def tables_runs(quick: bool, output: pathlib.Path) -> list:
     return [run for sheep in (1, 2, 3) for run in rrt_tables.runs(_tables_args(quick, sheep))]
 
 
@@ -411,12 +466,15 @@ def tables_size(quick: bool) -> str:
             "starts x 1 run ((a) 200,000 nodes, (b) 20,000); Table 2 with 2 and 3 sheep: 20 starts x 10 guided runs")
 
 
-def _missions_size(runs: Callable[[bool], list]) -> Callable[[bool], str]:
+def _missions_size(runs: Callable[[bool, pathlib.Path], list]) -> Callable[[bool], str]:
     def size(quick: bool) -> str:
-        todo = runs(quick)
+        todo = runs(quick, pathlib.Path("."))
         seeds = sorted({arguments[6] for _, _, arguments in todo})
-        return (f"{len(todo)} offline missions, sheep seeds {seeds[0]}-{seeds[-1]}, planner seed 0, "
-                f"{OFFLINE_NODES:,} nodes per planning attempt")
+        if todo and todo[0][1] is closed_loop_mission:
+            kind = "closed-loop missions (the demo over DDS, the simulation's 100,000 nodes per attempt)"
+        else:
+            kind = f"offline missions, {OFFLINE_NODES:,} nodes per planning attempt"
+        return f"{len(todo)} {kind}, sheep seeds {seeds[0]}-{seeds[-1]}, planner seed 0"
     return size
 
 
@@ -436,4 +494,8 @@ STUDIES = {s.name: s for s in [
           mission_key, mission_text, _missions_size(fig13_runs)),
     Study("fig15", "Fig. 15: P_max before and after a herder fails", fig15_runs, fig15_section, mission_key,
           mission_text, _missions_size(fig15_runs)),
+    Study("fig9_closed_loop", "Fig. 9 in the closed loop", fig9_closed_loop_runs, fig9_closed_loop_section,
+          mission_key, mission_text, _missions_size(fig9_closed_loop_runs), cores_per_run=2),
+    Study("fig15_closed_loop", "Fig. 15 in the closed loop", fig15_closed_loop_runs, fig15_closed_loop_section,
+          mission_key, mission_text, _missions_size(fig15_closed_loop_runs), cores_per_run=2),
 ]}

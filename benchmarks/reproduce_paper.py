@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
 """Reproduce the paper's experiments in one command: every table and figure into a report.
 
-    scripts/run_benchmark.sh reproduce_paper [--quick] [--only tables table1 fig9 fig11 fig12 fig13_14 fig15]
-        [--output output/reproduce_paper] [--report-dir DIR] [--resume] [--workers N | --scheduler ADDRESS]
+    scripts/run_benchmark.sh reproduce_paper [--quick] [--only STUDY ...] [--output output/reproduce_paper]
+        [--report-dir DIR] [--resume] [--workers N | --scheduler ADDRESS]
+
+Studies (paper_studies.py): tables, table1, fig9, fig11, fig12, fig13_14, fig15, and in
+the closed loop fig9_closed_loop and fig15_closed_loop (the demo over DDS, one mission per
+two cores: 180 and 10 missions at full size, most of a day here; one each with --quick).
 
 Runs the studies of paper_studies.py through the Dask engine (campaign_engine.py), each
 into its own results file under ``--output`` (``--resume`` runs only what a file lacks, so
@@ -76,8 +80,14 @@ def run_study(name: str, args, command: str) -> None:
     study = STUDIES[name]
     print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
     started = time.perf_counter()
-    run_campaign(study.runs(args.quick), args.output / f"{name}.json", args, key_of=study.key_of,
-                 describe=study.describe)
+    # A closed-loop mission needs the CPU of the machine it stands in for: fewer at once.
+    workers = args.workers
+    args.workers = max(1, workers // study.cores_per_run)
+    try:
+        run_campaign(study.runs(args.quick, args.output), args.output / f"{name}.json", args, key_of=study.key_of,
+                     describe=study.describe)
+    finally:
+        args.workers = workers
     note = {"command": command, "commit": commit(), "date": datetime.date.today().isoformat(), "machine": machine(),
             "wall": round(time.perf_counter() - started), "resumed": bool(args.resume)}
     (args.output / f"{name}.run.json").write_text(json.dumps(note, indent=1) + "\n")
@@ -86,7 +96,7 @@ def run_study(name: str, args, command: str) -> None:
 def section(name: str, args) -> list[str]:
     """A study's section of the report, from its results and the note of its last run."""
     study = STUDIES[name]
-    wanted = {key for key, _, _ in study.runs(args.quick)}
+    wanted = {key for key, _, _ in study.runs(args.quick, args.output)}
     rows = [r for r in json.loads((args.output / f"{name}.json").read_text()) if study.key_of(r) in wanted]
     note = json.loads((args.output / f"{name}.run.json").read_text())
     return [f"## {study.title}", "",

@@ -79,6 +79,13 @@ def test_a_campaign_with_a_herder_failure_asks_every_demo_for_it():
     command = campaign.demo_command(args, "lab_narrow_passage", 2, "wander", 1.0, 0, "out")
     assert command[command.index("--fail-herder") + 1] == "herder_3:60"
     assert command[command.index("--herders") + 1] == "7"
+    assert "--planner-seed" not in command
+
+
+def test_a_campaign_may_plan_every_mission_with_one_planner_seed():
+    args = types.SimpleNamespace(herders=4, time_limit=900.0, fail_herder="", planner_seed=0)
+    command = campaign.demo_command(args, "lab_small", 1, "escape", 2.0, 3, "out")
+    assert command[command.index("--planner-seed") + 1] == "0" and command[command.index("--seed") + 1] == "3"
 
 
 def test_the_offline_campaign_runs_on_a_local_cluster_and_resumes_where_it_stopped(tmp_path, capsys):

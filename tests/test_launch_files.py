@@ -112,3 +112,12 @@ def test_the_launch_files_are_installed():
     for path in LAUNCH_FILES:
         package = path.parts[-3]
         assert pathlib.Path(get_package_share_directory(package), "launch", path.name).is_file()
+
+
+def test_a_planner_seed_of_its_own_seeds_the_planner_and_leaves_the_sheep_theirs():
+    nodes = {n.name: n.overrides for n in simulation_nodes(mission_demo.parse_args(["--seed", "4",
+                                                                                         "--planner-seed", "0"]))}
+    assert nodes["planner"]["seed"] == 0
+    assert nodes["sheep"]["seed"] == 4 and nodes["simulated_world"]["seed"] == 4
+    default = {n.name: n.overrides for n in simulation_nodes(mission_demo.parse_args(["--seed", "4"]))}
+    assert default["planner"]["seed"] == 4

@@ -58,6 +58,9 @@ def parse_args(argv=None):
                         help="sheep herding mode(s), comma separated: wander, escape, away_from_goal, module:Class")
     parser.add_argument("--ratio", type=float, default=1.0, help="t_R / t_H")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--planner-seed", type=int, default=None,
+                        help="seed of the planner alone (default --seed): runs of one planner seed plan the same "
+                             "first path, whatever the sheep do")
     parser.add_argument("--sheep-spacing", type=float, default=0.3,
                         help="how far apart the sheep keep [m] (the planner's prediction uses the same)")
     parser.add_argument("--real-time-factor", type=float, default=2.0, help="simulated seconds per wall second")

@@ -102,5 +102,6 @@ def simulation_nodes(args, local_bridges: bool = True) -> list[NodeLaunch]:
                   for name in herder_names]
     nodes.append(NodeLaunch("planner", "herding_planner", "planner", "herding_planner",
                             overrides=dict(common, autostart=False, repulsion_ratio=float(args.ratio),
-                                           seed=int(args.seed), sheep_spacing=float(args.sheep_spacing))))
+                                           seed=int(args.seed if args.planner_seed is None else args.planner_seed),
+                                           sheep_spacing=float(args.sheep_spacing))))
     return nodes
