@@ -79,18 +79,24 @@ def run_study(name: str, args, command: str) -> None:
     """Run one study's missing runs and note how, beside its results."""
     study = STUDIES[name]
     print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
+    results, note_file = args.output / f"{name}.json", args.output / f"{name}.run.json"
+    if args.resume and results.exists() and note_file.exists():
+        held = {study.key_of(r) for r in json.loads(results.read_text())}
+        if all(key in held for key, _, _ in study.runs(args.quick, args.output)):
+            print("every run is in the results already; its last run's note stands", flush=True)
+            return
     started = time.perf_counter()
     # A closed-loop mission needs the CPU of the machine it stands in for: fewer at once.
     workers = args.workers
     args.workers = max(1, workers // study.cores_per_run)
     try:
-        run_campaign(study.runs(args.quick, args.output), args.output / f"{name}.json", args, key_of=study.key_of,
+        run_campaign(study.runs(args.quick, args.output), results, args, key_of=study.key_of,
                      describe=study.describe)
     finally:
         args.workers = workers
     note = {"command": command, "commit": commit(), "date": datetime.date.today().isoformat(), "machine": machine(),
             "wall": round(time.perf_counter() - started), "resumed": bool(args.resume)}
-    (args.output / f"{name}.run.json").write_text(json.dumps(note, indent=1) + "\n")
+    note_file.write_text(json.dumps(note, indent=1) + "\n")
 
 
 def section(name: str, args) -> list[str]:

@@ -28,10 +28,18 @@ def test_the_deformation_study_runs_a_real_mission_writes_its_report_and_resumes
     assert len(rows[0]["p_max"]) == len(rows[0]["team_width"]) >= 5 * rows[0]["simulated"] - 1
     assert min(rows[0]["team_width"]) < 0.9 * rows[0]["team_width"][0]      # it deformed for the passage
     assert (tmp_path / "quick" / "quick-report" / "fig14_p_max_during_deformation.png").stat().st_size > 0
+    note = json.loads((tmp_path / "quick" / "fig13_14.run.json").read_text())
     capsys.readouterr()
+    # Resumed with nothing left to run: the report is written again, the run's note stands.
     assert reproduce_paper.main(argv + ["--resume"]) == 0
-    assert "1 missions (1 already done)" in capsys.readouterr().out
+    assert "every run is in the results already" in capsys.readouterr().out
     assert json.loads((tmp_path / "quick" / "fig13_14.json").read_text()) == rows
+    assert json.loads((tmp_path / "quick" / "fig13_14.run.json").read_text()) == note
+    # A lost row is run again on resume, and only that one.
+    (tmp_path / "quick" / "fig13_14.json").write_text("[]")
+    assert reproduce_paper.main(argv + ["--resume"]) == 0
+    assert "1 missions (0 already done)" in capsys.readouterr().out
+    assert json.loads((tmp_path / "quick" / "fig13_14.json").read_text())[0]["steps"] == rows[0]["steps"]
 
 
 def _row(herding_map, mode, ratio, seed, p_max):
