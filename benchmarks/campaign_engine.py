@@ -7,9 +7,10 @@ plain values); the engine runs them on a Dask cluster -- a local one by default,
 ``--scheduler ADDRESS`` (``dask scheduler`` on one machine, ``dask worker ADDRESS`` on each
 of the others, every one with this workspace at the same path and its environment:
 ``. scripts/env.sh`` and ``PYTHONPATH`` including ``benchmarks/``). Rows are gathered as
-missions finish and written to the results file after each one; a campaign started again
-with ``--resume`` keeps the rows it holds and runs only the other missions. Ctrl-C stops it
-(the running missions are cancelled; what finished is kept).
+missions finish and written to the results file every few seconds and when the campaign
+ends or stops; a campaign started again with ``--resume`` keeps the rows it holds and runs
+only the other missions. Ctrl-C stops it (the running missions are cancelled; what
+finished is kept).
 
 How many missions at once: a closed-loop ROS mission needs the CPU of the machine it
 stands in for (the planner alone takes most of a core), so one per two cores; an offline
@@ -25,6 +26,8 @@ import pathlib
 import sys
 import time
 from collections.abc import Callable, Hashable
+
+WRITE_INTERVAL = 10.0      # [s] between rewrites of a campaign's results file
 
 
 def add_cluster_arguments(parser: argparse.ArgumentParser, cores_per_mission: int) -> None:
@@ -75,22 +78,34 @@ def run_campaign(missions: list[tuple[Hashable, Callable, tuple]], results: path
     started = time.monotonic()
     futures = [client.submit(function, *arguments, key=f"mission-{k}", pure=False)
                for k, (key, function, arguments) in enumerate(todo)]
-    finished = 0
+    finished, written = 0, time.monotonic()
     try:
         for future in as_completed(futures):
             row = future.result()
             rows.append(row)
             finished += 1
-            results.write_text(json.dumps(rows, indent=1) + "\n")
+            # Rewriting the whole file after every row grows with the square of the rows
+            # (studies keep P_max traces): at most every few seconds, and at the end.
+            if time.monotonic() - written >= WRITE_INTERVAL:
+                _write(results, rows)
+                written = time.monotonic()
             print(f"[{finished}/{len(todo)}, {time.monotonic() - started:.0f} s] {describe(row)}", flush=True)
     except KeyboardInterrupt:
         print(f"stopped after {finished} of {len(todo)} missions; --resume goes on from here", flush=True)
         client.cancel(futures)
     finally:
+        _write(results, rows)
         client.close()
         if cluster is not None:
             cluster.close()
     return rows
+
+
+def _write(results: pathlib.Path, rows: list[dict]) -> None:
+    """The rows, written whole through a temporary file: a stop mid-write keeps the last file."""
+    part = results.with_name(results.name + ".part")
+    part.write_text(json.dumps(rows, indent=1) + "\n")
+    part.replace(results)
 
 
 def guarded_row(row: dict, run: Callable[..., dict], **arguments) -> dict:

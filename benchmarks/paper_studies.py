@@ -206,7 +206,8 @@ def _fig9_plot(rows, path: pathlib.Path, what: str) -> None:
             data = [np.concatenate([r["p_max"] for r in rows if r["map"] == herding_map and r["mode"] == mode
                                     and r["ratio"] == ratio] or [np.zeros(0)]) for ratio in ratios]
             positions = np.arange(len(ratios)) * (len(MODES) + 1) + k
-            boxes = axis.boxplot(data, positions=positions, widths=0.8, patch_artist=True, flierprops={"ms": 2})
+            boxes = axis.boxplot(data, positions=positions, widths=0.8, patch_artist=True, flierprops={"ms": 2},
+                                 medianprops={"color": "k"})
             for box in boxes["boxes"]:
                 box.set_facecolor(f"C{k}")
             axis.plot([], [], "s", color=f"C{k}", label=mode)
