@@ -100,8 +100,13 @@ def mission_key(row: dict):
 
 def mission_text(row: dict) -> str:
     fail = f", herder {row['fail'].replace(':', ' fails at ')} s" if row["fail"] else ""
+    if "escapes" not in row:
+        outcome = outcome_text(row)
+    else:      # a closed-loop mission: escapes as the log's ground truth shows them
+        outcome = row["error"] or (f"{'done' if row['success'] else 'NOT DONE'}, {row['steps']} steps, "
+                                   f"{row['replans']} re-plans, escapes {row['escapes']}")
     return (f"{row['study']}: {row['map']}, {row['herders']} herders, {row['sheep']} sheep, {row['mode']}, "
-            f"t_R/t_H {row['ratio']:g}{fail}, seed {row['seed']}: {outcome_text(row)}")
+            f"t_R/t_H {row['ratio']:g}{fail}, seed {row['seed']}: {outcome}")
 
 
 def missions(study: str, cells, seeds, output: pathlib.Path | None = None) -> list:
