@@ -80,11 +80,12 @@ def run_study(name: str, args, command: str) -> None:
     study = STUDIES[name]
     print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
     results, note_file = args.output / f"{name}.json", args.output / f"{name}.run.json"
-    if args.resume and results.exists() and note_file.exists():
-        held = {study.key_of(r) for r in json.loads(results.read_text())}
-        if all(key in held for key, _, _ in study.runs(args.quick, args.output)):
-            print("every run is in the results already; its last run's note stands", flush=True)
-            return
+    wanted = {key for key, _, _ in study.runs(args.quick, args.output)}
+    held = {study.key_of(r) for r in json.loads(results.read_text())} & wanted \
+        if args.resume and results.exists() else set()
+    if held == wanted and note_file.exists():
+        print("every run is in the results already; its last run's note stands", flush=True)
+        return
     started = time.perf_counter()
     # A closed-loop mission needs the CPU of the machine it stands in for: fewer at once.
     workers = args.workers
@@ -95,7 +96,7 @@ def run_study(name: str, args, command: str) -> None:
     finally:
         args.workers = workers
     note = {"command": command, "commit": commit(), "date": datetime.date.today().isoformat(), "machine": machine(),
-            "wall": round(time.perf_counter() - started), "resumed": bool(args.resume)}
+            "wall": round(time.perf_counter() - started), "resumed": bool(held)}
     note_file.write_text(json.dumps(note, indent=1) + "\n")
 
 
@@ -127,8 +128,8 @@ def main(argv=None) -> int:
     lines = ["# The paper's experiments, reproduced" + (" (quick version)" if args.quick else ""), "",
              "Song et al., \"Herding by caging\", Autonomous Robots: our numbers beside the paper's, one section "
              "per study with the command, commit and machine that produced it; benchmarks/paper_studies.py says "
-             "what each study runs. Regenerate with `scripts/run_benchmark.sh reproduce_paper"
-             + (" --quick" if args.quick else "") + " --resume`.", ""]
+             "what each study runs. `scripts/run_benchmark.sh reproduce_paper"
+             + (" --quick" if args.quick else "") + " --resume` runs what is missing and writes it again.", ""]
     missing = [STUDIES[name].title for name in STUDIES if name not in done]
     if missing:
         lines += ["Not run yet: " + "; ".join(missing) + ".", ""]
