@@ -2,7 +2,7 @@
 
     scripts/run_benchmark.sh bridge_latency [--herders 8] [--rate 100] [--seconds 20]
 
-Starts one mocap_bridge process per herder (namespaced, as on the robots), drives them
+Starts one mocap_bridge process per herder (one node per herder, as on the robots), drives them
 from this process (HERDING phase flags, waypoints, a pose per herder at ``--rate``),
 and times every pose until the cmd_vel it causes. The pose's x carries a sequence
 number in its last digits; the bridge's proportional command passes it on
@@ -69,7 +69,7 @@ def main() -> int:
     names = [f"herder_{i}" for i in range(args.herders)]
     exe = pathlib.Path(get_package_prefix("herding_bridge"), "lib", "herding_bridge", "mocap_bridge")
     logs = pathlib.Path(os.environ["ROS_LOG_DIR"])
-    bridges = [subprocess.Popen([str(exe), "--ros-args", "-r", f"__ns:=/{n}", "-p", f"robot_names:=[{n}]",
+    bridges = [subprocess.Popen([str(exe), "--ros-args", "-r", f"__node:=mocap_bridge_{n}", "-p", f"robot_names:=[{n}]",
                                  "-p", "control_rate:=1.0", "-p", "max_speed:=0.2"],
                                 stdout=open(logs / f"{n}.log", "wb"), stderr=subprocess.STDOUT)
                for n in names]

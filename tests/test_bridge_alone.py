@@ -42,7 +42,7 @@ def test_building_up_to_the_bridge_builds_only_the_messages_the_shared_runtime_a
 def bridge_without_workstation_libraries(launch):
     executable = node_executable("herding_bridge", "mocap_bridge")
     return launch(python_node(ROOT / "tests" / "nodes" / "without_heavy_libraries.py", executable,
-                              "--ros-args", "-r", "__ns:=/h0", "-p", "robot_names:=[h0]"),
+                              "--ros-args", "-r", "__node:=mocap_bridge_h0", "-p", "robot_names:=[h0]"),
                   name="mocap_bridge_alone")
 
 

@@ -22,18 +22,19 @@ from ros_harness import node_executable
 def bridge(launch):
     # No start-up hold: these tests time what follows the first phase flag (the hold has its own test).
     process = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
-                      "-r", "__ns:=/h0", "-p", "robot_names:=[h0]", "-p", "wheel_radius:=0.05",
+                      "-r", "__node:=mocap_bridge_h0", "-p", "robot_names:=[h0]", "-p", "wheel_radius:=0.05",
                       "-p", "base_radius:=0.1", "-p", "max_speed:=0.2", "-p", "startup_hold:=0.0"])
     return process
 
 
-def herd_towards(node, robot: str, step: int, make_pose=None, target=(3.0, 1.0)) -> None:
+def herd_towards(node, robot: str, step: int, make_pose=None, target=(3.0, 1.0), namespace: str = "") -> None:
     """Stream what a herding robot gets: its pose (by default still at (1, 1)), a HERDING
-    phase flag of ``step`` and that step's waypoint."""
-    Streamer(node, PoseStamped, f"/vicon/{robot}/{robot}", 100.0,
+    phase flag of ``step`` and that step's waypoint, on the topics of ``namespace``."""
+    Streamer(node, PoseStamped, f"{namespace}/vicon/{robot}/{robot}", 100.0,
              make_pose or (lambda: pose_msg(node, 1.0, 1.0, 0.0)), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, step), PLAN_QOS)
-    Streamer(node, TeamWaypoints, "/herding/waypoints", 2.0,
+    Streamer(node, Phase, f"{namespace}/herding/phase", 10.0, lambda: phase_msg(node, Phase.HERDING, step),
+             PLAN_QOS)
+    Streamer(node, TeamWaypoints, f"{namespace}/herding/waypoints", 2.0,
              lambda: waypoints_msg(node, step, {robot: target}), PLAN_QOS)
 
 
@@ -143,7 +144,7 @@ def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, la
     # Under use_sim_time the bridge's clock is /clock: when the link to the mocap host is
     # cut, clock and poses stop together and no stamp ever looks old. The wall-time link
     # watchdog stops the wheels anyway.
-    bridge = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args", "-r", "__ns:=/h0",
+    bridge = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args", "-r", "__node:=mocap_bridge_h0",
                      "-p", "robot_names:=[h0]", "-p", "use_sim_time:=true"])
     node = ros.node("bridge_link_test")
     state = {"link": True, "t": 100.0}
@@ -206,10 +207,48 @@ def test_refuses_to_start_without_robot_names(launch):
     assert "robot_names is empty" in process.log()
 
 
+def test_refuses_a_pose_topic_that_is_not_one_per_robot(launch):
+    process = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
+                      "-p", "robot_names:=[h0]", "-p", "pose_topic:=/vicon/all"])
+    process.popen.wait(30)
+    assert process.popen.returncode == 2
+    assert "pose_topic must contain {name}" in process.log()
+
+
+def test_a_bridge_in_a_namespace_works_on_that_namespace_s_topics_only(ros, launch):
+    # A second herding system on the same domain: every name resolves in its namespace,
+    # the operator stop of the system in the root namespace included.
+    bridge = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args", "-r", "__ns:=/team_b",
+                     "-r", "__node:=mocap_bridge_h0", "-p", "robot_names:=[h0]", "-p", "startup_hold:=0.0"])
+    node = ros.node("bridge_namespace_test")
+    herd_towards(node, "h0", 4, namespace="/team_b")
+    cmds = ros.collect(node, TwistStamped, "/team_b/h0/cmd_vel")
+    statuses = ros.collect(node, BridgeStatus, "/team_b/h0/bridge_status")
+    root_cmds = ros.collect(node, TwistStamped, "/h0/cmd_vel")
+    driving = lambda m: m.twist.linear.x > 0.1  # noqa: E731
+    cmds.wait_for(driving, timeout=30)
+    statuses.wait_for(lambda m: m.driving, timeout=5)
+
+    other_stop = node.create_publisher(Bool, "/herding/operator_stop", PLAN_QOS)
+    other_stop.publish(Bool(data=True))
+    time.sleep(1.0)
+    recent = cmds.received()[-20:]
+    assert recent and all(driving(m) for m in recent)     # the other system's stop is not ours
+
+    stop = node.create_publisher(Bool, "/team_b/herding/operator_stop", PLAN_QOS)
+    stop.publish(Bool(data=True))
+    n = len(cmds.messages)
+    cmds.wait_for(lambda m: m.twist.linear.x == 0.0, timeout=5, since=n)
+    bridge.wait_for_log("operator stop on /team_b/herding/operator_stop")
+    assert not root_cmds.received()
+    ros.wait_until(lambda: "/team_b/mocap_bridge_h0" in node.get_fully_qualified_node_names(), 5,
+                   "the bridge in the node graph")
+
+
 def test_a_restarted_bridge_rejoins_by_itself(ros, launch):
     # The waypoints are sent once, before the restart: the new bridge gets them because
     # they are transient-local, and drives again without anyone re-sending anything.
-    argv = [node_executable("herding_bridge", "mocap_bridge"), "--ros-args", "-r", "__ns:=/h0",
+    argv = [node_executable("herding_bridge", "mocap_bridge"), "--ros-args", "-r", "__node:=mocap_bridge_h0",
             "-p", "robot_names:=[h0]"]
     node = ros.node("bridge_restart_test")
     Streamer(node, PoseStamped, "/vicon/h0/h0", 100.0, lambda: pose_msg(node, 1.0, 1.0, 0.0), qos_profile_sensor_data)
@@ -265,7 +304,7 @@ def test_a_bridge_that_starts_while_the_operator_stop_is_set_does_not_drive(ros,
     statuses = ros.collect(node, BridgeStatus, "/h1/bridge_status")
     cmds = ros.collect(node, TwistStamped, "/h1/cmd_vel")
     late = launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
-                   "-r", "__ns:=/h1", "-p", "robot_names:=[h1]"])
+                   "-r", "__node:=mocap_bridge_h1", "-p", "robot_names:=[h1]"])
     statuses.wait_for(lambda m: "operator stop" in m.fault, timeout=30)
     time.sleep(1.0)
     commands = cmds.received()
@@ -280,7 +319,7 @@ def test_a_bridge_that_starts_into_a_running_plan_holds_its_startup_time_first(r
     herd_towards(node, "h1", 2)
     cmds = ros.collect(node, TwistStamped, "/h1/cmd_vel")
     launch([node_executable("herding_bridge", "mocap_bridge"), "--ros-args",
-            "-r", "__ns:=/h1", "-p", "robot_names:=[h1]", "-p", "startup_hold:=1.5"])
+            "-r", "__node:=mocap_bridge_h1", "-p", "robot_names:=[h1]", "-p", "startup_hold:=1.5"])
     first_drive = cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
     before = [m for m in cmds.received() if stamp_of(m) < stamp_of(first_drive)]
     # Its commands reach us from discovery on, as its first pose and phase flag reach it.

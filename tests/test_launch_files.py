@@ -41,7 +41,7 @@ def launched_nodes(path: pathlib.Path) -> list[dict]:
         elif element.tag == "node":
             node = {"package": element.get("pkg"), "executable": element.get("exec"),
                     "namespace": substitute(element.get("namespace", ""), variables).strip("/"),
-                    "name": element.get("name"), "files": [], "inline": {}}
+                    "name": substitute(element.get("name", ""), variables), "files": [], "inline": {}}
             for param in element.findall("param"):
                 if param.get("from"):
                     node["files"].append(substitute(param.get("from"), variables))
@@ -96,13 +96,13 @@ def test_every_node_parameter_file_and_parameter_exists(path):
 
 
 def test_the_simulation_launch_file_starts_what_the_demo_starts():
-    launch = {(n["package"], n["executable"], n["namespace"]): effective(n)
+    launch = {(n["package"], n["executable"], n["namespace"], n["name"]): effective(n)
               for n in launched_nodes(ROOT / "src/herding_bringup/launch/simulation.launch.xml")}
     demo = {}
     for node in simulation_nodes(mission_demo.parse_args([])):
         values = file_parameters(params_file(), node.node_name, node.namespace)
         values.update(node.overrides)
-        demo[node.package, node.executable, node.namespace] = values
+        demo[node.package, node.executable, node.namespace, node.node_name] = values
     assert launch.keys() == demo.keys()
     for key in demo:
         assert launch[key] == demo[key], key

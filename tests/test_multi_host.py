@@ -28,8 +28,9 @@ def lab_env(tmp_path) -> dict:
 
 def start_bridges(lab, launch, env, herders: int) -> list:
     bridge = node_executable("herding_bridge", "mocap_bridge")
-    return [launch(lab.run(f"pi{k}", [bridge, "--ros-args", "-r", f"__ns:=/herder_{k}", "-p", "use_sim_time:=true",
-                                      "-p", f"robot_names:=[herder_{k}]"], env), name=f"bridge_pi{k}")
+    return [launch(lab.run(f"pi{k}", [bridge, "--ros-args", "-r", f"__node:=mocap_bridge_herder_{k}",
+                                      "-p", "use_sim_time:=true", "-p", f"robot_names:=[herder_{k}]"], env),
+                   name=f"bridge_pi{k}")
             for k in range(herders)]
 
 

@@ -114,6 +114,33 @@ def test_planner_refuses_too_few_herders(launch):
     assert "at least 3 herders" in process.log()
 
 
+def test_a_planner_in_a_namespace_serves_it_and_may_read_a_shared_motion_capture(ros, launch):
+    # A second team in the lab: its planner in /team_b, the motion capture's poses in the
+    # root namespace, which an absolute pose_topic reaches.
+    launch([node_executable("herding_planner", "planner"), "--ros-args", "-r", "__ns:=/team_b",
+            "-p", "map:=lab_small", "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "sheep_names:=[s0]",
+            "-p", "autostart:=false", "-p", "pose_topic:=/vicon/{name}/{name}"])
+    node = ros.node("planner_namespace_test")
+    stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
+    status = ros.collect(node, CageStatus, "/team_b/herding/cage_status")
+    phases = ros.collect(node, Phase, "/team_b/herding/phase", PLAN_QOS)
+    root_phases = ros.collect(node, Phase, "/herding/phase", PLAN_QOS)
+    cage = status.wait_for(lambda m: m.all_caged, timeout=60)     # the first start may load the kernels
+    assert sorted(cage.sheep[0].chain) == sorted(HERDERS)
+    assert phases.wait_for(lambda m: m.phase == Phase.IDLE, timeout=5)
+    client = ActionClient(node, Herd, "/team_b/herding/herd")
+    assert client.wait_for_server(timeout_sec=10)
+    assert not root_phases.received()
+
+
+def test_planner_refuses_a_pose_topic_that_is_not_one_per_subject(launch):
+    process = launch([node_executable("herding_planner", "planner"), "--ros-args",
+                      "-p", "pose_topic:=/vicon/{subject}"])
+    process.popen.wait(30)
+    assert process.popen.returncode == 2
+    assert "pose_topic" in process.log() and "{name}" in process.log()
+
+
 def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_failed(ros, launch):
     herders = dict(HERDERS, h4=(1.45, 1.95))     # the square of HERDERS, and one more at a corner
     planner = launch([node_executable("herding_planner", "planner"), "--ros-args", "-p", "map:=lab_small",

@@ -1,10 +1,10 @@
 # Parameters of one herder's mocap bridge. Run it with
-#   ros2 run herding_bridge mocap_bridge --ros-args -r __ns:=/herder_0 \
+#   ros2 run herding_bridge mocap_bridge --ros-args -r __node:=mocap_bridge_herder_0 \
 #     --params-file share/herding_bridge/config/mocap_bridge.yaml -p robot_names:=[herder_0]
 /**:
   ros__parameters:
     robot_names: [herder_0]
-    pose_topic: /vicon/{name}/{name}
+    pose_topic: vicon/{name}/{name}   # relative: resolved in the node's namespace
     max_speed: 0.2            # v_r [m/s]; must match the planner's
     gain: 20.0                # [1/s]; settles within the planner's settle_time (docs/deployment.md)
     position_tolerance: 0.001 # [m]; a thin cage's steps are a few mm

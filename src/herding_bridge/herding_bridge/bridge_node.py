@@ -1,19 +1,20 @@
 """Mocap bridge node: VICON-style poses + the planner's waypoints -> herder velocity commands.
 
-One instance per herder (``robot_names: [herder_0]``, run in a namespace of its own) or
-one for the whole team. Per robot ``r``:
+One instance per herder (``robot_names: [herder_0]``, node name ``mocap_bridge_herder_0``,
+in the system's namespace like every other node) or one for the whole team. Per robot ``r``:
 
-subscribes
-  /vicon/<r>/<r>            geometry_msgs/PoseStamped in ``frame_id`` (world), sensor-data QoS
-  /herding/phase            herding_msgs/Phase (reliable, transient local)
-  /herding/waypoints        herding_msgs/TeamWaypoints (reliable, transient local)
-  /herding/operator_stop    std_msgs/Bool (reliable, transient local): true stops every wheel,
+subscribes (names relative to the node's namespace, herding_common/topics.py)
+  vicon/<r>/<r>             geometry_msgs/PoseStamped in ``frame_id`` (world), sensor-data QoS
+                            (``pose_topic``)
+  herding/phase             herding_msgs/Phase (reliable, transient local)
+  herding/waypoints         herding_msgs/TeamWaypoints (reliable, transient local)
+  herding/operator_stop     std_msgs/Bool (reliable, transient local): true stops every wheel,
                             whatever the planner says, until false releases it
 publishes
-  /<r>/cmd_vel              geometry_msgs/TwistStamped, body frame <r>/base_link
-  /<r>/wheel_speeds         herding_msgs/WheelSpeeds [rad/s], sign convention in omni_kinematics.py
-  /<r>/led                  std_msgs/ColorRGBA, the phase colour (magenta: stopped by the watchdog or the operator)
-  /<r>/bridge_status        herding_msgs/BridgeStatus at ``status_rate`` (wall time) and on changes:
+  <r>/cmd_vel               geometry_msgs/TwistStamped, body frame <r>/base_link
+  <r>/wheel_speeds          herding_msgs/WheelSpeeds [rad/s], sign convention in omni_kinematics.py
+  <r>/led                   std_msgs/ColorRGBA, the phase colour (magenta: stopped by the watchdog or the operator)
+  <r>/bridge_status         herding_msgs/BridgeStatus at ``status_rate`` (wall time) and on changes:
                             the planner's sign that this bridge is alive; the fault, if any
   /diagnostics              diagnostic_msgs/DiagnosticArray at 1 Hz: per robot, the accepted pose
                             rate, driving or not, the watchdog's fault, the operator stop
@@ -46,9 +47,9 @@ from std_msgs.msg import Bool, ColorRGBA
 from herding_bridge.omni_kinematics import OmniBase
 from herding_bridge.phase_lights import phase_colour
 from herding_bridge.waypoint_control import WaypointController
-from herding_common import diagnostics
-from herding_common.diagnostics import DIAGNOSTICS_TOPIC, RateCounter
+from herding_common import diagnostics, topics
 from herding_common.diagnostics import PERIOD as DIAGNOSTICS_PERIOD
+from herding_common.diagnostics import RateCounter
 from herding_common.frames import WORLD_FRAME
 from herding_common.node_runner import run_node
 from herding_common.parameters import Param, declare_parameters
@@ -57,12 +58,6 @@ from herding_common.phase_expiry import PhaseExpiry
 from herding_common.pose_watchdog import PoseWatchdog
 from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
 from herding_common.stamps import stamp_seconds
-
-# An operator's stop that does not depend on the planner: True on this latched topic stops
-# every bridge's wheels (and shows the fault colour) until False releases it.
-OPERATOR_STOP_TOPIC = "/herding/operator_stop"
-OPERATOR_STOP_FAULT = f"operator stop ({OPERATOR_STOP_TOPIC} is true)"
-
 
 _NUMBER = re.compile(r"\d+(\.\d+)?")
 
@@ -75,7 +70,8 @@ def fault_kind(fault: str) -> str:
 
 PARAMETERS = (
     Param("robot_names", [""], "herders this bridge drives (motion-capture subject names)"),
-    Param("pose_topic", "/vicon/{name}/{name}", "pose topic per robot; {name} is replaced"),
+    Param("pose_topic", topics.MOCAP_POSE, "pose topic per robot, relative to the node's namespace unless it "
+          "starts with /; {name} is replaced"),
     Param("frame_id", WORLD_FRAME, "frame the poses must be in (a pose in another frame stops the robot)"),
     Param("max_speed", 0.2, "v_r: the largest translational speed [m/s]; the plan's safety assumes it", 1e-3, 10.0),
     Param("gain", WaypointController.gain, "proportional gain of the waypoint controller [1/s]", 1e-3, 1000.0),
@@ -120,8 +116,8 @@ class _Robot:
 
 
 class MocapBridge(Node):
-    def __init__(self, **kwargs):
-        super().__init__("mocap_bridge", **kwargs)
+    def __init__(self, node_name: str = "mocap_bridge", **kwargs):
+        super().__init__(node_name, **kwargs)
         p = self._declare_parameters()
         self.base = OmniBase(tuple(math.radians(a) for a in p["wheel_angles_deg"]),
                              p["wheel_radius"], p["base_radius"], p["max_wheel_speed"])
@@ -132,8 +128,6 @@ class MocapBridge(Node):
         self.link_timeout = p["link_timeout"]
         self.startup_hold = p["startup_hold"]
         self.drive_after: float | None = None     # steady time; set by the first phase flag
-        self.startup_fault = (f"holding {p['startup_hold']} s after the first phase flag "
-                              f"for latched state ({OPERATOR_STOP_TOPIC})")
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.phase_received = -math.inf
         self.phase: Phase | None = None
@@ -144,23 +138,29 @@ class MocapBridge(Node):
         for name in p["robot_names"]:
             robot = _Robot(name, PoseWatchdog(p["pose_timeout"], p["max_plausible_speed"]))
             robot.wheels.wheel_angles = list(self.base.wheel_angles)
-            robot.cmd_pub = self.create_publisher(TwistStamped, f"/{name}/cmd_vel", 10, **NO_EVENTS_PUB)
-            robot.wheel_pub = self.create_publisher(WheelSpeeds, f"/{name}/wheel_speeds", 10, **NO_EVENTS_PUB)
-            robot.led_pub = self.create_publisher(ColorRGBA, f"/{name}/led", PLAN_QOS, **NO_EVENTS_PUB)
-            robot.status_pub = self.create_publisher(BridgeStatus, f"/{name}/bridge_status", 10, **NO_EVENTS_PUB)
-            self.create_subscription(PoseStamped, p["pose_topic"].format(name=name),
+            robot.cmd_pub = self.create_publisher(TwistStamped, topics.cmd_vel(name), 10, **NO_EVENTS_PUB)
+            robot.wheel_pub = self.create_publisher(WheelSpeeds, topics.wheel_speeds(name), 10, **NO_EVENTS_PUB)
+            robot.led_pub = self.create_publisher(ColorRGBA, topics.led(name), PLAN_QOS, **NO_EVENTS_PUB)
+            robot.status_pub = self.create_publisher(BridgeStatus, topics.bridge_status(name), 10, **NO_EVENTS_PUB)
+            self.create_subscription(PoseStamped, topics.mocap_pose(name, p["pose_topic"]),
                                      lambda msg, r=robot: self._on_pose(r, msg), qos_profile_sensor_data,
                                      **NO_EVENTS_SUB)
             self.robots[name] = robot
         self.operator_stop = False
-        self.create_subscription(Bool, OPERATOR_STOP_TOPIC, self._on_operator_stop, PLAN_QOS)
-        self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
-        self.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, PLAN_QOS)
+        # The operator's stop does not depend on the planner: True on this latched topic stops
+        # every bridge's wheels (and shows the fault colour) until False releases it.
+        stop = self.create_subscription(Bool, topics.OPERATOR_STOP, self._on_operator_stop, PLAN_QOS)
+        self.operator_stop_topic = stop.topic_name     # resolved, for the messages that name it
+        self.operator_stop_fault = f"operator stop ({self.operator_stop_topic} is true)"
+        self.startup_fault = (f"holding {p['startup_hold']} s after the first phase flag "
+                              f"for latched state ({self.operator_stop_topic})")
+        self.create_subscription(Phase, topics.PHASE, self._on_phase, PLAN_QOS)
+        self.create_subscription(TeamWaypoints, topics.WAYPOINTS, self._on_waypoints, PLAN_QOS)
         self.watchdog_period = 1.0 / p["control_rate"]
         self.create_timer(self.watchdog_period, self._watchdog_tick, clock=self.steady)
         self.create_timer(1.0 / p["status_rate"], self._publish_status, clock=self.steady)
         self.pose_rates = RateCounter(self.robots, self._steady_now())
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self.steady)
         self.get_logger().info(f"bridging {', '.join(self.robots)}: wheels at {p['wheel_angles_deg']} deg, "
                                f"v_r {p['max_speed']} m/s, pose timeout {p['pose_timeout']} s")
@@ -174,6 +174,10 @@ class MocapBridge(Node):
         if len(set(names)) != len(names):
             problems.append(f"robot_names has duplicates: {names}")
         values["robot_names"] = names
+        try:
+            topics.check_pose_topic(values["pose_topic"])
+        except ValueError as e:
+            problems.append(str(e))
         if len(values["wheel_angles_deg"]) != 3:
             problems.append(f"wheel_angles_deg needs three angles, got {list(values['wheel_angles_deg'])}")
         if problems:
@@ -205,9 +209,9 @@ class MocapBridge(Node):
             return
         self.operator_stop = bool(msg.data)
         if self.operator_stop:
-            self.get_logger().warning(f"operator stop on {OPERATOR_STOP_TOPIC}: wheels to zero until released")
+            self.get_logger().warning(f"operator stop on {self.operator_stop_topic}: wheels to zero until released")
         else:
-            self.get_logger().info(f"operator stop released on {OPERATOR_STOP_TOPIC}")
+            self.get_logger().info(f"operator stop released on {self.operator_stop_topic}")
         for robot in self.robots.values():
             self._command(robot)
 
@@ -249,7 +253,7 @@ class MocapBridge(Node):
         if pose is None:
             self._stop(robot, robot.watchdog.last_problem)
             return
-        why = (OPERATOR_STOP_FAULT if self.operator_stop else None) or self._startup_problem() \
+        why = (self.operator_stop_fault if self.operator_stop else None) or self._startup_problem() \
             or self._link_problem(robot) or self._plan_problem(robot, now)
         if why is None:
             target = self._target(robot)

@@ -37,6 +37,3 @@
     # Attempts end at a number of tree nodes, not of CPU seconds (about 6 s of search on a
     # 2-core laptop), so that a seed gives the same plans on any machine or load.
     planning_node_budget: 100000
-/**/mocap_bridge:
-  ros__parameters:
-    use_sim_time: true

@@ -1,7 +1,7 @@
 """The closed-loop demo: the planner and the simulation over DDS, one mission, a summary.
 
 Starts the simulation's nodes (simulation.py: the simulated world, the sheep node and one
-mocap bridge per herder, in its own namespace as on the robots, together in one process,
+mocap bridge per herder, named after its herder as on the robots, together in one process,
 simulation_host.py; and the planner in its own), all on simulated time and the simulation at
 a lower CPU priority, ``--sim-niceness``: it stands in for machines of its own, and
 simulated time slows rather than the planner starving); records the mission from an
@@ -35,6 +35,7 @@ from herding_bringup.mission_figures import p_max_figure, trajectory_figure
 from herding_bringup.mission_log import MissionLogWriter, finite_or_none, read_mission_log
 from herding_bringup.node_processes import Processes, describe, executable, free_domain_id
 from herding_bringup.simulation import params_file, simulation_nodes, write_host_parameters
+from herding_common import topics
 from herding_common.node_runner import catch_stop_signals
 from herding_common.phase import Phase, phase_name
 from herding_planner.jit import kernels_compiled, warm_up_kernels
@@ -179,7 +180,7 @@ def run(args) -> dict:
              for n in simulation_nodes(args, local_bridges=args.bridges == "local")]
     # A bridge that is to fail runs alone, so that it dies as a robot's would (simulation_host.py).
     failing = {name for _, name in args.failures}
-    alone = [n for n in nodes if not n.hosted or n.namespace in failing]
+    alone = [n for n in nodes if not n.hosted or n.herder in failing]
     procs.start("simulation", [executable("herding_bringup", "simulation_host"),
                                *write_host_parameters([n for n in nodes if n not in alone],
                                                       out / "logs" / "simulation_overrides.yaml")],
@@ -229,7 +230,7 @@ def _mission(args, herder_names, sheep_names, writer, procs, herding_map, stop_r
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     recorder = MissionRecorder(node, writer, herder_names, sheep_names)
-    client = ActionClient(node, Herd, "/herding/herd")
+    client = ActionClient(node, Herd, topics.HERD_ACTION)
     result: dict = {"success": False, "reason": ""}
 
     def stopped_by() -> str:

@@ -1,5 +1,5 @@
 """The mission recorder: a node in the demo's process that writes the mission log
-(mission_log.py): every /simulation/state of the simulated world (the true positions
+(mission_log.py): every simulation state of the simulated world (the true positions
 beside the measured ones, 10 Hz of simulated time), every phase, the waypoints, the cage
 status and faults. It also keeps what the demo's progress lines show.
 
@@ -15,6 +15,7 @@ from herding_msgs.msg import CageStatus, Phase, SimulationState, TeamWaypoints
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from herding_bringup.mission_log import MissionLogWriter, finite_or_none
+from herding_common import topics
 from herding_common.phase import Phase as PhaseEnum
 from herding_common.phase import phase_name
 from herding_common.stamps import stamp_seconds
@@ -36,10 +37,10 @@ class MissionRecorder:
         self.reason = ""
         self.feedback = None
         self.cage: CageStatus | None = None
-        node.create_subscription(SimulationState, "/simulation/state", self._on_state, 10)
-        node.create_subscription(Phase, "/herding/phase", self._on_phase, RECORDER_PLAN_QOS)
-        node.create_subscription(TeamWaypoints, "/herding/waypoints", self._on_waypoints, RECORDER_PLAN_QOS)
-        node.create_subscription(CageStatus, "/herding/cage_status", self._on_cage, 10)
+        node.create_subscription(SimulationState, topics.SIMULATION_STATE, self._on_state, 10)
+        node.create_subscription(Phase, topics.PHASE, self._on_phase, RECORDER_PLAN_QOS)
+        node.create_subscription(TeamWaypoints, topics.WAYPOINTS, self._on_waypoints, RECORDER_PLAN_QOS)
+        node.create_subscription(CageStatus, topics.CAGE_STATUS, self._on_cage, 10)
 
     def now(self) -> float:
         return self.node.get_clock().now().nanoseconds * 1e-9

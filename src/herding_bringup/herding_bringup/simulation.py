@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import yaml
 
+from herding_common.topics import bridge_node_name
 from herding_sheep_sim.scenario import default_names
 
 PARAMS_FILE = "config/simulation.yaml"
@@ -22,17 +23,18 @@ HOSTED = {("herding_sheep_sim", "simulated_world"), ("herding_sheep_sim", "sheep
 
 @dataclass(frozen=True)
 class NodeLaunch:
-    """One node process: ``ros2 run package executable`` in ``namespace``, with the
-    simulation's parameter file and ``overrides`` on top of it."""
+    """One node process: ``ros2 run package executable`` named ``node_name`` in
+    ``namespace``, with the simulation's parameter file and ``overrides`` on top of it."""
     name: str                 # of the process and its log file (when it runs alone)
     package: str
     executable: str
     node_name: str
     namespace: str = ""
     overrides: dict = field(default_factory=dict)
+    herder: str = ""          # the herder a mocap bridge drives
 
     def ros_arguments(self, params_file: str) -> list[str]:
-        args = ["--ros-args"]
+        args = ["--ros-args", "-r", f"__node:={self.node_name}"]
         if self.namespace:
             args += ["-r", f"__ns:=/{self.namespace}"]
         args += ["--params-file", params_file]
@@ -58,7 +60,7 @@ def write_host_parameters(nodes: list[NodeLaunch], path: pathlib.Path) -> list[s
     # Through JSON: nodes share value objects (the name lists), and rcl's parser refuses
     # the YAML aliases that would make of them.
     path.write_text(yaml.safe_dump(json.loads(json.dumps(sections)), default_flow_style=None, sort_keys=False))
-    bridges = [n.namespace for n in hosted if n.executable == "mocap_bridge"]
+    bridges = [n.herder for n in hosted if n.herder]
     return [f"--bridges={','.join(bridges)}", "--ros-args", "--params-file", params_file(), "--params-file", str(path)]
 
 
@@ -97,8 +99,8 @@ def simulation_nodes(args, local_bridges: bool = True) -> list[NodeLaunch]:
                                   spacing=float(args.sheep_spacing))),
     ]
     if local_bridges:
-        nodes += [NodeLaunch(f"bridge_{name}", "herding_bridge", "mocap_bridge", "mocap_bridge", namespace=name,
-                             overrides={"robot_names": [name]})
+        nodes += [NodeLaunch(f"bridge_{name}", "herding_bridge", "mocap_bridge", bridge_node_name(name),
+                             overrides={"use_sim_time": True, "robot_names": [name]}, herder=name)
                   for name in herder_names]
     nodes.append(NodeLaunch("planner", "herding_planner", "planner", "herding_planner",
                             overrides=dict(common, autostart=False, repulsion_ratio=float(args.ratio),

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-DIAGNOSTICS_TOPIC = "/diagnostics"
 PERIOD = 1.0    # [s] between reports (steady clock)
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 

@@ -1,8 +1,8 @@
 """Sheep node: each sheep's velocity command from the phase flag and the motion-capture poses.
 
-subscribes  /vicon/<name>/<name>   geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
-            /herding/phase         herding_msgs/Phase
-publishes   /<sheep>/cmd_vel       geometry_msgs/TwistStamped, frame ``world``
+subscribes  vicon/<name>/<name>    geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
+            herding/phase          herding_msgs/Phase
+publishes   <sheep>/cmd_vel        geometry_msgs/TwistStamped, frame ``world``
 
 The models are in sheep_behaviours.py. The flock acts on the phase the herders show: a
 HERDING phase that has run its duration without a new phase counts as REPULSION
@@ -21,6 +21,7 @@ from herding_msgs.msg import Phase
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 
+from herding_common import topics
 from herding_common.frames import WORLD_FRAME
 from herding_common.node_runner import run_node
 from herding_common.parameters import Param, declare_parameters
@@ -57,12 +58,12 @@ class SheepNode(Node):
         self.poses = SubjectPoses(self.herder_names + self.sheep_names, p["pose_timeout"], frame_id=p["frame_id"])
         self.frame_id = p["frame_id"]
         for name in self.herder_names + self.sheep_names:
-            self.create_subscription(PoseStamped, f"/vicon/{name}/{name}",
+            self.create_subscription(PoseStamped, topics.mocap_pose(name),
                                      lambda msg, n=name: self._on_pose(n, msg), qos_profile_sensor_data)
         self.phase: int | None = None
         self.expiry = PhaseExpiry()
-        self.create_subscription(Phase, "/herding/phase", self._on_phase, PLAN_QOS)
-        self.cmd_pubs = [self.create_publisher(TwistStamped, f"/{n}/cmd_vel", 10) for n in self.sheep_names]
+        self.create_subscription(Phase, topics.PHASE, self._on_phase, PLAN_QOS)
+        self.cmd_pubs = [self.create_publisher(TwistStamped, topics.cmd_vel(n), 10) for n in self.sheep_names]
         self.dt = 1.0 / p["control_rate"]
         self._last_problem = ""
         self.create_timer(self.dt, self._tick)

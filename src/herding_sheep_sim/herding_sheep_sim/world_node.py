@@ -1,12 +1,12 @@
 """Simulated world node: stands in for the robots and the motion-capture system.
 
-subscribes  /<name>/cmd_vel       geometry_msgs/TwistStamped for every herder (body frame,
+subscribes  <name>/cmd_vel        geometry_msgs/TwistStamped for every herder (body frame,
                                   from its bridge) and every sheep (world frame, from the sheep node)
-publishes   /vicon/<name>/<name>  geometry_msgs/PoseStamped, frame ``world``, z up, sensor-data QoS,
+publishes   vicon/<name>/<name>   geometry_msgs/PoseStamped, frame ``world``, z up, sensor-data QoS,
                                   at ``rate`` Hz of simulated time (noise, latency, dropout, faults:
                                   see mocap.py)
             /clock                rosgraph_msgs/Clock: the simulated time, for ``use_sim_time`` nodes
-            /simulation/state     herding_msgs/SimulationState at ``state_rate`` Hz of simulated time:
+            simulation/state      herding_msgs/SimulationState at ``state_rate`` Hz of simulated time:
                                   the ground truth beside the last delivered poses (what the mission
                                   log records and the escape check judges)
 
@@ -27,6 +27,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from herding_common import topics
 from herding_common.frames import WORLD_FRAME
 from herding_common.node_runner import run_node
 from herding_common.parameters import Param, declare_parameters
@@ -106,16 +107,16 @@ class SimulatedWorld(Node):
         self.state_period = 1.0 / p["state_rate"]
         self._next_state = 0.0
         self._delivered = dict.fromkeys(self.names, (math.nan, math.nan, math.nan))
-        self.state_pub = self.create_publisher(SimulationState, "/simulation/state", 10)
-        self.clock_pub = self.create_publisher(ClockMsg, "/clock", QoSProfile(depth=10))
-        self.pose_pubs = {n: self.create_publisher(PoseStamped, f"/vicon/{n}/{n}", qos_profile_sensor_data)
+        self.state_pub = self.create_publisher(SimulationState, topics.SIMULATION_STATE, 10)
+        self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, QoSProfile(depth=10))
+        self.pose_pubs = {n: self.create_publisher(PoseStamped, topics.mocap_pose(n), qos_profile_sensor_data)
                           for n in herders + sheep}
         self._pose_msgs = {n: PoseStamped() for n in herders + sheep}
         for msg in self._pose_msgs.values():
             msg.header.frame_id = self.frame_id
         for n in herders + sheep:
             frame = "body" if n in herders else "world"
-            self.create_subscription(TwistStamped, f"/{n}/cmd_vel",
+            self.create_subscription(TwistStamped, topics.cmd_vel(n),
                                      lambda msg, n=n, f=frame: self._on_command(n, f, msg), 10)
         self._warned: set[str] = set()
         # Wall-clock ticks: this node is the clock, so it must not follow /clock itself.

@@ -1,4 +1,4 @@
-"""The planner's herding action, /herding/herd (herding_msgs/action/Herd): a mission to a
+"""The planner's herding action, herding/herd (herding_msgs/action/Herd): a mission to a
 goal region, with feedback until it ends. One mission at a time: a request while one runs
 is refused. The wait loop runs in the executor's pool; ``idle`` is set while none runs."""
 from __future__ import annotations
@@ -11,6 +11,7 @@ from herding_msgs.action import Herd
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 
+from herding_common import topics
 from herding_planner.planning.maps import MapError, with_goal
 
 FEEDBACK_PERIOD = 0.1   # [s]
@@ -21,7 +22,7 @@ class HerdAction:
         self.node = node
         self.idle = threading.Event()     # no action is in its wait loop
         self.idle.set()
-        self.server = ActionServer(node, Herd, "/herding/herd", self._execute, goal_callback=self._on_goal,
+        self.server = ActionServer(node, Herd, topics.HERD_ACTION, self._execute, goal_callback=self._on_goal,
                                    cancel_callback=lambda _: CancelResponse.ACCEPT,
                                    callback_group=ReentrantCallbackGroup())
 

@@ -2,18 +2,21 @@
 live cage monitor, over DDS. The logic is in herding_planner.mission (phase_scheduler.py,
 herder_watch.py, mission_record.py); this is the shell.
 
-subscribes  /vicon/<name>/<name>    geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS)
-            /<herder>/bridge_status herding_msgs/BridgeStatus from each herder's bridge: its sign of
+Names are relative to the node's namespace (herding_common/topics.py):
+
+subscribes  vicon/<name>/<name>     geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS;
+                                    ``pose_topic``)
+            <herder>/bridge_status  herding_msgs/BridgeStatus from each herder's bridge: its sign of
                                     life; silent for ``bridge_timeout`` (wall time) -> herder failed
                                     (so is a herder without a pose for ``herder_lost_timeout``)
-publishes   /herding/phase          herding_msgs/Phase, on every change and at ``heartbeat_rate``
+publishes   herding/phase           herding_msgs/Phase, on every change and at ``heartbeat_rate``
                                     (bridges stop when it goes stale); reliable, transient local
-            /herding/waypoints      herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
-            /herding/cage_status    herding_msgs/CageStatus at ``monitor_rate``: the measured cage, P_max
-            /herding/markers        visualization_msgs/MarkerArray for RViz (frame ``frame_id``)
+            herding/waypoints       herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
+            herding/cage_status     herding_msgs/CageStatus at ``monitor_rate``: the measured cage, P_max
+            herding/markers         visualization_msgs/MarkerArray for RViz (frame ``frame_id``)
             /diagnostics            diagnostic_msgs/DiagnosticArray at 1 Hz: mission, cage, pose rates
-serves      /herding/herd           herding_msgs/action/Herd: a mission to a goal region
-            /herding/declare_herder_failed  herding_msgs/srv/DeclareHerderFailed
+serves      herding/herd            herding_msgs/action/Herd: a mission to a goal region
+            herding/declare_herder_failed  herding_msgs/srv/DeclareHerderFailed
 
 With ``autostart`` the mission to the map's (or ``goal_region``'s) goal starts once every
 subject has been seen. With ``mission_record`` (a file) a planner restarted mid-mission
@@ -40,8 +43,9 @@ from rclpy.qos import qos_profile_sensor_data
 from std_msgs.msg import Header
 from visualization_msgs.msg import MarkerArray
 
-from herding_common.diagnostics import DIAGNOSTICS_TOPIC, RateCounter
+from herding_common import topics
 from herding_common.diagnostics import PERIOD as DIAGNOSTICS_PERIOD
+from herding_common.diagnostics import RateCounter
 from herding_common.node_runner import run_node
 from herding_common.phase import MOVING_PHASES, phase_name
 from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
@@ -112,20 +116,21 @@ class PlannerNode(Node):
         # check) must not leave them queued until they look stale.
         poses = MutuallyExclusiveCallbackGroup()
         for name in names:
-            self.create_subscription(PoseStamped, f"/vicon/{name}/{name}", lambda m, n=name: self._on_pose(n, m),
-                                     qos_profile_sensor_data, callback_group=poses, **NO_EVENTS_SUB)
+            self.create_subscription(PoseStamped, topics.mocap_pose(name, p.pose_topic),
+                                     lambda m, n=name: self._on_pose(n, m), qos_profile_sensor_data,
+                                     callback_group=poses, **NO_EVENTS_SUB)
         if self.bridge_timeout > 0:
             for name in self.herder_names:
-                self.create_subscription(BridgeStatus, f"/{name}/bridge_status",
+                self.create_subscription(BridgeStatus, topics.bridge_status(name),
                                          lambda _m, n=name: self._on_bridge(n), 10, callback_group=control,
                                          **NO_EVENTS_SUB)
-        self.create_service(DeclareHerderFailed, "/herding/declare_herder_failed", self._on_declare_failed,
+        self.create_service(DeclareHerderFailed, topics.DECLARE_HERDER_FAILED, self._on_declare_failed,
                             callback_group=control)
-        self.phase_pub = self.create_publisher(Phase, "/herding/phase", PLAN_QOS)
-        self.waypoint_pub = self.create_publisher(TeamWaypoints, "/herding/waypoints", PLAN_QOS)
-        self.status_pub = self.create_publisher(CageStatus, "/herding/cage_status", 10, **NO_EVENTS_PUB)
-        self.marker_pub = self.create_publisher(MarkerArray, "/herding/markers", 10, **NO_EVENTS_PUB)
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
+        self.phase_pub = self.create_publisher(Phase, topics.PHASE, PLAN_QOS)
+        self.waypoint_pub = self.create_publisher(TeamWaypoints, topics.WAYPOINTS, PLAN_QOS)
+        self.status_pub = self.create_publisher(CageStatus, topics.CAGE_STATUS, 10, **NO_EVENTS_PUB)
+        self.marker_pub = self.create_publisher(MarkerArray, topics.MARKERS, 10, **NO_EVENTS_PUB)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
         self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, callback_group=control, clock=self.steady)
         self.create_timer(1.0 / p.control_rate, self._control_tick, callback_group=control)
         self.create_timer(1.0 / p.monitor_rate, self._monitor_tick, callback_group=control)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from herding_common import topics
 from herding_common.parameters import Param, declare_parameters
 from herding_planner.mission.mission_state import ACQUISITION_MODES, MissionConfig
 from herding_planner.planning.maps import HerdingMap, MapError, map_from_spec, with_goal
@@ -19,6 +20,8 @@ PARAMETERS = (
     Param("sheep_names", ["sheep_0", "sheep_1"], "sheep subject names (>= 1)"),
     Param("frame_id", "world", "frame of every incoming pose (poses in another frame are refused) and of "
                                "every outgoing message"),
+    Param("pose_topic", topics.MOCAP_POSE, "pose topic per subject, relative to the node's namespace unless it "
+          "starts with /; {name} is replaced by the subject's name"),
     Param("herder_speed", 0.2, "v_r: herder speed the plan assumes [m/s]", 1e-3, 10.0),
     Param("sheep_speed", 0.08, "v_s: bound on the sheep's speed while herders move [m/s]", 0.0, 10.0),
     Param("repulsion_ratio", 1.0, "t_R / t_H: repulsion phase length per herding phase length", 1e-3, 1000.0),
@@ -91,6 +94,7 @@ class PlannerParams:
     herder_names: list
     sheep_names: list
     frame_id: str
+    pose_topic: str
     herder_speed: float
     sheep_speed: float
     repulsion_ratio: float
@@ -138,6 +142,7 @@ class PlannerParams:
             raise ValueError(f"subject names must be unique and not empty: {names}")
         if not p.frame_id:
             raise ValueError("frame_id is empty")
+        topics.check_pose_topic(p.pose_topic)
         if p.planning_wall_limit < p.planning_time_limit:
             raise ValueError(f"planning_wall_limit ({p.planning_wall_limit} s) must be at least "
                              f"planning_time_limit ({p.planning_time_limit} s)")
