@@ -41,7 +41,7 @@ from herding_planner.caging.safe_moves import check_move
 from herding_planner.planning.maps import HerdingMap
 from herding_planner.planning.planner_config import PlanResult
 from herding_planner.planning.sheep_prediction import predict_sheep
-from herding_planner.planning.team_motion import last_free_configuration
+from herding_planner.planning.team_motion import last_free_configuration, robots_apart
 
 VARIANT = "authors_code"
 
@@ -154,10 +154,7 @@ class AuthorsCodePlanner:
     # ------------------------------------------------------------------ sampling
 
     def _free(self, config: np.ndarray) -> bool:
-        if not self.workspace.points_free(config).all():
-            return False
-        gaps = np.linalg.norm(config[:, None] - config[None], axis=-1) + np.eye(len(config)) * 1e9
-        return bool(gaps.min() >= 2.0 * self.workspace.robot_radius)
+        return bool(self.workspace.points_free(config).all()) and robots_apart(config, self.workspace.robot_radius)
 
     def _sample(self, draw, *arguments) -> np.ndarray | None:
         """A configuration ``draw(*arguments)`` that is a cage in free space, within 100 draws."""

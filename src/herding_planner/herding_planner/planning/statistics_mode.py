@@ -17,6 +17,7 @@ from shapely.geometry import MultiPoint
 
 from herding_planner.caging.cage_verification import verify_cage
 from herding_planner.planning.maps import HerdingMap
+from herding_planner.planning.team_motion import robots_apart
 
 BOX_X, BOX_Y, DIAMETER = (20.0, 50.0), (-50.0, -20.0), 10.0
 
@@ -33,9 +34,8 @@ def random_start(herding_map: HerdingMap, n: int, sheep_count: int, rng: np.rand
             continue
         if obstacles is not None and shapely.intersects(MultiPoint(herders).convex_hull, obstacles):
             continue
-        gaps = np.linalg.norm(herders[:, None] - herders[None], axis=-1) + np.eye(n) * 1e9
-        if gaps.min() < 2.0 * herding_map.workspace.robot_radius:
-            continue  # robots would overlap
+        if not robots_apart(herders, herding_map.workspace.robot_radius):
+            continue
         # Candidate sheep spots: a grid over the formation's bounding box.
         lo, hi = herders.min(axis=0), herders.max(axis=0)
         gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 11), np.linspace(lo[1], hi[1], 11))

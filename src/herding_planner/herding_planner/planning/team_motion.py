@@ -80,6 +80,11 @@ def last_free_configuration(workspace: Workspace, c0: np.ndarray, c1: np.ndarray
     return c, float(s)
 
 
+def robots_apart(config: np.ndarray, robot_radius: float) -> bool:
+    """No two robots of ``config`` overlap (centres at least two radii apart)."""
+    return closest_approach(config, config) >= 2.0 * robot_radius
+
+
 def motion_is_free_reference(workspace: Workspace, c0: np.ndarray, c1: np.ndarray) -> bool:
     """``motion_is_free`` through shapely (no grid, no compiled code): for the judges."""
     if not workspace.segments_free(c0, c1).all():
