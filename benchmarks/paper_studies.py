@@ -183,9 +183,10 @@ def _fig9(rows: list[dict], figures: pathlib.Path, name: str, what: str) -> str:
                     continue
                 samples = np.concatenate([r["p_max"] for r in group])
                 low, high = np.percentile(samples, [5, 95])
-                stats[mode] = (np.mean([np.mean(r["p_max"]) for r in group]), high - low)
+                mission_means = [np.mean(r["p_max"]) for r in group]
+                stats[mode] = (np.mean(mission_means), high - low)
                 lines.append(f"| {herding_map} | {ratio:g} | {mode} | {done_text(group)} | "
-                             f"{mean_text([np.mean(r['p_max']) for r in group])} | {low:.3f}-{high:.3f} | "
+                             f"{mean_text(mission_means)} | {low:.3f}-{high:.3f} | "
                              f"{unsafe_text(group)} | {sum(r['replans'] for r in group)} |")
             if "escape" in stats and "wander" in stats:
                 compared += 1
@@ -248,8 +249,9 @@ def _team_section(rows, figures: pathlib.Path, by: str, label: str, claim: str, 
     for v in values:
         group = [r for r in rows if r[by] == v]
         samples = np.concatenate([r["p_max"] for r in group])
-        means.append(np.mean([np.mean(r["p_max"]) for r in group]))
-        lines.append(f"| {v} | {done_text(group)} | {mean_text([np.mean(r['p_max']) for r in group])} | "
+        mission_means = [np.mean(r["p_max"]) for r in group]
+        means.append(np.mean(mission_means))
+        lines.append(f"| {v} | {done_text(group)} | {mean_text(mission_means)} | "
                      f"{np.median(samples):.3f} | {samples.max():.3f} | {unsafe_text(group)} |")
     rising = all(b > a for a, b in zip(means, means[1:]))
     fig, (trace, box) = plt.subplots(1, 2, figsize=(11, 4))

@@ -80,7 +80,8 @@ def run_study(name: str, args, command: str) -> None:
     study = STUDIES[name]
     print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
     results, note_file = args.output / f"{name}.json", args.output / f"{name}.run.json"
-    wanted = {key for key, _, _ in study.runs(args.quick, args.output)}
+    todo = study.runs(args.quick, args.output)
+    wanted = {key for key, _, _ in todo}
     held = {study.key_of(r) for r in json.loads(results.read_text())} & wanted \
         if args.resume and results.exists() else set()
     if held == wanted and note_file.exists():
@@ -91,7 +92,7 @@ def run_study(name: str, args, command: str) -> None:
     workers = args.workers
     args.workers = max(1, workers // study.cores_per_run)
     try:
-        run_campaign(study.runs(args.quick, args.output), results, args, key_of=study.key_of,
+        run_campaign(todo, results, args, key_of=study.key_of,
                      describe=study.describe)
     finally:
         args.workers = workers

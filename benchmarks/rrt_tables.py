@@ -41,6 +41,7 @@ import json
 import pathlib
 import sys
 import time
+from collections import defaultdict
 
 import numpy as np
 
@@ -144,10 +145,14 @@ def breaks_text(rows: list[dict]) -> str:
 
 def report(rows: list[dict], sheep: int) -> str:
     """The tables in Markdown, every run of ``rows`` with ``sheep`` sheep."""
-    rows = [r for r in rows if r["sheep"] == sheep]
+    by_cell: dict[tuple, list[dict]] = defaultdict(list)     # grouped once: the paper's size has 90,000 rows
+    for r in rows:
+        if r["sheep"] == sheep:
+            by_cell[r["table"], r["cell"], r["herders"], r["variant"]].append(r)
+    measured = {(table, cell) for table, cell, _, _ in by_cell}
     lines = []
     for table in ("Table 2", "Table 3"):
-        cells = [c for c in CELLS if c[0] == table and any(r["cell"] == c[1] and r["table"] == table for r in rows)]
+        cells = [c for c in CELLS if c[0] == table and (table, c[1]) in measured]
         if not cells:
             continue
         lines += ["", f"**{table}**, {sheep} sheep: mean time of the successful runs, success rate [95 % interval "
@@ -157,8 +162,7 @@ def report(rows: list[dict], sheep: int) -> str:
                   "|---|---:|---|---|---|---|---|"]
         for _, label, _, _, paper in cells:
             for n, (paper_time, paper_rate) in zip(TEAM_SIZES, paper):
-                mine = {v: [r for r in rows if r["table"] == table and r["cell"] == label and r["herders"] == n
-                            and r["variant"] == v] for v in VARIANTS}
+                mine = {v: by_cell.get((table, label, n, v), []) for v in VARIANTS}
                 lines.append(f"| {label} | {n} | {cell_text(mine['guided'])} | {cell_text(mine['paper'])} | "
                              f"{cell_text(mine['authors_code'])} | {breaks_text(mine['authors_code'])} | "
                              f"{paper_time:.1f} s, {paper_rate} % |")
