@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Cage verification time per call: the compiled path beside gudhi's, in one run.
+"""
+Cage verification time per call: the compiled path beside gudhi's, in one run.
 
     scripts/run_benchmark.sh cage_verification [--calls 300] [--herders 3 16] [--sheep 1 10]
         [--plot output/benchmarks/cage_verification.png]
@@ -12,6 +13,7 @@ compiled path), and of gudhi's own alpha complex with persistence for the same h
 (``AlphaComplex(points).create_simplex_tree()`` then ``compute_persistence()``), and
 whether the two verifications agreed on every call. Times in microseconds.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,10 +21,9 @@ import pathlib
 import time
 
 import gudhi
-import numpy as np
-
 from herding_planner.caging.cage_comparison import differences
 from herding_planner.caging.cage_verification import verify_cage, verify_cage_reference
+import numpy as np
 
 
 def configurations(n, m, count, rng):
@@ -42,7 +43,7 @@ def gudhi_persistence(herders, _sheep):
 
 
 def timed(function, configs) -> np.ndarray:
-    for herders, sheep in configs[:20]:      # warm-up (and the kernels' cache load)
+    for herders, sheep in configs[:20]:  # warm-up (and the kernels' cache load)
         function(herders, sheep)
     times = []
     for herders, sheep in configs:
@@ -53,17 +54,25 @@ def timed(function, configs) -> np.ndarray:
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--calls", type=int, default=300, help="calls per cell and path (default 300)")
-    parser.add_argument("--herders", type=int, nargs=2, default=[3, 16], metavar=("FROM", "TO"))
-    parser.add_argument("--sheep", type=int, nargs=2, default=[1, 10], metavar=("FROM", "TO"))
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--plot", type=pathlib.Path, default=pathlib.Path("output/benchmarks/cage_verification.png"))
+    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
+    parser.add_argument(
+        '--calls', type=int, default=300, help='calls per cell and path (default 300)'
+    )
+    parser.add_argument('--herders', type=int, nargs=2, default=[3, 16], metavar=('FROM', 'TO'))
+    parser.add_argument('--sheep', type=int, nargs=2, default=[1, 10], metavar=('FROM', 'TO'))
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument(
+        '--plot',
+        type=pathlib.Path,
+        default=pathlib.Path('output/benchmarks/cage_verification.png'),
+    )
     args = parser.parse_args()
     rng = np.random.default_rng(args.seed)
-    print(f"cage verification, {args.calls} calls per cell; microseconds per call")
-    print(f"{'n':>3} {'m':>3} | {'compiled med':>12} {'p99':>7} | {'gudhi path med':>14} {'p99':>7} | "
-          f"{'gudhi alpha+pers med':>20} | {'ratio':>6} | {'caged':>5} | agree")
+    print(f'cage verification, {args.calls} calls per cell; microseconds per call')
+    print(
+        f'{"n":>3} {"m":>3} | {"compiled med":>12} {"p99":>7} | {"gudhi path med":>14} '
+        f'{"p99":>7} | {"gudhi alpha+pers med":>20} | {"ratio":>6} | {"caged":>5} | agree'
+    )
     rows = []
     for n in range(args.herders[0], args.herders[1] + 1):
         for m in range(args.sheep[0], args.sheep[1] + 1):
@@ -71,45 +80,63 @@ def main() -> int:
             fast = timed(verify_cage, configs)
             reference = timed(verify_cage_reference, configs)
             persistence = timed(gudhi_persistence, configs)
-            agree = all(not differences(verify_cage(h, s), verify_cage_reference(h, s)) for h, s in configs)
+            agree = all(
+                not differences(verify_cage(h, s), verify_cage_reference(h, s)) for h, s in configs
+            )
             caged = np.mean([verify_cage(h, s).all_caged for h, s in configs])
-            row = (n, m, np.median(fast), np.percentile(fast, 99), np.median(reference),
-                   np.percentile(reference, 99), np.median(persistence))
+            row = (
+                n,
+                m,
+                np.median(fast),
+                np.percentile(fast, 99),
+                np.median(reference),
+                np.percentile(reference, 99),
+                np.median(persistence),
+            )
             rows.append(row)
-            print(f"{n:>3} {m:>3} | {row[2]:12.1f} {row[3]:7.1f} | {row[4]:14.1f} {row[5]:7.1f} | "
-                  f"{row[6]:20.1f} | {row[4] / row[2]:5.1f}x | {100 * caged:4.0f}% | {'yes' if agree else 'NO'}",
-                  flush=True)
+            print(
+                f'{n:>3} {m:>3} | {row[2]:12.1f} {row[3]:7.1f} | {row[4]:14.1f} {row[5]:7.1f} | '
+                f'{row[6]:20.1f} | {row[4] / row[2]:5.1f}x | {100 * caged:4.0f}% | '
+                f'{"yes" if agree else "NO"}',
+                flush=True,
+            )
     table = np.array(rows)
     small = table[(table[:, 0] <= 8) & (table[:, 1] <= 3)]
-    print(f"\nn <= 8, m <= 3: compiled median at most {small[:, 2].max():.1f} us "
-          f"(target 5 us on the issue's machine); below gudhi's alpha complex + persistence in "
-          f"{int(np.sum(table[:, 2] < table[:, 6]))} of {len(table)} cells")
+    print(
+        f'\nn <= 8, m <= 3: compiled median at most {small[:, 2].max():.1f} us '
+        f"(target 5 us on the issue's machine); below gudhi's alpha complex + persistence in "
+        f'{int(np.sum(table[:, 2] < table[:, 6]))} of {len(table)} cells'
+    )
     _plot(table, args.plot)
-    print(f"plot: {args.plot}")
+    print(f'plot: {args.plot}')
     return 0
 
 
 def _plot(table: np.ndarray, path: pathlib.Path) -> None:
     import matplotlib
-    matplotlib.use("Agg")
+
+    matplotlib.use('Agg')
     import matplotlib.pyplot as plt
+
     path.parent.mkdir(parents=True, exist_ok=True)
     figure, axis = plt.subplots(figsize=(7, 4.5))
-    for m, style in ((1, "-"), (3, "--"), (10, ":")):
+    for m, style in ((1, '-'), (3, '--'), (10, ':')):
         cells = table[table[:, 1] == m]
         if not len(cells):
             continue
-        axis.plot(cells[:, 0], cells[:, 2], "C0" + style, label=f"compiled, m={m}")
-        axis.plot(cells[:, 0], cells[:, 4], "C1" + style, label=f"gudhi path, m={m}")
-        axis.plot(cells[:, 0], cells[:, 6], "C2" + style, label=f"gudhi alpha + persistence, m={m}")
-    axis.set_xlabel("herders n")
-    axis.set_ylabel("median time per call [us]")
-    axis.set_yscale("log")
-    axis.grid(True, which="both", alpha=0.3)
+        axis.plot(cells[:, 0], cells[:, 2], 'C0' + style, label=f'compiled, m={m}')
+        axis.plot(cells[:, 0], cells[:, 4], 'C1' + style, label=f'gudhi path, m={m}')
+        axis.plot(
+            cells[:, 0], cells[:, 6], 'C2' + style, label=f'gudhi alpha + persistence, m={m}'
+        )
+    axis.set_xlabel('herders n')
+    axis.set_ylabel('median time per call [us]')
+    axis.set_yscale('log')
+    axis.grid(True, which='both', alpha=0.3)
     axis.legend(fontsize=7)
     figure.tight_layout()
     figure.savefig(path, dpi=120)
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

@@ -1,5 +1,7 @@
-"""Many missions at once on Dask distributed: the engine under the campaigns
-(no_escape_campaign.py, offline_campaign.py).
+"""
+Many missions at once on Dask distributed.
+
+The engine under the campaigns (no_escape_campaign.py, offline_campaign.py).
 
 A campaign is a list of missions, each a function call that returns one row (a dict of
 plain values); the engine runs them on a Dask cluster -- a local one by default, with
@@ -17,29 +19,41 @@ stands in for (the planner alone takes most of a core), so one per two cores; an
 mission is one process, one per core. Each ROS mission takes its ROS_DOMAIN_ID from the
 lock files the demo and the test harness share (node_processes.free_domain_id).
 """
+
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Hashable
 import json
 import os
 import pathlib
 import sys
 import time
-from collections.abc import Callable, Hashable
 
-WRITE_INTERVAL = 10.0      # [s] between rewrites of a campaign's results file
+WRITE_INTERVAL = 10.0  # [s] between rewrites of a campaign's results file
 
 
 def add_cluster_arguments(parser: argparse.ArgumentParser, cores_per_mission: int) -> None:
     default = local_workers(cores_per_mission)
-    parser.add_argument("--scheduler", default="", metavar="ADDRESS",
-                        help="the Dask scheduler of a cluster to run on (e.g. tcp://10.0.0.2:8786); "
-                             "default: a local cluster")
-    parser.add_argument("--workers", type=int, default=default,
-                        help=f"missions at once on the local cluster (default {default}: one per "
-                             f"{cores_per_mission} core{'s' if cores_per_mission > 1 else ''})")
-    parser.add_argument("--resume", action="store_true",
-                        help="keep the missions already in the results file and run only the others")
+    parser.add_argument(
+        '--scheduler',
+        default='',
+        metavar='ADDRESS',
+        help='the Dask scheduler of a cluster to run on (e.g. tcp://10.0.0.2:8786); '
+        'default: a local cluster',
+    )
+    parser.add_argument(
+        '--workers',
+        type=int,
+        default=default,
+        help=f'missions at once on the local cluster (default {default}: one per '
+        f'{cores_per_mission} core{"s" if cores_per_mission > 1 else ""})',
+    )
+    parser.add_argument(
+        '--resume',
+        action='store_true',
+        help='keep the missions already in the results file and run only the others',
+    )
 
 
 def local_workers(cores_per_mission: int) -> int:
@@ -53,31 +67,53 @@ def _client(args):
         return Client(args.scheduler), None
     # Worker processes import the campaign modules from benchmarks/, as this process does.
     here = str(pathlib.Path(__file__).resolve().parent)
-    os.environ["PYTHONPATH"] = os.pathsep.join([here, *filter(None, [os.environ.get("PYTHONPATH")])])
-    cluster = LocalCluster(n_workers=max(1, args.workers), threads_per_worker=1, processes=True,
-                           dashboard_address=None, memory_limit=0, silence_logs=40)
+    os.environ['PYTHONPATH'] = os.pathsep.join(
+        [here, *filter(None, [os.environ.get('PYTHONPATH')])]
+    )
+    cluster = LocalCluster(
+        n_workers=max(1, args.workers),
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        memory_limit=0,
+        silence_logs=40,
+    )
     return Client(cluster), cluster
 
 
-def run_campaign(missions: list[tuple[Hashable, Callable, tuple]], results: pathlib.Path, args,
-                 key_of: Callable[[dict], Hashable | None], describe: Callable[[dict], str]) -> list[dict]:
-    """Run every ``(key, function, arguments)`` mission not already in ``results`` (with
-    ``--resume``) and return all rows. ``key_of(row)``: a finished row's key (None: run it
-    again); ``describe(row)``: its progress line."""
+def run_campaign(
+    missions: list[tuple[Hashable, Callable, tuple]],
+    results: pathlib.Path,
+    args,
+    key_of: Callable[[dict], Hashable | None],
+    describe: Callable[[dict], str],
+) -> list[dict]:
+    """
+    Run every mission not already in ``results`` and return all rows.
+
+    Missions are ``(key, function, arguments)``; with ``--resume`` the rows in ``results`` are
+    kept. ``key_of(row)``: a finished row's key (None: run it again); ``describe(row)``: its
+    progress line.
+    """
     rows = json.loads(results.read_text()) if args.resume and results.exists() else []
     rows = [r for r in rows if key_of(r) is not None]
     done = {key_of(r) for r in rows}
     todo = [m for m in missions if m[0] not in done]
-    print(f"{len(missions)} missions ({len(missions) - len(todo)} already done); "
-          f"{'cluster ' + args.scheduler if args.scheduler else f'{args.workers} local workers'}", flush=True)
+    print(
+        f'{len(missions)} missions ({len(missions) - len(todo)} already done); '
+        f'{"cluster " + args.scheduler if args.scheduler else f"{args.workers} local workers"}',
+        flush=True,
+    )
     if not todo:
         return rows
     from dask.distributed import as_completed
 
     client, cluster = _client(args)
     started = time.monotonic()
-    futures = [client.submit(function, *arguments, key=f"mission-{k}", pure=False)
-               for k, (key, function, arguments) in enumerate(todo)]
+    futures = [
+        client.submit(function, *arguments, key=f'mission-{k}', pure=False)
+        for k, (key, function, arguments) in enumerate(todo)
+    ]
     finished, written = 0, time.monotonic()
     try:
         for future in as_completed(futures):
@@ -89,9 +125,15 @@ def run_campaign(missions: list[tuple[Hashable, Callable, tuple]], results: path
             if time.monotonic() - written >= WRITE_INTERVAL:
                 _write(results, rows)
                 written = time.monotonic()
-            print(f"[{finished}/{len(todo)}, {time.monotonic() - started:.0f} s] {describe(row)}", flush=True)
+            print(
+                f'[{finished}/{len(todo)}, {time.monotonic() - started:.0f} s] {describe(row)}',
+                flush=True,
+            )
     except KeyboardInterrupt:
-        print(f"stopped after {finished} of {len(todo)} missions; --resume goes on from here", flush=True)
+        print(
+            f'stopped after {finished} of {len(todo)} missions; --resume goes on from here',
+            flush=True,
+        )
         client.cancel(futures)
     finally:
         _write(results, rows)
@@ -102,30 +144,35 @@ def run_campaign(missions: list[tuple[Hashable, Callable, tuple]], results: path
 
 
 def _write(results: pathlib.Path, rows: list[dict]) -> None:
-    """The rows, written whole through a temporary file: a stop mid-write keeps the last file."""
-    part = results.with_name(results.name + ".part")
-    part.write_text(json.dumps(rows, indent=1) + "\n")
+    """Write the rows whole through a temporary file: a stop mid-write keeps the last file."""
+    part = results.with_name(results.name + '.part')
+    part.write_text(json.dumps(rows, indent=1) + '\n')
     part.replace(results)
 
 
 def guarded_row(row: dict, run: Callable[..., dict], **arguments) -> dict:
-    """``row`` with the result of ``run(**arguments)``, or with ``error`` if it raised: a
-    crash is a result of the campaign, not its end."""
+    """
+    ``row`` with the result of ``run(**arguments)``, or with ``error`` if it raised.
+
+    A crash is a result of the campaign, not its end.
+    """
     try:
         result = run(**arguments)
     except Exception as exc:
-        return dict(row, error=f"{type(exc).__name__}: {exc}")
-    return dict(row, error="", **result)
+        return dict(row, error=f'{type(exc).__name__}: {exc}')
+    return dict(row, error='', **result)
 
 
 def outcome_text(row: dict) -> str:
-    """An offline mission row's outcome for a progress line (its error, if it crashed)."""
-    if row["error"]:
-        return row["error"]
-    return (f"{'done' if row['success'] else 'NOT DONE'}, {row['steps']} steps, {row['replans']} re-plans, "
-            f"{row['simulated']:.0f} s simulated, uncaged instants {row['uncaged']}"
-            + ("" if row["success"] else f" ({row['reason']})"))
+    """Return an offline mission row's outcome for a progress line (its error, if it crashed)."""
+    if row['error']:
+        return row['error']
+    return (
+        f'{"done" if row["success"] else "NOT DONE"}, {row["steps"]} steps, {row["replans"]} '
+        f're-plans, {row["simulated"]:.0f} s simulated, uncaged instants {row["uncaged"]}'
+        + ('' if row['success'] else f' ({row["reason"]})')
+    )
 
 
-if __name__ == "__main__":
-    sys.exit("campaign_engine is a module: run no_escape_campaign or offline_campaign")
+if __name__ == '__main__':
+    sys.exit('campaign_engine is a module: run no_escape_campaign or offline_campaign')

@@ -1,4 +1,5 @@
-"""One mission in a single process, without ROS: for quick what-ifs on the mission logic.
+"""
+One mission in a single process, without ROS: for quick what-ifs on the mission logic.
 
     scripts/run_benchmark.sh offline_mission [--map lab_narrow_passage] [--herders 6]
         [--sheep 2] [--mode wander] [--seed 0] [--fail HERDER:TIME] [--time-limit 1500]
@@ -16,14 +17,13 @@ summary; much faster than the demo, but not a replacement for it: nothing here g
 DDS, and timing is ideal. Each planning attempt has a node budget
 (node_budget.py), so a seed gives the same mission on every run and machine.
 """
+
 from __future__ import annotations
 
 import argparse
 import math
 import sys
 import time
-
-import numpy as np
 
 from herding_bridge.waypoint_control import WaypointController
 from herding_common.phase import Phase
@@ -34,29 +34,42 @@ from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWr
 from herding_planner.planning.planning_log import read as read_planning_log
 from herding_sheep_sim.scenario import default_names, default_start
 from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
-from herding_sheep_sim.world import HERDER, SHEEP, Body, World
-from node_budget import DEFAULT_NODES, NO_TIME_LIMIT, add_budget_argument
+from herding_sheep_sim.world import Body, HERDER, SHEEP, World
+from node_budget import add_budget_argument, DEFAULT_NODES, NO_TIME_LIMIT
+import numpy as np
 
-DT = 0.05          # [s]
+DT = 0.05  # [s]
 
 
 def parse_args():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--map", dest="map_spec", default="lab_narrow_passage")
-    parser.add_argument("--herders", type=int, default=6)
-    parser.add_argument("--sheep", type=int, default=2)
-    parser.add_argument("--mode", default="wander")
-    parser.add_argument("--ratio", type=float, default=1.0, help="t_R / t_H")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--min-cage-margin", type=float, default=0.12, help="[m], as the planner node's")
-    parser.add_argument("--fail", default="", metavar="HERDER:TIME", help="declare herder HERDER failed at TIME s")
-    parser.add_argument("--time-limit", type=float, default=1500.0, help="simulated seconds")
-    parser.add_argument("--planning-log", default="", metavar="FILE",
-                        help="append every planning attempt to FILE (replay it with replay_planning)")
-    parser.add_argument("--start-from", default="", metavar="LOG[:K]",
-                        help="begin on the map and from the herders and sheep of planning attempt K (from 0; "
-                             "default the last) of the planning log LOG, e.g. a stalled mission's "
-                             "(--map, --herders and --sheep are then taken from it)")
+    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
+    parser.add_argument('--map', dest='map_spec', default='lab_narrow_passage')
+    parser.add_argument('--herders', type=int, default=6)
+    parser.add_argument('--sheep', type=int, default=2)
+    parser.add_argument('--mode', default='wander')
+    parser.add_argument('--ratio', type=float, default=1.0, help='t_R / t_H')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument(
+        '--min-cage-margin', type=float, default=0.12, help="[m], as the planner node's"
+    )
+    parser.add_argument(
+        '--fail', default='', metavar='HERDER:TIME', help='declare herder HERDER failed at TIME s'
+    )
+    parser.add_argument('--time-limit', type=float, default=1500.0, help='simulated seconds')
+    parser.add_argument(
+        '--planning-log',
+        default='',
+        metavar='FILE',
+        help='append every planning attempt to FILE (replay it with replay_planning)',
+    )
+    parser.add_argument(
+        '--start-from',
+        default='',
+        metavar='LOG[:K]',
+        help='begin on the map and from the herders and sheep of planning attempt K (from 0; '
+        "default the last) of the planning log LOG, e.g. a stalled mission's "
+        '(--map, --herders and --sheep are then taken from it)',
+    )
     add_budget_argument(parser)
     return parser.parse_args()
 
@@ -65,22 +78,42 @@ def main() -> int:
     args = parse_args()
     try:
         result = run_mission(**vars(args))
-    except ValueError as exc:     # a bad --start-from or --fail: the user's input, not a crash
-        print(f"offline_mission: {exc}", file=sys.stderr)
+    except ValueError as exc:  # a bad --start-from or --fail: the user's input, not a crash
+        print(f'offline_mission: {exc}', file=sys.stderr)
         return 2
-    print(f"\n{'SUCCESS' if result['success'] else 'FAILED'}: {result['reason']}")
-    print(f"  simulated time {result['simulated']:.1f} s, {result['steps']} herding steps, "
-          f"{result['replans']} re-plans (and {result['horizon_replans']} from the measured state), "
-          f"smallest margin {result['min_margin']:.3f} m, "
-          f"instants with a sheep outside every cage: {result['uncaged']}, wall time {result['wall']:.0f} s")
-    return 0 if result["success"] and result["uncaged"] == 0 else 1
+    print(f'\n{"SUCCESS" if result["success"] else "FAILED"}: {result["reason"]}')
+    print(
+        f'  simulated time {result["simulated"]:.1f} s, {result["steps"]} herding steps, '
+        f'{result["replans"]} re-plans (and {result["horizon_replans"]} from the measured state), '
+        f'smallest margin {result["min_margin"]:.3f} m, '
+        f'instants with a sheep outside every cage: {result["uncaged"]}, wall time '
+        f'{result["wall"]:.0f} s'
+    )
+    return 0 if result['success'] and result['uncaged'] == 0 else 1
 
 
-def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander", ratio=1.0, seed=0,
-                min_cage_margin=0.12, fail="", time_limit=1500.0, max_nodes=DEFAULT_NODES, planning_log="",
-                start_from="", quiet=False, planner_seed=None, p_max_rate=0.0) -> dict:
-    """One offline mission; its result as plain values (the offline campaign's row). Times in
-    seconds, margins in metres; ``uncaged``: 20 Hz instants with a true sheep outside every cage.
+def run_mission(
+    map_spec='lab_narrow_passage',
+    herders=6,
+    sheep=2,
+    mode='wander',
+    ratio=1.0,
+    seed=0,
+    min_cage_margin=0.12,
+    fail='',
+    time_limit=1500.0,
+    max_nodes=DEFAULT_NODES,
+    planning_log='',
+    start_from='',
+    quiet=False,
+    planner_seed=None,
+    p_max_rate=0.0,
+) -> dict:
+    """
+    One offline mission; its result as plain values (the offline campaign's row).
+
+    Times in seconds, margins in metres; ``uncaged``: 20 Hz instants with a true sheep outside
+    every cage.
 
     ``planner_seed`` (default ``seed``) seeds the planning attempts apart from the sheep:
     missions of one planner seed and start plan the same first path, whatever the sheep do
@@ -95,16 +128,31 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         herding_map = map_from_spec(map_spec)
         herders0, sheep0 = default_start(herding_map, herders, sheep)
     herder_names, sheep_names = default_names(herders, sheep)
-    params = node_parameters(herder_names, sheep_names, ratio, seed if planner_seed is None else planner_seed,
-                             min_cage_margin, max_nodes)
+    params = node_parameters(
+        herder_names,
+        sheep_names,
+        ratio,
+        seed if planner_seed is None else planner_seed,
+        min_cage_margin,
+        max_nodes,
+    )
     config = params.mission_config()
-    world = World(herding_map.workspace,
-                  [Body(n, HERDER, *p, max_speed=config.herder_speed) for n, p in zip(herder_names, herders0)]
-                  + [Body(n, SHEEP, *p, max_speed=0.2) for n, p in zip(sheep_names, sheep0)])
+    world = World(
+        herding_map.workspace,
+        [
+            Body(n, HERDER, *p, max_speed=config.herder_speed)
+            for n, p in zip(herder_names, herders0)
+        ]
+        + [Body(n, SHEEP, *p, max_speed=0.2) for n, p in zip(sheep_names, sheep0)],
+    )
     flock = Flock(sheep_names, [mode], herding_map, FlockSettings(), seed=seed)
     scheduler = MissionScheduler(herding_map, herders, config)
-    controller = WaypointController(max_speed=config.herder_speed)     # the bridge's, with its defaults
-    fail_herder, fail_time = (int(fail.split(":")[0]), float(fail.split(":")[1])) if fail else (-1, 0)
+    controller = WaypointController(
+        max_speed=config.herder_speed
+    )  # the bridge's, with its defaults
+    fail_herder, fail_time = (
+        (int(fail.split(':')[0]), float(fail.split(':')[1])) if fail else (-1, 0)
+    )
     log = PlanningLogWriter(planning_log)
     scheduler.start()
     t, shown, smallest, uncaged, tick = 0.0, 0, math.inf, 0, 0
@@ -124,12 +172,15 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         else:
             uncaged += 1
         if fail_herder >= 0 and t >= fail_time and fail_herder not in scheduler.failed:
-            scheduler.declare_failed(fail_herder, t, "--fail", positions[fail_herder])
+            scheduler.declare_failed(fail_herder, t, '--fail', positions[fail_herder])
         scheduler.update(t, positions, flock_now)
         request = scheduler.take_plan_request()
         if request is not None:
-            planner_config = params.planner_config(scheduler.state.plans_requested - 1, scheduler.plan_slack,
-                                                   params.planning_time_limit)
+            planner_config = params.planner_config(
+                scheduler.state.plans_requested - 1,
+                scheduler.plan_slack,
+                params.planning_time_limit,
+            )
             attempt = PlanningAttempt(scheduler.planning_map, planner_config, *request, time=t)
             log.started(attempt)
             result = attempt.run()
@@ -142,62 +193,94 @@ def run_mission(map_spec="lab_narrow_passage", herders=6, sheep=2, mode="wander"
         shown = len(s.events)
         for i, name in enumerate(herder_names):
             v = np.zeros(2)
-            if s.phase in (Phase.HERDING, Phase.ACQUIRING) and s.targets is not None and i not in scheduler.failed \
-                    and np.isfinite(s.targets[i]).all():
+            if (
+                s.phase in (Phase.HERDING, Phase.ACQUIRING)
+                and s.targets is not None
+                and i not in scheduler.failed
+                and np.isfinite(s.targets[i]).all()
+            ):
                 v = controller.world_velocity(positions[i], s.targets[i])
-            world.command(name, v[0], v[1], 0.0, "world")
+            world.command(name, v[0], v[1], 0.0, 'world')
         for name, v in zip(sheep_names, flock.velocities(s.phase, flock_now, positions, t, DT)):
-            world.command(name, v[0], v[1], 0.0, "world")
+            world.command(name, v[0], v[1], 0.0, 'world')
         world.step(DT)
         t += DT
     s = scheduler.state
-    return {"success": bool(s.success), "reason": s.reason or f"time limit of {time_limit:g} s reached",
-            "simulated": round(t, 2), "steps": s.steps, "replans": s.replans, "horizon_replans": s.horizon_replans,
-            "min_margin": float(smallest), "uncaged": uncaged, "wall": time.perf_counter() - started,
-            "unsafe_steps": s.unsafe_steps, "flock_start": np.mean(sheep0, axis=0).tolist(),  # true centres [m]
-            "flock_end": world.positions(sheep_names).mean(axis=0).tolist(),
-            **({"p_max": p_max, "p_max_t": p_max_t, "team_width": team_width} if sample_every else {})}
+    return {
+        'success': bool(s.success),
+        'reason': s.reason or f'time limit of {time_limit:g} s reached',
+        'simulated': round(t, 2),
+        'steps': s.steps,
+        'replans': s.replans,
+        'horizon_replans': s.horizon_replans,
+        'min_margin': float(smallest),
+        'uncaged': uncaged,
+        'wall': time.perf_counter() - started,
+        'unsafe_steps': s.unsafe_steps,
+        'flock_start': np.mean(sheep0, axis=0).tolist(),  # true centres [m]
+        'flock_end': world.positions(sheep_names).mean(axis=0).tolist(),
+        **({'p_max': p_max, 'p_max_t': p_max_t, 'team_width': team_width} if sample_every else {}),
+    }
 
 
 def formation_width(points: np.ndarray) -> float:
-    """The smallest width of the points' convex hull [m] (a team deforming through a
-    passage narrows): the least extent over the directions normal to a pair of points,
-    among which lie the hull's edges, where the least width is attained."""
+    """
+    Return the smallest width of the points' convex hull [m].
+
+    A team deforming through a passage narrows. The width is the least extent over the
+    directions normal to a pair of points, among which lie the hull's edges, where the least
+    width is attained.
+    """
     if len(points) < 2:
         return 0.0
     i, j = np.triu_indices(len(points), 1)
     along = points[j] - points[i]
-    normals = np.c_[-along[:, 1], along[:, 0]] / np.maximum(np.linalg.norm(along, axis=1), 1e-12)[:, None]
+    normals = (
+        np.c_[-along[:, 1], along[:, 0]]
+        / np.maximum(np.linalg.norm(along, axis=1), 1e-12)[:, None]
+    )
     extents = points @ normals.T
     return float((extents.max(axis=0) - extents.min(axis=0)).min())
 
 
-def node_parameters(herder_names, sheep_names, ratio: float, seed: int, min_cage_margin: float,
-                    max_nodes: int) -> PlannerParams:
-    """The planner node's parameters at their defaults, as the simulation sets them: the
-    planning attempts are the running system's, on a node budget with no wall-clock cap
-    (``max_nodes`` 0: the node's own CPU time limit)."""
+def node_parameters(
+    herder_names, sheep_names, ratio: float, seed: int, min_cage_margin: float, max_nodes: int
+) -> PlannerParams:
+    """
+    Return the planner node's parameters at their defaults, as the simulation sets them.
+
+    The planning attempts are the running system's, on a node budget with no wall-clock cap
+    (``max_nodes`` 0: the node's own CPU time limit).
+    """
     values = {param.name: param.default for param in PARAMETERS}
-    values.update(herder_names=list(herder_names), sheep_names=list(sheep_names), repulsion_ratio=ratio, seed=seed,
-                  min_cage_margin=min_cage_margin, planning_node_budget=max_nodes)
+    values.update(
+        herder_names=list(herder_names),
+        sheep_names=list(sheep_names),
+        repulsion_ratio=ratio,
+        seed=seed,
+        min_cage_margin=min_cage_margin,
+        planning_node_budget=max_nodes,
+    )
     if max_nodes > 0:
-        values["planning_wall_limit"] = NO_TIME_LIMIT
+        values['planning_wall_limit'] = NO_TIME_LIMIT
     return PlannerParams.from_values(values)
 
 
 def logged_start(spec: str):
     """(map, herders, sheep) of the planning attempt ``LOG[:K]`` (planning_log.py)."""
-    path, colon, number = spec.rpartition(":")
-    if not colon or not number.lstrip("-").isdigit():
-        path, number = spec, "-1"
+    path, colon, number = spec.rpartition(':')
+    if not colon or not number.lstrip('-').isdigit():
+        path, number = spec, '-1'
     attempts = read_planning_log(path)
     if not attempts:
-        raise ValueError(f"{path}: no planning attempt in it")
+        raise ValueError(f'{path}: no planning attempt in it')
     attempt = attempts[int(number)]
     if attempt.fixed is not None and attempt.fixed.any():
-        raise ValueError(f"{spec}: the attempt had failed herders standing in the cage; start from another")
+        raise ValueError(
+            f'{spec}: the attempt had failed herders standing in the cage; start from another'
+        )
     return attempt.herding_map, attempt.herders, attempt.sheep
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

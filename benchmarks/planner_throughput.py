@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
-"""Planner throughput: tree nodes per second and time to a path, this code beside an
-earlier commit's (default: the last one before the compiled planning core), in one run.
+"""
+Planner throughput.
+
+Tree nodes per second and time to a path, this code beside an earlier commit's (default: the last
+one before the compiled planning core), in one run.
 
     scripts/run_benchmark.sh planner_throughput [--max-nodes 20000] [--seeds 0 1 2]
         [--reference 2654d24] [--cells table2 lab]
@@ -13,6 +16,7 @@ on any machine; a run that finds a path stops early. Per cell: nodes per second 
 all runs, the mean time of the runs that found a path, and how many did. The
 reference runs in a temporary git worktree of that commit, in a child process.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -27,109 +31,176 @@ import time
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-PACKAGES = ("herding_common", "herding_planner", "herding_sheep_sim", "herding_bringup")
-TABLE2_CELLS = [("1.0", "0.5", 4), ("1.0", "0.5", 7), ("0.6", "0.3", 4), ("0.6", "0.3", 7)]
-LAB_CELLS = ["lab_small", "lab_narrow_passage", "lab_clutter"]
+PACKAGES = ('herding_common', 'herding_planner', 'herding_sheep_sim', 'herding_bringup')
+TABLE2_CELLS = [('1.0', '0.5', 4), ('1.0', '0.5', 7), ('0.6', '0.3', 4), ('0.6', '0.3', 7)]
+LAB_CELLS = ['lab_small', 'lab_narrow_passage', 'lab_clutter']
 
 
 def cells(which: list[str], envs: pathlib.Path) -> list[dict]:
     out = []
-    if "table2" in which:
+    if 'table2' in which:
         for row, param, n in TABLE2_CELLS:
-            out.append({"label": f"Table 2 gap/d {row}, {n} herders", "kind": "table2",
-                        "env": str(envs / f"narrow_passage_90deg_{param}.json"), "herders": n, "sheep": 1})
-    if "lab" in which:
+            out.append(
+                {
+                    'label': f'Table 2 gap/d {row}, {n} herders',
+                    'kind': 'table2',
+                    'env': str(envs / f'narrow_passage_90deg_{param}.json'),
+                    'herders': n,
+                    'sheep': 1,
+                }
+            )
+    if 'lab' in which:
         for name in LAB_CELLS:
-            out.append({"label": f"{name}, 6 herders, 2 sheep", "kind": "lab", "map": name, "herders": 6, "sheep": 2})
+            out.append(
+                {
+                    'label': f'{name}, 6 herders, 2 sheep',
+                    'kind': 'lab',
+                    'map': name,
+                    'herders': 6,
+                    'sheep': 2,
+                }
+            )
     return out
 
 
 def measure(cell: dict, seeds: list[int], max_nodes: int) -> dict:
     """Plan each seed from the cell's start with a node budget; the figures of the runs."""
     from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
-    if cell["kind"] == "table2":
+
+    if cell['kind'] == 'table2':
         from herding_planner.planning.maps import load_benchmark_environment
         from herding_planner.planning.statistics_mode import random_start
-        herding_map = load_benchmark_environment(cell["env"], goal=(-50.0, -20.0, -30.0, 0.0))
-        config = dict(herder_speed=1.0, sheep_speed=1.0, goal_test="sheep_and_herders")
+
+        herding_map = load_benchmark_environment(cell['env'], goal=(-50.0, -20.0, -30.0, 0.0))
+        config = {'herder_speed': 1.0, 'sheep_speed': 1.0, 'goal_test': 'sheep_and_herders'}
     else:
         from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
         from herding_planner.planning.maps import map_from_spec
         from herding_sheep_sim.scenario import default_start
-        base = map_from_spec(cell["map"])
+
+        base = map_from_spec(cell['map'])
         mission = MissionConfig()
-        scheduler = MissionScheduler(base, cell["herders"], mission)
+        scheduler = MissionScheduler(base, cell['herders'], mission)
         herding_map = scheduler.planning_map
-        herders, sheep = default_start(base, cell["herders"], cell["sheep"])
-        config = dict(herder_speed=mission.herder_speed, sheep_speed=mission.sheep_speed, sheep_spacing=0.3,
-                      min_margin=0.12, step_slack=scheduler.plan_slack)
+        herders, sheep = default_start(base, cell['herders'], cell['sheep'])
+        config = {
+            'herder_speed': mission.herder_speed,
+            'sheep_speed': mission.sheep_speed,
+            'sheep_spacing': 0.3,
+            'min_margin': 0.12,
+            'step_slack': scheduler.plan_slack,
+        }
     runs = []
     for seed in seeds:
-        if cell["kind"] == "table2":
-            herders, sheep = random_start(herding_map, cell["herders"], cell["sheep"], np.random.default_rng(seed))
-        planner = CagingPlanner(herding_map, PlannerConfig(**config, time_limit=1e9, max_nodes=max_nodes,
-                                                           seed=seed))
-        _ = planner.grid              # the map's clearance grid: preprocessing, outside the timing
+        if cell['kind'] == 'table2':
+            herders, sheep = random_start(
+                herding_map, cell['herders'], cell['sheep'], np.random.default_rng(seed)
+            )
+        planner = CagingPlanner(
+            herding_map, PlannerConfig(**config, time_limit=1e9, max_nodes=max_nodes, seed=seed)
+        )
+        _ = planner.grid  # the map's clearance grid: preprocessing, outside the timing
         started = time.perf_counter()
         result = planner.plan(herders, sheep)
-        runs.append({"seconds": time.perf_counter() - started, "nodes": int(result.tree_size),
-                     "success": bool(result.success)})
-    return {"label": cell["label"], "runs": runs}
+        runs.append(
+            {
+                'seconds': time.perf_counter() - started,
+                'nodes': int(result.tree_size),
+                'success': bool(result.success),
+            }
+        )
+    return {'label': cell['label'], 'runs': runs}
 
 
 def reference_results(commit: str, args) -> list[dict]:
-    """The same measurement with the code of ``commit``, in a worktree and a child process."""
-    with tempfile.TemporaryDirectory(prefix="herding-reference-") as folder:
-        tree = pathlib.Path(folder) / "tree"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), commit], check=True,
-                       capture_output=True)
+    """Measure the same with the code of ``commit``, in a worktree and a child process."""
+    with tempfile.TemporaryDirectory(prefix='herding-reference-') as folder:
+        tree = pathlib.Path(folder) / 'tree'
+        subprocess.run(
+            ['git', '-C', str(ROOT), 'worktree', 'add', '--detach', str(tree), commit],
+            check=True,
+            capture_output=True,
+        )
         try:
-            env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-                [str(tree / "src" / p) for p in PACKAGES] + [os.environ.get("PYTHONPATH", "")]))
-            command = [sys.executable, __file__, "--child", "--max-nodes", str(args.max_nodes), "--envs",
-                       str(args.envs), "--seeds", *map(str, args.seeds), "--cells", *args.cells]
-            output = subprocess.run(command, env=env, check=True, capture_output=True, text=True).stdout
+            env = dict(
+                os.environ,
+                PYTHONPATH=os.pathsep.join(
+                    [str(tree / 'src' / p) for p in PACKAGES] + [os.environ.get('PYTHONPATH', '')]
+                ),
+            )
+            command = [
+                sys.executable,
+                __file__,
+                '--child',
+                '--max-nodes',
+                str(args.max_nodes),
+                '--envs',
+                str(args.envs),
+                '--seeds',
+                *map(str, args.seeds),
+                '--cells',
+                *args.cells,
+            ]
+            output = subprocess.run(
+                command, env=env, check=True, capture_output=True, text=True
+            ).stdout
         finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)], capture_output=True)
+            subprocess.run(
+                ['git', '-C', str(ROOT), 'worktree', 'remove', '--force', str(tree)],
+                capture_output=True,
+            )
     return json.loads(output.strip().splitlines()[-1])
 
 
 def summary(result: dict) -> str:
-    runs = result["runs"]
-    seconds = sum(r["seconds"] for r in runs)
-    found = [r["seconds"] for r in runs if r["success"]]
-    time_to_path = f"{np.mean(found):6.2f} s" if found else "     -  "
-    return (f"{sum(r['nodes'] for r in runs) / seconds:8.0f} nodes/s, path {len(found)}/{len(runs)} "
-            f"in {time_to_path}")
+    runs = result['runs']
+    seconds = sum(r['seconds'] for r in runs)
+    found = [r['seconds'] for r in runs if r['success']]
+    time_to_path = f'{np.mean(found):6.2f} s' if found else '     -  '
+    return (
+        f'{sum(r["nodes"] for r in runs) / seconds:8.0f} nodes/s, path {len(found)}/{len(runs)} '
+        f'in {time_to_path}'
+    )
 
 
 def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--max-nodes", type=int, default=20_000, help="node budget per run (default 20000)")
-    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    parser.add_argument("--cells", nargs="+", default=["table2", "lab"], choices=["table2", "lab"])
-    parser.add_argument("--envs", type=pathlib.Path, default=ROOT.parent / "shared" / "envs")
-    parser.add_argument("--reference", default="2654d24",
-                        help="commit to compare with ('' for none; default: before the compiled core)")
-    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
+    parser.add_argument(
+        '--max-nodes', type=int, default=20_000, help='node budget per run (default 20000)'
+    )
+    parser.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2])
+    parser.add_argument('--cells', nargs='+', default=['table2', 'lab'], choices=['table2', 'lab'])
+    parser.add_argument('--envs', type=pathlib.Path, default=ROOT.parent / 'shared' / 'envs')
+    parser.add_argument(
+        '--reference',
+        default='2654d24',
+        help="commit to compare with ('' for none; default: before the compiled core)",
+    )
+    parser.add_argument('--child', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args()
     chosen = cells(args.cells, args.envs)
     if args.child:
         print(json.dumps([measure(cell, args.seeds, args.max_nodes) for cell in chosen]))
         return 0
-    print(f"planner throughput: node budget {args.max_nodes} per run, seeds {args.seeds}")
+    print(f'planner throughput: node budget {args.max_nodes} per run, seeds {args.seeds}')
     if args.reference:
-        print(f"reference: commit {args.reference} (running first, in a worktree) ...", flush=True)
+        print(f'reference: commit {args.reference} (running first, in a worktree) ...', flush=True)
         reference = reference_results(args.reference, args)
     for k, cell in enumerate(chosen):
         ours = measure(cell, args.seeds, args.max_nodes)
-        print(f"{cell['label']:<34} this code: {summary(ours)}")
+        print(f'{cell["label"]:<34} this code: {summary(ours)}')
         if args.reference:
-            print(f"{'':<34} {args.reference:>9}: {summary(reference[k])}")
-            rate = lambda r: sum(x["nodes"] for x in r["runs"]) / sum(x["seconds"] for x in r["runs"])  # noqa: E731
-            print(f"{'':<34} {'ratio':>9}: {rate(ours) / rate(reference[k]):.1f}x nodes per second", flush=True)
+            print(f'{"":<34} {args.reference:>9}: {summary(reference[k])}')
+
+            def rate(r):
+                return sum(x['nodes'] for x in r['runs']) / sum(x['seconds'] for x in r['runs'])
+
+            print(
+                f'{"":<34} {"ratio":>9}: {rate(ours) / rate(reference[k]):.1f}x nodes per second',
+                flush=True,
+            )
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     raise SystemExit(main())

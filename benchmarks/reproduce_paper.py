@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Reproduce the paper's experiments in one command: every table and figure into a report.
+"""
+Reproduce the paper's experiments in one command: every table and figure into a report.
 
-    scripts/run_benchmark.sh reproduce_paper [--quick] [--only STUDY ...] [--output output/reproduce_paper]
-        [--report-dir DIR] [--resume] [--workers N | --scheduler ADDRESS]
+    scripts/run_benchmark.sh reproduce_paper [--quick] [--only STUDY ...]
+        [--output output/reproduce_paper] [--report-dir DIR] [--resume]
+        [--workers N | --scheduler ADDRESS]
 
 Studies (paper_studies.py): tables, table1, fig9, fig11, fig12, fig13_14, fig15, and in
 the closed loop fig9_closed_loop and fig15_closed_loop (the demo over DDS, one mission per
@@ -19,6 +21,7 @@ full size takes a day or more on two cores (Tables 2-3 at the paper's 20 starts 
 dominate); ``--quick`` runs a small version of every study in minutes and writes its
 report under ``--output``, not over the full one in docs/results/paper/.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -39,51 +42,82 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def parse_args(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--quick", action="store_true", help="a small version of every study (minutes)")
-    parser.add_argument("--only", nargs="+", choices=list(STUDIES), default=list(STUDIES), metavar="STUDY",
-                        help=f"run these studies only (default all: {' '.join(STUDIES)})")
-    parser.add_argument("--output", type=pathlib.Path, default=pathlib.Path("output/reproduce_paper"))
-    parser.add_argument("--report-dir", type=pathlib.Path, default=None,
-                        help="where README.md and the figures go (default docs/results/paper, or "
-                             "OUTPUT/quick-report with --quick)")
+    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
+    parser.add_argument(
+        '--quick', action='store_true', help='a small version of every study (minutes)'
+    )
+    parser.add_argument(
+        '--only',
+        nargs='+',
+        choices=list(STUDIES),
+        default=list(STUDIES),
+        metavar='STUDY',
+        help=f'run these studies only (default all: {" ".join(STUDIES)})',
+    )
+    parser.add_argument(
+        '--output', type=pathlib.Path, default=pathlib.Path('output/reproduce_paper')
+    )
+    parser.add_argument(
+        '--report-dir',
+        type=pathlib.Path,
+        default=None,
+        help='where README.md and the figures go (default docs/results/paper, or '
+        'OUTPUT/quick-report with --quick)',
+    )
     add_cluster_arguments(parser, cores_per_mission=1)
     args = parser.parse_args(argv)
-    args.output = args.output / ("quick" if args.quick else "full")
+    args.output = args.output / ('quick' if args.quick else 'full')
     if args.report_dir is None:
-        args.report_dir = args.output / "quick-report" if args.quick else ROOT / "docs" / "results" / "paper"
+        args.report_dir = (
+            args.output / 'quick-report' if args.quick else ROOT / 'docs' / 'results' / 'paper'
+        )
     return args
 
 
 def commit() -> str:
     def git(*words):
-        return subprocess.run(["git", "-C", str(ROOT), *words], capture_output=True, text=True).stdout.strip()
-    head = git("rev-parse", "--short", "HEAD") or "unknown"
-    return head + (" (with uncommitted changes)" if git("status", "--porcelain", "--untracked-files=no") else "")
+        return subprocess.run(
+            ['git', '-C', str(ROOT), *words], capture_output=True, text=True
+        ).stdout.strip()
+
+    head = git('rev-parse', '--short', 'HEAD') or 'unknown'
+    return head + (
+        ' (with uncommitted changes)'
+        if git('status', '--porcelain', '--untracked-files=no')
+        else ''
+    )
 
 
 def machine() -> str:
-    cpu = "unknown CPU"
+    cpu = 'unknown CPU'
     try:
-        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+        cpu = next(
+            line.split(':', 1)[1].strip()
+            for line in open('/proc/cpuinfo')
+            if line.startswith('model name')
+        )
     except (OSError, StopIteration):
         pass
     try:
-        memory = f", {os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2 ** 30:.0f} GiB"
+        memory = f', {os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") / 2**30:.0f} GiB'
     except (ValueError, OSError):
-        memory = ""
-    return f"{os.cpu_count()} cores, {cpu}{memory}, {platform.platform()}, Python {platform.python_version()}"
+        memory = ''
+    python = platform.python_version()
+    return f'{os.cpu_count()} cores, {cpu}{memory}, {platform.platform()}, Python {python}'
 
 
 def run_study(name: str, args, command: str) -> None:
     """Run one study's missing runs and note how, beside its results."""
     study = STUDIES[name]
-    print(f"\n== {study.title} ({study.size(args.quick)})", flush=True)
-    results, note_file = args.output / f"{name}.json", args.output / f"{name}.run.json"
+    print(f'\n== {study.title} ({study.size(args.quick)})', flush=True)
+    results, note_file = args.output / f'{name}.json', args.output / f'{name}.run.json'
     todo = study.runs(args.quick, args.output)
     wanted = {key for key, _, _ in todo}
-    held = {study.key_of(r) for r in json.loads(results.read_text())} & wanted \
-        if args.resume and results.exists() else set()
+    held = (
+        {study.key_of(r) for r in json.loads(results.read_text())} & wanted
+        if args.resume and results.exists()
+        else set()
+    )
     if held == wanted and note_file.exists():
         print("every run is in the results already; its last run's note stands", flush=True)
         return
@@ -92,55 +126,77 @@ def run_study(name: str, args, command: str) -> None:
     workers = args.workers
     args.workers = max(1, workers // study.cores_per_run)
     try:
-        run_campaign(todo, results, args, key_of=study.key_of,
-                     describe=study.describe)
+        run_campaign(todo, results, args, key_of=study.key_of, describe=study.describe)
     finally:
         args.workers = workers
-    note = {"command": command, "commit": commit(), "date": datetime.date.today().isoformat(), "machine": machine(),
-            "wall": round(time.perf_counter() - started), "resumed": bool(held)}
-    note_file.write_text(json.dumps(note, indent=1) + "\n")
+    note = {
+        'command': command,
+        'commit': commit(),
+        'date': datetime.date.today().isoformat(),
+        'machine': machine(),
+        'wall': round(time.perf_counter() - started),
+        'resumed': bool(held),
+    }
+    note_file.write_text(json.dumps(note, indent=1) + '\n')
 
 
 def section(name: str, args) -> list[str]:
-    """A study's section of the report, from its results and the note of its last run."""
+    """Return a study's section of the report, from its results and the note of its last run."""
     study = STUDIES[name]
     wanted = {key for key, _, _ in study.runs(args.quick, args.output)}
-    rows = [r for r in json.loads((args.output / f"{name}.json").read_text()) if study.key_of(r) in wanted]
-    note = json.loads((args.output / f"{name}.run.json").read_text())
-    return [f"## {study.title}", "",
-            f"- **Size:** {study.size(args.quick)}; {len(rows)} of {len(wanted)} runs in the results",
-            f"- **Command:** `{note['command']}`",
-            f"- **Commit:** {note['commit']}; **date:** {note['date']}",
-            f"- **Machine:** {note['machine']}",
-            f"- **Wall time:** {note['wall']} s" + (" (its last run, which went on from earlier runs' results)"
-                                                     if note["resumed"] else ""),
-            "", study.section(rows, args.report_dir), ""]
+    rows = [
+        r
+        for r in json.loads((args.output / f'{name}.json').read_text())
+        if study.key_of(r) in wanted
+    ]
+    note = json.loads((args.output / f'{name}.run.json').read_text())
+    return [
+        f'## {study.title}',
+        '',
+        f'- **Size:** {study.size(args.quick)}; {len(rows)} of {len(wanted)} runs in the results',
+        f'- **Command:** `{note["command"]}`',
+        f'- **Commit:** {note["commit"]}; **date:** {note["date"]}',
+        f'- **Machine:** {note["machine"]}',
+        f'- **Wall time:** {note["wall"]} s'
+        + (" (its last run, which went on from earlier runs' results)" if note['resumed'] else ''),
+        '',
+        study.section(rows, args.report_dir),
+        '',
+    ]
 
 
 def main(argv=None) -> int:
     args = parse_args(argv)
     args.output.mkdir(parents=True, exist_ok=True)
     args.report_dir.mkdir(parents=True, exist_ok=True)
-    command = "scripts/run_benchmark.sh reproduce_paper " + shlex.join(sys.argv[1:] if argv is None else argv)
+    command = 'scripts/run_benchmark.sh reproduce_paper ' + shlex.join(
+        sys.argv[1:] if argv is None else argv
+    )
     for name in args.only:
         run_study(name, args, command)
     # Every study with results, run by this command or an earlier one: one report.
-    done = [name for name in STUDIES if (args.output / f"{name}.run.json").exists()]
-    lines = ["# The paper's experiments, reproduced" + (" (quick version)" if args.quick else ""), "",
-             "Song et al., \"Herding by caging\", Autonomous Robots: our numbers beside the paper's, one section "
-             "per study with the command, commit and machine that produced it; benchmarks/paper_studies.py says "
-             "what each study runs. `scripts/run_benchmark.sh reproduce_paper"
-             + (" --quick" if args.quick else "") + " --resume` runs what is missing and writes it again.", ""]
+    done = [name for name in STUDIES if (args.output / f'{name}.run.json').exists()]
+    lines = [
+        "# The paper's experiments, reproduced" + (' (quick version)' if args.quick else ''),
+        '',
+        'Song et al., "Herding by caging", Autonomous Robots: our numbers beside the paper\'s, '
+        'one section per study with the command, commit and machine that produced it; '
+        'benchmarks/paper_studies.py says '
+        'what each study runs. `scripts/run_benchmark.sh reproduce_paper'
+        + (' --quick' if args.quick else '')
+        + ' --resume` runs what is missing and writes it again.',
+        '',
+    ]
     missing = [STUDIES[name].title for name in STUDIES if name not in done]
     if missing:
-        lines += ["Not run yet: " + "; ".join(missing) + ".", ""]
+        lines += ['Not run yet: ' + '; '.join(missing) + '.', '']
     for name in done:
         lines += section(name, args)
-    report = args.report_dir / "README.md"
-    report.write_text("\n".join(lines))
-    print(f"\nreport: {report}")
+    report = args.report_dir / 'README.md'
+    report.write_text('\n'.join(lines))
+    print(f'\nreport: {report}')
     return 0
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

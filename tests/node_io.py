@@ -1,4 +1,5 @@
 """Helpers for node tests: build and stream the messages the herding nodes exchange."""
+
 from __future__ import annotations
 
 import math
@@ -11,7 +12,7 @@ from rclpy.qos import qos_profile_sensor_data
 def pose_msg(node, x: float, y: float, yaw: float = 0.0, stamp=None) -> PoseStamped:
     msg = PoseStamped()
     msg.header.stamp = stamp or node.get_clock().now().to_msg()
-    msg.header.frame_id = "world"
+    msg.header.frame_id = 'world'
     msg.pose.position.x, msg.pose.position.y = float(x), float(y)
     msg.pose.orientation.z, msg.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
     return msg
@@ -49,8 +50,19 @@ class Streamer:
 
 
 def stream_poses(node, positions: dict, rate: float = 50.0) -> list[Streamer]:
-    """A mocap pose stream per subject of ``positions`` (name -> (x, y) [m]), read at every
-    tick: change an entry and the stream follows."""
-    return [Streamer(node, PoseStamped, f"/vicon/{name}/{name}", rate,
-                     lambda n=name: pose_msg(node, *positions[n]), qos_profile_sensor_data)
-            for name in positions]
+    """
+    Stream a mocap pose per subject of ``positions`` (name -> (x, y) [m]).
+
+    Read at every tick: change an entry and the stream follows.
+    """
+    return [
+        Streamer(
+            node,
+            PoseStamped,
+            f'/vicon/{name}/{name}',
+            rate,
+            lambda n=name: pose_msg(node, *positions[n]),
+            qos_profile_sensor_data,
+        )
+        for name in positions
+    ]

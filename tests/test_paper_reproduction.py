@@ -1,94 +1,142 @@
-"""The paper reproduction (benchmarks/reproduce_paper.py): one real study end to end through a
-local Dask cluster, resumed; the findings and intervals its report states, from rows made by
-hand; and the Tables 2-3 report with both baselines."""
+"""
+The paper reproduction (benchmarks/reproduce_paper.py).
+
+One real study end to end through a local Dask cluster, resumed; the findings and intervals its
+report states, from rows made by hand; and the Tables 2-3 report with both baselines.
+"""
+
 import json
 import pathlib
 import sys
 
 import numpy as np
 
-BENCHMARKS = pathlib.Path(__file__).resolve().parents[1] / "benchmarks"
-sys.path.insert(0, str(BENCHMARKS))       # the studies import their siblings, as when run from there
+BENCHMARKS = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks'
+sys.path.insert(0, str(BENCHMARKS))  # the studies import their siblings, as when run from there
+from intervals import bootstrap_interval  # noqa: E402, I100
 import paper_studies  # noqa: E402
 import reproduce_paper  # noqa: E402
 import rrt_tables  # noqa: E402
-from intervals import bootstrap_interval  # noqa: E402
 
 
 def test_the_deformation_study_runs_a_real_mission_writes_its_report_and_resumes(tmp_path, capsys):
-    argv = ["--quick", "--only", "fig13_14", "--output", str(tmp_path), "--workers", "1"]
+    argv = ['--quick', '--only', 'fig13_14', '--output', str(tmp_path), '--workers', '1']
     assert reproduce_paper.main(argv) == 0
-    report = (tmp_path / "quick" / "quick-report" / "README.md").read_text()
-    assert "## Figs. 13-14" in report and "(quick version)" in report
-    assert "- **Commit:** " in report and "- **Machine:** " in report and "--only fig13_14" in report
-    assert "Not run yet: Tables 2 and 3" in report
-    rows = json.loads((tmp_path / "quick" / "fig13_14.json").read_text())
-    assert len(rows) == 1 and rows[0]["success"] and rows[0]["uncaged"] == 0
+    report = (tmp_path / 'quick' / 'quick-report' / 'README.md').read_text()
+    assert '## Figs. 13-14' in report and '(quick version)' in report
+    assert (
+        '- **Commit:** ' in report and '- **Machine:** ' in report and '--only fig13_14' in report
+    )
+    assert 'Not run yet: Tables 2 and 3' in report
+    rows = json.loads((tmp_path / 'quick' / 'fig13_14.json').read_text())
+    assert len(rows) == 1 and rows[0]['success'] and rows[0]['uncaged'] == 0
     # 5 Hz samples of P_max and of the team's width over the whole mission.
-    assert len(rows[0]["p_max"]) == len(rows[0]["team_width"]) >= 5 * rows[0]["simulated"] - 1
-    assert min(rows[0]["team_width"]) < 0.9 * rows[0]["team_width"][0]      # it deformed for the passage
-    assert (tmp_path / "quick" / "quick-report" / "fig14_p_max_during_deformation.png").stat().st_size > 0
-    note = json.loads((tmp_path / "quick" / "fig13_14.run.json").read_text())
+    assert len(rows[0]['p_max']) == len(rows[0]['team_width']) >= 5 * rows[0]['simulated'] - 1
+    assert (
+        min(rows[0]['team_width']) < 0.9 * rows[0]['team_width'][0]
+    )  # it deformed for the passage
+    assert (
+        tmp_path / 'quick' / 'quick-report' / 'fig14_p_max_during_deformation.png'
+    ).stat().st_size > 0
+    note = json.loads((tmp_path / 'quick' / 'fig13_14.run.json').read_text())
     capsys.readouterr()
     # Resumed with nothing left to run: the report is written again, the run's note stands.
-    assert reproduce_paper.main(argv + ["--resume"]) == 0
-    assert "every run is in the results already" in capsys.readouterr().out
-    assert json.loads((tmp_path / "quick" / "fig13_14.json").read_text()) == rows
-    assert json.loads((tmp_path / "quick" / "fig13_14.run.json").read_text()) == note
+    assert reproduce_paper.main(argv + ['--resume']) == 0
+    assert 'every run is in the results already' in capsys.readouterr().out
+    assert json.loads((tmp_path / 'quick' / 'fig13_14.json').read_text()) == rows
+    assert json.loads((tmp_path / 'quick' / 'fig13_14.run.json').read_text()) == note
     # A lost row is run again on resume, and only that one.
-    (tmp_path / "quick" / "fig13_14.json").write_text("[]")
-    assert reproduce_paper.main(argv + ["--resume"]) == 0
-    assert "1 missions (0 already done)" in capsys.readouterr().out
-    assert json.loads((tmp_path / "quick" / "fig13_14.json").read_text())[0]["steps"] == rows[0]["steps"]
+    (tmp_path / 'quick' / 'fig13_14.json').write_text('[]')
+    assert reproduce_paper.main(argv + ['--resume']) == 0
+    assert '1 missions (0 already done)' in capsys.readouterr().out
+    assert (
+        json.loads((tmp_path / 'quick' / 'fig13_14.json').read_text())[0]['steps']
+        == rows[0]['steps']
+    )
 
 
 def _row(herding_map, mode, ratio, seed, p_max):
-    return {"study": "fig9", "map": herding_map, "herders": 4, "sheep": 1, "mode": mode, "ratio": ratio,
-            "seed": seed, "fail": "", "error": "", "success": True, "uncaged": 0, "unsafe_steps": 1, "replans": 0,
-            "p_max": list(p_max), "p_max_t": [0.2 * k for k in range(len(p_max))]}
+    return {
+        'study': 'fig9',
+        'map': herding_map,
+        'herders': 4,
+        'sheep': 1,
+        'mode': mode,
+        'ratio': ratio,
+        'seed': seed,
+        'fail': '',
+        'error': '',
+        'success': True,
+        'uncaged': 0,
+        'unsafe_steps': 1,
+        'replans': 0,
+        'p_max': list(p_max),
+        'p_max_t': [0.2 * k for k in range(len(p_max))],
+    }
 
 
 def test_the_fig9_finding_counts_the_cells_where_escape_raises_p_max(tmp_path):
     rows = []
     for seed in range(3):
-        rows.append(_row("lab_small", "wander", 1.0, seed, [0.20, 0.21]))
-        rows.append(_row("lab_small", "escape", 1.0, seed, [0.25, 0.40]))       # higher and wider
-        rows.append(_row("lab_empty", "wander", 1.0, seed, [0.30, 0.31]))
-        rows.append(_row("lab_empty", "escape", 1.0, seed, [0.22, 0.23]))       # lower, as narrow
+        rows.append(_row('lab_small', 'wander', 1.0, seed, [0.20, 0.21]))
+        rows.append(_row('lab_small', 'escape', 1.0, seed, [0.25, 0.40]))  # higher and wider
+        rows.append(_row('lab_empty', 'wander', 1.0, seed, [0.30, 0.31]))
+        rows.append(_row('lab_empty', 'escape', 1.0, seed, [0.22, 0.23]))  # lower, as narrow
     text = paper_studies.fig9_section(rows, tmp_path)
-    assert "holds in 1 of 2 (map, t_R/t_H) cells" in text
-    assert "is the wider in 1 of 2" in text
-    assert "| lab_small | 1 | escape | 3 of 3 | 0.325 [0.325, 0.325] |" in text
-    assert (tmp_path / "fig9_p_max_by_mode_and_ratio.png").stat().st_size > 0
+    assert 'holds in 1 of 2 (map, t_R/t_H) cells' in text
+    assert 'is the wider in 1 of 2' in text
+    assert '| lab_small | 1 | escape | 3 of 3 | 0.325 [0.325, 0.325] |' in text
+    assert (tmp_path / 'fig9_p_max_by_mode_and_ratio.png').stat().st_size > 0
 
 
 def test_the_team_size_finding_needs_p_max_to_rise_with_every_step(tmp_path):
-    rows = [dict(_row("lab_empty", "wander", 4.0, seed, [p, p]), study="fig12", herders=n)
-            for seed in range(2) for n, p in ((4, 0.2), (5, 0.3), (6, 0.25))]
+    rows = [
+        dict(_row('lab_empty', 'wander', 4.0, seed, [p, p]), study='fig12', herders=n)
+        for seed in range(2)
+        for n, p in ((4, 0.2), (5, 0.3), (6, 0.25))
+    ]
     text = paper_studies.fig12_section(rows, tmp_path)
-    assert "rises with the number of herders, does not hold here (means 0.200, 0.300, 0.250)" in text
+    assert (
+        'rises with the number of herders, does not hold here (means 0.200, 0.300, 0.250)' in text
+    )
 
 
 def test_a_bootstrap_interval_resamples_whole_units():
     assert bootstrap_interval([0.5]) == (0.5, 0.5)
     low, high = bootstrap_interval([0.0, 1.0] * 10)
     assert 0.2 < low < 0.5 < high < 0.8
-    assert bootstrap_interval([0.0, 1.0] * 10) == (low, high)          # seeded: the same every time
+    assert bootstrap_interval([0.0, 1.0] * 10) == (low, high)  # seeded: the same every time
 
 
 def test_the_tables_report_both_baselines_and_the_proposition_2_breaks_of_b():
     def run(variant, start, success, **extra):
-        return {"table": "Table 2", "cell": "gap/d 1.0", "variant": variant, "herders": 4, "sheep": 1,
-                "start": start, "run": 0, "success": success, "seconds": 2.0, "nodes": 10, "reason": "", "steps": 5,
-                **extra}
-    rows = [run("guided", s, True) for s in range(4)] + [run("paper", s, False) for s in range(4)] + \
-        [run("authors_code", s, s < 2, breaking_steps=3 if s < 2 else 0) for s in range(4)]
+        return {
+            'table': 'Table 2',
+            'cell': 'gap/d 1.0',
+            'variant': variant,
+            'herders': 4,
+            'sheep': 1,
+            'start': start,
+            'run': 0,
+            'success': success,
+            'seconds': 2.0,
+            'nodes': 10,
+            'reason': '',
+            'steps': 5,
+            **extra,
+        }
+
+    rows = (
+        [run('guided', s, True) for s in range(4)]
+        + [run('paper', s, False) for s in range(4)]
+        + [run('authors_code', s, s < 2, breaking_steps=3 if s < 2 else 0) for s in range(4)]
+    )
     text = rrt_tables.report(rows, sheep=1)
-    line = next(t for t in text.splitlines() if t.startswith("| gap/d 1.0 | 4 |"))
-    cells = [c.strip() for c in line.split("|")[1:-1]]
-    assert cells[2] == "2.0 s, 100 % [100, 100]"
-    assert cells[3] == "-, 0 % [0, 0]"
-    assert cells[4].startswith("2.0 s, 50 % [")
-    assert cells[5] == "6 of 10 steps; 2 of 2 paths"
-    assert cells[6] == "1.7 s, 96 %"
-    assert np.isfinite(float(cells[4].split("[")[1].split(",")[0]))
+    line = next(t for t in text.splitlines() if t.startswith('| gap/d 1.0 | 4 |'))
+    cells = [c.strip() for c in line.split('|')[1:-1]]
+    assert cells[2] == '2.0 s, 100 % [100, 100]'
+    assert cells[3] == '-, 0 % [0, 0]'
+    assert cells[4].startswith('2.0 s, 50 % [')
+    assert cells[5] == '6 of 10 steps; 2 of 2 paths'
+    assert cells[6] == '1.7 s, 96 %'
+    assert np.isfinite(float(cells[4].split('[')[1].split(',')[0]))

@@ -1,68 +1,117 @@
 """The sheep node over DDS: repulsion (eq. 6) with the herders still, escape while they move."""
+
 import math
 
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from herding_common.qos import PLAN_QOS
+from herding_msgs.msg import Phase
+from herding_planner.caging.cage_verification import verify_cage
+from node_io import phase_msg, pose_msg, Streamer
 import numpy as np
 import pytest
-from geometry_msgs.msg import PoseStamped, TwistStamped
-from herding_msgs.msg import Phase
 from rclpy.qos import qos_profile_sensor_data
-
-from herding_common.qos import PLAN_QOS
-from herding_planner.caging.cage_verification import verify_cage
-from node_io import Streamer, phase_msg, pose_msg
 from ros_harness import node_executable
 
 HERDING, REPULSION = 2, 3
-HERDERS = {"h0": (3.0, 2.5), "h1": (2.0, 3.2), "h2": (1.0, 2.5), "h3": (2.0, 1.6)}
+HERDERS = {'h0': (3.0, 2.5), 'h1': (2.0, 3.2), 'h2': (1.0, 2.5), 'h3': (2.0, 1.6)}
 SHEEP = (2.2, 2.3)
 
 
-def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point_when_herded(ros, launch):
-    launch([node_executable("herding_sheep_sim", "sheep"), "--ros-args", "-p", "map:=lab_empty",
-            "-p", "sheep_names:=[s0]", "-p", f"herder_names:=[{','.join(HERDERS)}]", "-p", "modes:=[escape]"])
-    node = ros.node("sheep_test")
-    state = {"phase": REPULSION, "step": 0, "duration": 0.0}
+def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point_when_herded(
+    ros, launch
+):
+    launch(
+        [
+            node_executable('herding_sheep_sim', 'sheep'),
+            '--ros-args',
+            '-p',
+            'map:=lab_empty',
+            '-p',
+            'sheep_names:=[s0]',
+            '-p',
+            f'herder_names:=[{",".join(HERDERS)}]',
+            '-p',
+            'modes:=[escape]',
+        ]
+    )
+    node = ros.node('sheep_test')
+    state = {'phase': REPULSION, 'step': 0, 'duration': 0.0}
     for name, (x, y) in HERDERS.items():
-        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0, lambda x=x, y=y: pose_msg(node, x, y),
-                 qos_profile_sensor_data)
-    Streamer(node, PoseStamped, "/vicon/s0/s0", 50.0, lambda: pose_msg(node, *SHEEP), qos_profile_sensor_data)
-    Streamer(node, Phase, "/herding/phase", 10.0,
-             lambda: phase_msg(node, state["phase"], state["step"], state["duration"]), PLAN_QOS)
-    cmds = ros.collect(node, TwistStamped, "/s0/cmd_vel")
+        Streamer(
+            node,
+            PoseStamped,
+            f'/vicon/{name}/{name}',
+            50.0,
+            lambda x=x, y=y: pose_msg(node, x, y),
+            qos_profile_sensor_data,
+        )
+    Streamer(
+        node,
+        PoseStamped,
+        '/vicon/s0/s0',
+        50.0,
+        lambda: pose_msg(node, *SHEEP),
+        qos_profile_sensor_data,
+    )
+    Streamer(
+        node,
+        Phase,
+        '/herding/phase',
+        10.0,
+        lambda: phase_msg(node, state['phase'], state['step'], state['duration']),
+        PLAN_QOS,
+    )
+    cmds = ros.collect(node, TwistStamped, '/s0/cmd_vel')
 
     herders = np.array(list(HERDERS.values()))
     y = np.array(SHEEP)
     d = np.hypot(*(herders - y).T)
-    nearest = herders[np.argmin(d)]          # h3, below the sheep
+    nearest = herders[np.argmin(d)]  # h3, below the sheep
     cmd = cmds.wait_for(lambda m: abs(m.twist.linear.x) + abs(m.twist.linear.y) > 0, timeout=30)
     v = np.array([cmd.twist.linear.x, cmd.twist.linear.y])
-    assert cmd.header.frame_id == "world"
-    assert np.hypot(*v) == pytest.approx(0.2 / (1 + math.exp(-1 / d.min())), rel=1e-6)   # eq. (6)
+    assert cmd.header.frame_id == 'world'
+    assert np.hypot(*v) == pytest.approx(0.2 / (1 + math.exp(-1 / d.min())), rel=1e-6)  # eq. (6)
     away = (y - nearest) / np.hypot(*(y - nearest))
     assert v / np.hypot(*v) == pytest.approx(away, abs=1e-6)
 
-    state["phase"] = HERDING
+    state['phase'] = HERDING
     cage = verify_cage(herders, y[None])
     i, j = cage.sheep[0].weakest_segment
     target = (herders[i] + herders[j]) / 2
     n = len(cmds.messages)
-    cmd = cmds.wait_for(lambda m: abs(np.hypot(m.twist.linear.x, m.twist.linear.y) - 0.08) < 1e-9,
-                        timeout=10, since=n)
+    cmd = cmds.wait_for(
+        lambda m: abs(np.hypot(m.twist.linear.x, m.twist.linear.y) - 0.08) < 1e-9,
+        timeout=10,
+        since=n,
+    )
     v = np.array([cmd.twist.linear.x, cmd.twist.linear.y])
     assert v / 0.08 == pytest.approx((target - y) / np.hypot(*(target - y)), abs=1e-6)
 
     # A herding phase of 0.5 s that the planner fails to end (it goes on re-sending it):
     # once it has run out the sheep are repelled again, as the herders' LEDs show.
-    state["phase"], state["step"], state["duration"] = HERDING, 9, 0.5
+    state['phase'], state['step'], state['duration'] = HERDING, 9, 0.5
     n = len(cmds.messages)
-    cmds.wait_for(lambda m: abs(np.hypot(m.twist.linear.x, m.twist.linear.y) - 0.08) < 1e-9, timeout=10, since=n)
-    cmd = cmds.wait_for(lambda m: np.hypot(m.twist.linear.x, m.twist.linear.y) > 0.1, timeout=5, since=n)
+    cmds.wait_for(
+        lambda m: abs(np.hypot(m.twist.linear.x, m.twist.linear.y) - 0.08) < 1e-9,
+        timeout=10,
+        since=n,
+    )
+    cmd = cmds.wait_for(
+        lambda m: np.hypot(m.twist.linear.x, m.twist.linear.y) > 0.1, timeout=5, since=n
+    )
     v = np.array([cmd.twist.linear.x, cmd.twist.linear.y])
     assert v / np.hypot(*v) == pytest.approx(away, abs=1e-6)
 
 
 def test_an_unknown_behaviour_is_refused_with_its_name(launch):
-    process = launch([node_executable("herding_sheep_sim", "sheep"), "--ros-args", "-p", "modes:=[no_such_mode]"])
+    process = launch(
+        [
+            node_executable('herding_sheep_sim', 'sheep'),
+            '--ros-args',
+            '-p',
+            'modes:=[no_such_mode]',
+        ]
+    )
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert "unknown sheep mode 'no_such_mode'" in process.log()
@@ -70,19 +119,40 @@ def test_an_unknown_behaviour_is_refused_with_its_name(launch):
 
 def test_a_restarted_sheep_node_rejoins_by_itself(ros, launch):
     # The phase flag is sent once, before the restart: transient-local, the new node gets it.
-    argv = [node_executable("herding_sheep_sim", "sheep"), "--ros-args", "-p", "map:=lab_empty",
-            "-p", "sheep_names:=[s0]", "-p", f"herder_names:=[{','.join(HERDERS)}]"]
-    node = ros.node("sheep_restart_test")
+    argv = [
+        node_executable('herding_sheep_sim', 'sheep'),
+        '--ros-args',
+        '-p',
+        'map:=lab_empty',
+        '-p',
+        'sheep_names:=[s0]',
+        '-p',
+        f'herder_names:=[{",".join(HERDERS)}]',
+    ]
+    node = ros.node('sheep_restart_test')
     for name, (x, y) in HERDERS.items():
-        Streamer(node, PoseStamped, f"/vicon/{name}/{name}", 50.0, lambda x=x, y=y: pose_msg(node, x, y),
-                 qos_profile_sensor_data)
-    Streamer(node, PoseStamped, "/vicon/s0/s0", 50.0, lambda: pose_msg(node, *SHEEP), qos_profile_sensor_data)
-    node.create_publisher(Phase, "/herding/phase", PLAN_QOS).publish(phase_msg(node, REPULSION))
-    cmds = ros.collect(node, TwistStamped, "/s0/cmd_vel")
+        Streamer(
+            node,
+            PoseStamped,
+            f'/vicon/{name}/{name}',
+            50.0,
+            lambda x=x, y=y: pose_msg(node, x, y),
+            qos_profile_sensor_data,
+        )
+    Streamer(
+        node,
+        PoseStamped,
+        '/vicon/s0/s0',
+        50.0,
+        lambda: pose_msg(node, *SHEEP),
+        qos_profile_sensor_data,
+    )
+    node.create_publisher(Phase, '/herding/phase', PLAN_QOS).publish(phase_msg(node, REPULSION))
+    cmds = ros.collect(node, TwistStamped, '/s0/cmd_vel')
     moving = lambda m: abs(m.twist.linear.x) + abs(m.twist.linear.y) > 0.1  # noqa: E731
-    first = launch(argv, name="sheep_first")
+    first = launch(argv, name='sheep_first')
     cmds.wait_for(moving, timeout=30)
     assert first.stop() == 0
     n = len(cmds.messages)
-    launch(argv, name="sheep_restarted")
+    launch(argv, name='sheep_restarted')
     cmds.wait_for(moving, timeout=30, since=n)

@@ -1,12 +1,11 @@
 """The simulated world node over DDS: integration, collisions, the pose stream, /clock, faults."""
 
-import pytest
 from geometry_msgs.msg import PoseStamped, TwistStamped
-from rclpy.qos import qos_profile_sensor_data
-from rosgraph_msgs.msg import Clock
-
 from node_io import Streamer
+import pytest
+from rclpy.qos import qos_profile_sensor_data
 from ros_harness import node_executable
+from rosgraph_msgs.msg import Clock
 
 
 def _seconds(stamp):
@@ -14,14 +13,28 @@ def _seconds(stamp):
 
 
 def test_world_moves_robots_publishes_vicon_poses_and_the_clock(ros, launch):
-    launch([node_executable("herding_sheep_sim", "simulated_world"), "--ros-args",
-            "-p", "map:=lab_empty", "-p", "herder_names:=[h0]", "-p", "sheep_names:=[s0]",
-            "-p", "herder_start:=[1.0, 1.0]", "-p", "sheep_start:=[3.0, 4.7]",
-            "-p", "mocap_faults:=['s0:origin:5.0:5.5']"])   # late enough that discovery is done
-    node = ros.node("world_test")
-    clock = ros.collect(node, Clock, "/clock")
-    herder = ros.collect(node, PoseStamped, "/vicon/h0/h0", qos_profile_sensor_data)
-    sheep = ros.collect(node, PoseStamped, "/vicon/s0/s0", qos_profile_sensor_data)
+    launch(
+        [
+            node_executable('herding_sheep_sim', 'simulated_world'),
+            '--ros-args',
+            '-p',
+            'map:=lab_empty',
+            '-p',
+            'herder_names:=[h0]',
+            '-p',
+            'sheep_names:=[s0]',
+            '-p',
+            'herder_start:=[1.0, 1.0]',
+            '-p',
+            'sheep_start:=[3.0, 4.7]',
+            '-p',
+            "mocap_faults:=['s0:origin:5.0:5.5']",
+        ]
+    )  # late enough that discovery is done
+    node = ros.node('world_test')
+    clock = ros.collect(node, Clock, '/clock')
+    herder = ros.collect(node, PoseStamped, '/vicon/h0/h0', qos_profile_sensor_data)
+    sheep = ros.collect(node, PoseStamped, '/vicon/s0/s0', qos_profile_sensor_data)
 
     def command(vx, vy, frame):
         msg = TwistStamped()
@@ -30,13 +43,15 @@ def test_world_moves_robots_publishes_vicon_poses_and_the_clock(ros, launch):
         return msg
 
     # The herder: 0.5 m/s body-forward (facing world +x), capped at its 0.3 m/s limit.
-    Streamer(node, TwistStamped, "/h0/cmd_vel", 20.0, lambda: command(0.5, 0.0, "h0/base_link"))
+    Streamer(node, TwistStamped, '/h0/cmd_vel', 20.0, lambda: command(0.5, 0.0, 'h0/base_link'))
     # The sheep: 0.1 m/s world +y, into the wall at y = 5 (it starts 0.3 m from it).
-    Streamer(node, TwistStamped, "/s0/cmd_vel", 20.0, lambda: command(0.0, 0.1, "world"))
+    Streamer(node, TwistStamped, '/s0/cmd_vel', 20.0, lambda: command(0.0, 0.1, 'world'))
     first = herder.wait_for(timeout=30)
-    assert first.header.frame_id == "world"
+    assert first.header.frame_id == 'world'
     assert first.pose.orientation.w == pytest.approx(1.0)
-    late = herder.wait_for(lambda m: _seconds(m.header.stamp) > _seconds(first.header.stamp) + 2.0, timeout=30)
+    late = herder.wait_for(
+        lambda m: _seconds(m.header.stamp) > _seconds(first.header.stamp) + 2.0, timeout=30
+    )
     dt = _seconds(late.header.stamp) - _seconds(first.header.stamp)
     speed = (late.pose.position.x - first.pose.position.x) / dt
     assert speed == pytest.approx(0.3, abs=0.03)
@@ -54,14 +69,29 @@ def test_world_moves_robots_publishes_vicon_poses_and_the_clock(ros, launch):
     assert max(ys) == pytest.approx(5.0 - 0.12, abs=0.002)
     # The scheduled occlusion: reported at the origin with an identity orientation.
     occluded = [m for m in sheep.messages if 5.0 <= _seconds(m.header.stamp) < 5.5]
-    assert occluded and all(m.pose.position.x == 0.0 and m.pose.position.y == 0.0 for m in occluded)
+    assert occluded and all(
+        m.pose.position.x == 0.0 and m.pose.position.y == 0.0 for m in occluded
+    )
     assert all(m.pose.position.x != 0.0 for m in sheep.messages if _seconds(m.header.stamp) >= 5.5)
 
 
 def test_world_refuses_a_start_inside_an_obstacle(launch):
-    process = launch([node_executable("herding_sheep_sim", "simulated_world"), "--ros-args",
-                      "-p", "map:=lab_narrow_passage", "-p", "herder_names:=[h0]", "-p", "sheep_names:=[s0]",
-                      "-p", "herder_start:=[4.0, 0.5]", "-p", "sheep_start:=[1.0, 1.0]"])
+    process = launch(
+        [
+            node_executable('herding_sheep_sim', 'simulated_world'),
+            '--ros-args',
+            '-p',
+            'map:=lab_narrow_passage',
+            '-p',
+            'herder_names:=[h0]',
+            '-p',
+            'sheep_names:=[s0]',
+            '-p',
+            'herder_start:=[4.0, 0.5]',
+            '-p',
+            'sheep_start:=[1.0, 1.0]',
+        ]
+    )
     process.popen.wait(30)
     assert process.popen.returncode == 2
-    assert "start inside an obstacle" in process.log()
+    assert 'start inside an obstacle' in process.log()

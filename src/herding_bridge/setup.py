@@ -11,14 +11,20 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-    ] + [('share/' + package_name + '/' + d, glob(d + '/*'))
-         for d in ('config', 'launch', 'maps') if glob(d + '/*')],
+    ]
+    + [
+        ('share/' + package_name + '/' + d, glob(d + '/*'))
+        for d in ('config', 'launch', 'maps')
+        if glob(d + '/*')
+    ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Herding by caging maintainers',
     maintainer_email='herding@example.org',
-    description=('Motion-capture bridge for an omnidirectional three-wheel herder: VICON-style poses and '
-                 'waypoints in, body-frame velocity and wheel speeds out. Light enough for a Raspberry Pi.'),
+    description=(
+        'Motion-capture bridge for an omnidirectional three-wheel herder: VICON-style poses and '
+        'waypoints in, body-frame velocity and wheel speeds out. Light enough for a Raspberry Pi.'
+    ),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

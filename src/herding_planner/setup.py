@@ -11,14 +11,20 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-    ] + [('share/' + package_name + '/' + d, glob(d + '/*'))
-         for d in ('config', 'maps') if glob(d + '/*')],
+    ]
+    + [
+        ('share/' + package_name + '/' + d, glob(d + '/*'))
+        for d in ('config', 'maps')
+        if glob(d + '/*')
+    ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='Herding by caging maintainers',
     maintainer_email='herding@example.org',
-    description=('Planner for herding by caging: cage verification, cage acquisition, the RRT caging '
-                 'planner, the phase scheduler and the live cage monitor.'),
+    description=(
+        'Planner for herding by caging: cage verification, cage acquisition, the RRT caging '
+        'planner, the phase scheduler and the live cage monitor.'
+    ),
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

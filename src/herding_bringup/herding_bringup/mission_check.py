@@ -1,4 +1,5 @@
-"""Escapes, checked from a mission log with the caging core alone (no ROS).
+"""
+Escapes, checked from a mission log with the caging core alone (no ROS).
 
 Independent of what the planner claims: every logged pose record is verified with
 verify_cage_reference (gudhi, not the planner's compiled kernel), on the ground truth
@@ -7,26 +8,26 @@ instant at which every sheep is caged (the cage is acquired) until the end, a sh
 found outside every cage is an *escape* instant. The count is of such instants per
 sheep, and of sheep that ever escaped.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from herding_bringup.mission_log import MissionLog
 from herding_planner.caging.cage_verification import verify_cage_reference
+import numpy as np
 
 
 @dataclass(frozen=True)
 class EscapeCheck:
     records_checked: int
-    caged_from: float | None          # first time every sheep was caged [s]
-    escape_instants: int              # pose records with a sheep outside every cage
+    caged_from: float | None  # first time every sheep was caged [s]
+    escape_instants: int  # pose records with a sheep outside every cage
     escaped_sheep: tuple[str, ...]
-    first_escape: float | None        # [s]
-    min_margin: float                 # smallest margin after acquisition [m]
-    max_p: float                      # largest P_max after acquisition
-    judged_on: str = "ground truth"   # or "measured poses" (a log without the truth)
+    first_escape: float | None  # [s]
+    min_margin: float  # smallest margin after acquisition [m]
+    max_p: float  # largest P_max after acquisition
+    judged_on: str = 'ground truth'  # or "measured poses" (a log without the truth)
 
     @property
     def escapes(self) -> int:
@@ -34,7 +35,7 @@ class EscapeCheck:
 
 
 def check_escapes(log: MissionLog) -> EscapeCheck:
-    names = log.meta["sheep"]
+    names = log.meta['sheep']
     caged_from = None
     instants, escaped, first = 0, set(), None
     min_margin, max_p, checked = np.inf, 0.0, 0
@@ -55,5 +56,13 @@ def check_escapes(log: MissionLog) -> EscapeCheck:
         else:
             min_margin = min(min_margin, report.min_margin)
         max_p = max(max_p, report.p_max)
-    return EscapeCheck(checked, caged_from, instants, tuple(sorted(escaped)), first, float(min_margin), float(max_p),
-                       "ground truth" if log.has_truth else "measured poses")
+    return EscapeCheck(
+        checked,
+        caged_from,
+        instants,
+        tuple(sorted(escaped)),
+        first,
+        float(min_margin),
+        float(max_p),
+        'ground truth' if log.has_truth else 'measured poses',
+    )

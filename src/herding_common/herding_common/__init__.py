@@ -1,4 +1,5 @@
-"""Herding by caging: the runtime every node shares.
+"""
+Herding by caging: the runtime every node shares.
 
 The node runner, the QoS profiles, the mission phases, the motion-capture pose
 watchdog and the phase expiry. Only the standard library, numpy and rclpy: the

@@ -1,4 +1,5 @@
-"""The names of the herding system's topics, services, actions and bridge nodes.
+"""
+The names of the herding system's topics, services, actions and bridge nodes.
 
 Every name is relative, so it resolves in the node's namespace: the nodes of one herding
 system run in one namespace, and in the root namespace (the default) the names are the lab
@@ -12,56 +13,59 @@ standard monitoring tools read.
 The bridges share the system's namespace, so each is told apart by its node name,
 :func:`bridge_node_name`.
 """
+
 from __future__ import annotations
 
-PHASE = "herding/phase"
-WAYPOINTS = "herding/waypoints"
-CAGE_STATUS = "herding/cage_status"
-MARKERS = "herding/markers"
-OPERATOR_STOP = "herding/operator_stop"
-HERD_ACTION = "herding/herd"
-DECLARE_HERDER_FAILED = "herding/declare_herder_failed"
-SIMULATION_STATE = "simulation/state"
+PHASE = 'herding/phase'
+WAYPOINTS = 'herding/waypoints'
+CAGE_STATUS = 'herding/cage_status'
+MARKERS = 'herding/markers'
+OPERATOR_STOP = 'herding/operator_stop'
+HERD_ACTION = 'herding/herd'
+DECLARE_HERDER_FAILED = 'herding/declare_herder_failed'
+SIMULATION_STATE = 'simulation/state'
 
-DIAGNOSTICS = "/diagnostics"
-CLOCK = "/clock"
+DIAGNOSTICS = '/diagnostics'
+CLOCK = '/clock'
 
 # The motion-capture driver's layout (e.g. vicon_bridge): one topic per subject.
-MOCAP_POSE = "vicon/{name}/{name}"
+MOCAP_POSE = 'vicon/{name}/{name}'
 
 
 def check_pose_topic(pattern: str) -> None:
-    """ValueError unless ``pattern`` gives each subject a topic of its own."""
-    if "{name}" not in pattern:
-        raise ValueError(f"pose_topic must contain {{name}} (one topic per subject), got {pattern!r}")
+    """Raise ValueError unless ``pattern`` gives each subject a topic of its own."""
+    if '{name}' not in pattern:
+        raise ValueError(
+            f'pose_topic must contain {{name}} (one topic per subject), got {pattern!r}'
+        )
     try:
-        pattern.format(name="subject")
+        pattern.format(name='subject')
     except (KeyError, IndexError, ValueError) as e:
-        raise ValueError(f"pose_topic {pattern!r}: only {{name}} may be replaced ({e})") from None
+        raise ValueError(f'pose_topic {pattern!r}: only {{name}} may be replaced ({e})') from None
 
 
 def mocap_pose(subject: str, pattern: str = MOCAP_POSE) -> str:
-    """The pose topic of one motion-capture ``subject`` (a herder or a sheep)."""
+    """Return the pose topic of one motion-capture ``subject`` (a herder or a sheep)."""
     return pattern.format(name=subject)
 
 
 def cmd_vel(robot: str) -> str:
-    """The body-frame velocity command of ``robot`` (herder or simulated sheep)."""
-    return f"{robot}/cmd_vel"
+    """Return the body-frame velocity command of ``robot`` (herder or simulated sheep)."""
+    return f'{robot}/cmd_vel'
 
 
 def wheel_speeds(robot: str) -> str:
-    return f"{robot}/wheel_speeds"
+    return f'{robot}/wheel_speeds'
 
 
 def led(robot: str) -> str:
-    return f"{robot}/led"
+    return f'{robot}/led'
 
 
 def bridge_status(robot: str) -> str:
-    return f"{robot}/bridge_status"
+    return f'{robot}/bridge_status'
 
 
 def bridge_node_name(herder: str) -> str:
-    """The node name of the mocap bridge that drives ``herder``."""
-    return f"mocap_bridge_{herder}"
+    """Return the node name of the mocap bridge that drives ``herder``."""
+    return f'mocap_bridge_{herder}'

@@ -1,4 +1,5 @@
 """A HERDING phase that the planner fails to end in time ends by itself."""
+
 import math
 
 from herding_common.phase import Phase
@@ -9,10 +10,10 @@ def test_herding_turns_into_repulsion_after_its_duration_and_the_grace():
     expiry = PhaseExpiry(grace=0.1)
     expiry.update(Phase.HERDING, 7, 0.5, now=10.0)
     assert expiry.phase(10.55) == Phase.HERDING
-    expiry.update(Phase.HERDING, 7, 0.5, now=10.3)       # the heartbeat re-sends step 7: no new clock
+    expiry.update(Phase.HERDING, 7, 0.5, now=10.3)  # the heartbeat re-sends step 7: no new clock
     assert expiry.phase(10.65) == Phase.REPULSION and expiry.expired(10.65)
     expiry.update(Phase.REPULSION, 8, 0.5, now=10.7)
-    expiry.update(Phase.HERDING, 9, 0.4, now=11.2)       # a new herding step starts a new clock
+    expiry.update(Phase.HERDING, 9, 0.4, now=11.2)  # a new herding step starts a new clock
     assert expiry.phase(11.6) == Phase.HERDING and expiry.phase(11.75) == Phase.REPULSION
 
 

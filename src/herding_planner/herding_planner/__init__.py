@@ -1,4 +1,5 @@
-"""Herding by caging: the planner.
+"""
+Herding by caging: the planner.
 
 The algorithms (cage verification, safe moves, cage acquisition, the RRT caging
 planner) live in ROS-free modules of this package so that they can be imported and

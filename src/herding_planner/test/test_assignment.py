@@ -1,11 +1,10 @@
 import itertools
 
-import numpy as np
-import pytest
+from herding_planner.caging.assignment import bottleneck_assignment
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from herding_planner.caging.assignment import bottleneck_assignment
+import numpy as np
+import pytest
 
 
 def brute_force(cost):

@@ -1,6 +1,4 @@
 """Baseline (b): the authors' code's rule, its paths, and their re-check with Proposition 2."""
-import numpy as np
-import pytest
 
 from herding_planner.planning.authors_code_baseline import (
     AuthorsCodePlanner,
@@ -10,10 +8,19 @@ from herding_planner.planning.authors_code_baseline import (
     proposition_2_breaks,
 )
 from herding_planner.planning.maps import build_map
+import numpy as np
+import pytest
 
 # World units of the benchmark environments (formations about 10 across).
-FIELD = build_map({"bounds": [0, 0, 40, 40], "obstacles": [[14, 0, 18, 22]], "goal": [28, 28, 40, 40],
-                   "robot_radius": 0.28}, "field")
+FIELD = build_map(
+    {
+        'bounds': [0, 0, 40, 40],
+        'obstacles': [[14, 0, 18, 22]],
+        'goal': [28, 28, 40, 40],
+        'robot_radius': 0.28,
+    },
+    'field',
+)
 
 
 def square(side: float, centre=(0.0, 0.0)) -> np.ndarray:
@@ -29,7 +36,7 @@ def test_the_epsilon_is_half_the_persistence_of_the_widest_hole_in_the_squared_r
     # Persistence 0.16 < 0.25: no cage by this rule; a lower threshold finds it.
     assert cage_epsilon(square(0.8)) == 0.0
     assert cage_epsilon(square(0.8), threshold=0.1) == pytest.approx(0.08)
-    assert cage_epsilon([[0, 0], [1, 0], [2, 0], [3, 0]]) == 0.0     # collinear: no hole
+    assert cage_epsilon([[0, 0], [1, 0], [2, 0], [3, 0]]) == 0.0  # collinear: no hole
 
 
 def test_a_translation_is_no_deformation_and_a_moved_herder_is():
@@ -43,7 +50,9 @@ def test_a_translation_is_no_deformation_and_a_moved_herder_is():
 
 def test_paths_keep_the_rule_at_every_step_and_end_with_the_herders_in_the_goal():
     start, sheep = square(6.0, (6, 30)), np.array([[6.0, 30.0]])
-    result = AuthorsCodePlanner(FIELD, AuthorsCodeSettings(max_nodes=5000)).plan(start, sheep, seed=1)
+    result = AuthorsCodePlanner(FIELD, AuthorsCodeSettings(max_nodes=5000)).plan(
+        start, sheep, seed=1
+    )
     assert result.success, result.reason
     path = result.configurations
     assert np.allclose(path[0], start)
@@ -55,7 +64,7 @@ def test_paths_keep_the_rule_at_every_step_and_end_with_the_herders_in_the_goal(
         assert FIELD.workspace.segments_free(path[k], path[k + 1]).all()
     # The sheep our prediction carries along: one position per configuration.
     assert result.sheep.shape == (len(path), 1, 2)
-    assert result.variant == "authors_code"
+    assert result.variant == 'authors_code'
 
 
 def test_the_same_seed_gives_the_same_path():
@@ -68,16 +77,25 @@ def test_the_same_seed_gives_the_same_path():
 def test_a_start_without_a_hole_or_in_collision_is_refused():
     planner = AuthorsCodePlanner(FIELD)
     assert not planner.plan(square(0.8, (6, 30)), [[6, 30]]).success
-    assert not planner.plan(square(2.0, (16, 10)), [[16, 10]]).success     # inside the obstacle
+    assert not planner.plan(square(2.0, (16, 10)), [[16, 10]]).success  # inside the obstacle
 
 
 def test_a_node_budget_ends_the_search():
     # The goal lies beyond the wall of a closed room: no path, the budget ends it.
-    walled = build_map({"bounds": [0, 0, 40, 40], "obstacles": [[20, 0, 22, 40]], "goal": [28, 28, 40, 40],
-                        "robot_radius": 0.28}, "walled")
-    result = AuthorsCodePlanner(walled, AuthorsCodeSettings(max_nodes=300)).plan(square(6.0, (6, 30)), [[6, 30]])
+    walled = build_map(
+        {
+            'bounds': [0, 0, 40, 40],
+            'obstacles': [[20, 0, 22, 40]],
+            'goal': [28, 28, 40, 40],
+            'robot_radius': 0.28,
+        },
+        'walled',
+    )
+    result = AuthorsCodePlanner(walled, AuthorsCodeSettings(max_nodes=300)).plan(
+        square(6.0, (6, 30)), [[6, 30]]
+    )
     assert not result.success
-    assert result.tree_size == 300 and "node budget" in result.reason
+    assert result.tree_size == 300 and 'node budget' in result.reason
 
 
 def test_proposition_2_flags_a_long_step_and_passes_a_short_one():

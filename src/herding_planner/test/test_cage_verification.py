@@ -1,15 +1,15 @@
 """Cage verification against an independent raster oracle, symmetries and hand-worked cases."""
-import math
 
-import numpy as np
-import pytest
-from hypothesis import HealthCheck, event, given, settings
-from hypothesis import strategies as st
-from scipy import ndimage
+import math
 
 from herding_planner.caging.cage_comparison import differences
 from herding_planner.caging.cage_verification import is_caging, verify_cage, verify_cage_reference
 from herding_planner.caging.potential import ExponentialPotential, InverseDistancePotential
+from hypothesis import event, given, HealthCheck, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+from scipy import ndimage
 
 # --------------------------------------------------------------------------- the oracle
 
@@ -17,7 +17,10 @@ PIXELS = 360
 
 
 class RasterOracle:
-    """Can a point escape to infinity without entering any disc of radius r about a herder?
+    """
+    Decide whether a point can escape to infinity without entering a herder's disc.
+
+    The discs have radius r about each herder.
 
     Independent of the verifier: no triangulation, no homology, just the union of
     discs rasterised on a grid and a 4-connected flood fill from the sheep. The grid
@@ -31,7 +34,7 @@ class RasterOracle:
         self.h = float((hi - self.lo).max()) / PIXELS
         xs = self.lo[0] + (np.arange(PIXELS) + 0.5) * self.h
         ys = self.lo[1] + (np.arange(PIXELS) + 0.5) * self.h
-        dx2 = (xs[:, None] - herders[None, :, 0]) ** 2          # (P, n)
+        dx2 = (xs[:, None] - herders[None, :, 0]) ** 2  # (P, n)
         dy2 = (ys[:, None] - herders[None, :, 1]) ** 2
         # A running minimum over the herders: numpy reduces a short last axis slowly.
         self.distance2 = dx2[:, None, 0] + dy2[None, :, 0]
@@ -43,7 +46,7 @@ class RasterOracle:
         if not (0 <= i < PIXELS and 0 <= j < PIXELS):
             return True
         free = self.distance2 > radius * radius
-        assert free[i, j], "the oracle must start from a free pixel"
+        assert free[i, j], 'the oracle must start from a free pixel'
         labels, _ = ndimage.label(free)  # default structure: 4-connectivity
         mine = labels[i, j]
         border = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
@@ -52,9 +55,11 @@ class RasterOracle:
 
 # --------------------------------------------------------------------------- configurations
 
+
 @st.composite
 def configurations(draw):
-    """Herders (n, 2) and sheep (m, 2): a noisy ring around the sheep, or anywhere.
+    """
+    Herders (n, 2) and sheep (m, 2): a noisy ring around the sheep, or anywhere.
 
     Positions come from a numpy generator seeded by hypothesis: hypothesis's own float
     draws crowd at simple values (0, the bounds), which makes degenerate layouts
@@ -76,8 +81,13 @@ def configurations(draw):
     return herders, sheep
 
 
-@settings(max_examples=2000, deadline=None, derandomize=True, database=None,
-          suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=2000,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 @given(configurations())
 def test_verifier_agrees_with_the_raster_oracle(config):
     herders, sheep = config
@@ -89,7 +99,7 @@ def test_verifier_agrees_with_the_raster_oracle(config):
     for y, s in zip(sheep, report.sheep):
         if s.distance <= 3 * tol:
             continue  # too close to a herder for the raster to say anything
-        event("caged" if s.caged else "not caged")
+        event('caged' if s.caged else 'not caged')
         if s.caged:
             assert s.margin > 0 and s.chain
             if s.margin > 3 * tol:
@@ -109,8 +119,12 @@ def _rotation(theta):
 
 
 @settings(max_examples=600, deadline=None, derandomize=True, database=None)
-@given(configurations(), st.floats(0, 2 * np.pi), st.floats(0.2, 5.0),
-       st.tuples(st.floats(-100, 100), st.floats(-100, 100)))
+@given(
+    configurations(),
+    st.floats(0, 2 * np.pi),
+    st.floats(0.2, 5.0),
+    st.tuples(st.floats(-100, 100), st.floats(-100, 100)),
+)
 def test_invariant_under_rotation_scaling_and_translation(config, theta, scale, shift):
     herders, sheep = config
     move = lambda p: scale * p @ _rotation(theta).T + np.array(shift)  # noqa: E731
@@ -121,7 +135,9 @@ def test_invariant_under_rotation_scaling_and_translation(config, theta, scale, 
             continue  # on the caging threshold: rounding decides
         assert a.caged == b.caged, (a, b)
         assert b.distance == pytest.approx(scale * a.distance, rel=1e-6, abs=1e-9)
-        if a.caged:  # (an uncaged sheep on the hull's rim may have a chain on one side of rounding only)
+        if (
+            a.caged
+        ):  # (an uncaged sheep on the hull's rim may have a chain on one side of rounding only)
             assert b.chain == a.chain
             assert b.chain_width == pytest.approx(scale * a.chain_width, rel=1e-6)
             assert b.margin == pytest.approx(scale * a.margin, rel=1e-6, abs=1e-6 * scale)
@@ -129,38 +145,39 @@ def test_invariant_under_rotation_scaling_and_translation(config, theta, scale, 
 
 # --------------------------------------------------------------------------- worked by hand
 
+
 def regular_polygon(n, radius=2.0, centre=(0.0, 0.0), phase=0.3):
     angles = phase + 2 * np.pi * np.arange(n) / n
     return np.asarray(centre) + radius * np.c_[np.cos(angles), np.sin(angles)]
 
 
-@pytest.mark.parametrize("n", range(3, 11))
+@pytest.mark.parametrize('n', range(3, 11))
 def test_regular_polygon_around_its_centre(n):
     rho = 2.0
     herders = regular_polygon(n, rho, centre=(1.0, -2.0))
     s = verify_cage(herders, [[1.0, -2.0]]).sheep[0]
-    width = rho * math.sin(math.pi / n)           # half a side
-    assert s.caged and s.reason == ""
-    assert s.chain == tuple(range(n))             # every herder, counter-clockwise
+    width = rho * math.sin(math.pi / n)  # half a side
+    assert s.caged and s.reason == ''
+    assert s.chain == tuple(range(n))  # every herder, counter-clockwise
     assert s.chain_width == pytest.approx(width)
     assert s.distance == pytest.approx(rho)
     assert s.margin == pytest.approx(rho * (1 - math.sin(math.pi / n)))
-    assert s.fence_potential == pytest.approx(0.1 ** width)
-    assert s.potential == pytest.approx(0.1 ** rho)
+    assert s.fence_potential == pytest.approx(0.1**width)
+    assert s.potential == pytest.approx(0.1**rho)
 
 
 def test_regular_polygon_sheep_near_a_vertex_or_outside():
-    herders = regular_polygon(6, 2.0, phase=0.0)     # side 2, chain width 1
+    herders = regular_polygon(6, 2.0, phase=0.0)  # side 2, chain width 1
     report = verify_cage(herders, [[1.5, 0.0], [0.9, 0.0], [0.0, 1.9], [0.0, 2.5]])
     near_vertex, inside, near_edge, outside = report.sheep
     assert not near_vertex.caged and near_vertex.chain == tuple(range(6))
     assert near_vertex.margin == pytest.approx(0.5 - 1.0)
-    assert "close to a herder" in near_vertex.reason
+    assert 'close to a herder' in near_vertex.reason
     assert inside.caged and inside.margin == pytest.approx(1.1 - 1.0)
-    assert not near_edge.caged          # 1.9 is beyond the apothem sqrt(3) = 1.73: outside the hull
-    assert not outside.caged and "convex hull" in outside.reason
+    assert not near_edge.caged  # 1.9 is beyond the apothem sqrt(3) = 1.73: outside the hull
+    assert not outside.caged and 'convex hull' in outside.reason
     assert not report.all_caged
-    assert report.p_max == pytest.approx(0.1 ** 0.5)
+    assert report.p_max == pytest.approx(0.1**0.5)
 
 
 def test_square_with_a_sheep_off_centre_uses_the_four_sides():
@@ -194,15 +211,16 @@ def test_sheep_may_share_a_chain():
 
 # --------------------------------------------------------------------------- degenerate input
 
-@pytest.mark.parametrize("herders", [[], [[0, 0]], [[0, 0], [1, 1]]])
+
+@pytest.mark.parametrize('herders', [[], [[0, 0]], [[0, 0], [1, 1]]])
 def test_fewer_than_three_herders_cage_nothing(herders):
     s = verify_cage(herders, [[0.5, 0.5]]).sheep[0]
-    assert not s.caged and ("fewer than 3" in s.reason or "no herders" in s.reason)
+    assert not s.caged and ('fewer than 3' in s.reason or 'no herders' in s.reason)
 
 
 def test_collinear_herders_cage_nothing():
     s = verify_cage([[0, 0], [1, 1], [2, 2], [3, 3]], [[1, 2]]).sheep[0]
-    assert not s.caged and "collinear" in s.reason
+    assert not s.caged and 'collinear' in s.reason
 
 
 def test_coincident_herders_count_once():
@@ -211,26 +229,29 @@ def test_coincident_herders_count_once():
     s = verify_cage(with_twin, [[0, 0]]).sheep[0]
     assert s.caged and s.chain == (0, 1, 2)
     s = verify_cage([[0, 0], [0, 0], [0, 0], [1, 0]], [[0.5, 0.5]]).sheep[0]
-    assert not s.caged and "coincide" in s.reason
+    assert not s.caged and 'coincide' in s.reason
 
 
 def test_sheep_on_a_herder_or_on_a_chain_edge():
     herders = [[0, 0], [2, 0], [2, 2], [0, 2]]
     on_herder, on_edge = verify_cage(herders, [[2, 2], [1, 0]]).sheep
-    assert not on_herder.caged and "on a herder" in on_herder.reason
+    assert not on_herder.caged and 'on a herder' in on_herder.reason
     assert not on_edge.caged and on_edge.chain and on_edge.margin <= 0
-    assert "segment" in on_edge.reason or "close to a herder" in on_edge.reason
+    assert 'segment' in on_edge.reason or 'close to a herder' in on_edge.reason
 
 
-@pytest.mark.parametrize("herders, sheep, problem", [
-    ([[0, 0], [1, 0], [np.nan, 1]], [[0.3, 0.3]], "herders: rows [2]"),
-    ([[0, 0], [1, 0], [0, 1]], [[np.inf, 0.3]], "sheep: rows [0]"),
-    ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0.3, 0.3]], "herders: expected shape"),
-    ([[0, 0], [1, 0], [0, 1]], [0.3, 0.3], "sheep: expected shape"),
-    ([["a", "b"]], [[0.3, 0.3]], "herders: not an array of numbers"),
-])
+@pytest.mark.parametrize(
+    'herders, sheep, problem',
+    [
+        ([[0, 0], [1, 0], [np.nan, 1]], [[0.3, 0.3]], 'herders: rows [2]'),
+        ([[0, 0], [1, 0], [0, 1]], [[np.inf, 0.3]], 'sheep: rows [0]'),
+        ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0.3, 0.3]], 'herders: expected shape'),
+        ([[0, 0], [1, 0], [0, 1]], [0.3, 0.3], 'sheep: expected shape'),
+        ([['a', 'b']], [[0.3, 0.3]], 'herders: not an array of numbers'),
+    ],
+)
 def test_bad_arrays_raise_value_errors_naming_the_problem(herders, sheep, problem):
-    with pytest.raises(ValueError, match=problem.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(ValueError, match=problem.replace('[', r'\[').replace(']', r'\]')):
         verify_cage(herders, sheep)
 
 
@@ -240,6 +261,7 @@ def test_no_sheep_is_not_a_caged_flock():
 
 
 # --------------------------------------------------------------------------- potentials
+
 
 def test_caging_does_not_depend_on_the_choice_of_potential():
     herders = regular_polygon(5, 2.0)
@@ -255,16 +277,16 @@ def test_caging_does_not_depend_on_the_choice_of_potential():
 def test_p_max_is_the_largest_potential_any_sheep_feels():
     herders = regular_polygon(4, 2.0, phase=0.0)
     report = verify_cage(herders, [[0, 0], [1.5, 0]])
-    assert report.p_max == pytest.approx(0.1 ** 0.5)
+    assert report.p_max == pytest.approx(0.1**0.5)
 
 
-@pytest.mark.parametrize("n", range(4, 11))
+@pytest.mark.parametrize('n', range(4, 11))
 def test_sheep_on_interior_delaunay_edges_are_located(n):
     # Rays from the centre to the vertices of a regular polygon run along Delaunay
     # diagonals, where rounding can put a point outside both neighbouring triangles.
     herders = regular_polygon(n, 1.5707, centre=(4.0, 2.5), phase=0.77)
     sheep = (4.0, 2.5)
-    points = np.array(sheep) + 0.2 * (herders - np.array(sheep))   # d = 0.8 R > omega
+    points = np.array(sheep) + 0.2 * (herders - np.array(sheep))  # d = 0.8 R > omega
     report = verify_cage(herders, points)
     assert report.all_caged, [s.reason for s in report.sheep]
 
@@ -272,9 +294,15 @@ def test_sheep_on_interior_delaunay_edges_are_located(n):
 def test_a_point_rounding_puts_outside_both_triangles_of_a_diagonal_is_located():
     # Found by cage acquisition: a regular octagon and a point on the ray to vertex 7,
     # which is the Delaunay diagonal (3, 7).
-    octagon = [[5.685561240837415, 2.492631096489447], [5.198477755146374, 3.591473833080087],
-               [4.077058568909434, 4.024052947844797], [2.978215832318795, 3.5369694621537566],
-               [2.5456367175540846, 2.4155502759168166], [3.0327202032451246, 1.3167075393261765],
-               [4.154139389482064, 0.8841284245614665], [5.2529821260727045, 1.3712119102525062]]
+    octagon = [
+        [5.685561240837415, 2.492631096489447],
+        [5.198477755146374, 3.591473833080087],
+        [4.077058568909434, 4.024052947844797],
+        [2.978215832318795, 3.5369694621537566],
+        [2.5456367175540846, 2.4155502759168166],
+        [3.0327202032451246, 1.3167075393261765],
+        [4.154139389482064, 0.8841284245614665],
+        [5.2529821260727045, 1.3712119102525062],
+    ]
     s = verify_cage(octagon, [[4.745105960304251, 1.8547502167870737]]).sheep[0]
     assert s.caged, s.reason

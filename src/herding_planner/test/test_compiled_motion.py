@@ -1,15 +1,19 @@
 """The planner's compiled motion and tree kernels against shapely and brute force."""
-import numpy as np
-import pytest
-import shapely
 
 from herding_planner.planning import compiled_motion
 from herding_planner.planning.guidance import ClearanceGrid
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.rrt_tree import SearchTree
-from herding_planner.planning.team_motion import last_free_configuration, motion_is_free, motion_is_free_reference
+from herding_planner.planning.team_motion import (
+    last_free_configuration,
+    motion_is_free,
+    motion_is_free_reference,
+)
+import numpy as np
+import pytest
+import shapely
 
-MAPS = ("lab_clutter", "lab_narrow_passage", "lab_corridor")
+MAPS = ('lab_clutter', 'lab_narrow_passage', 'lab_corridor')
 
 
 def random_free_points(workspace, count, rng):
@@ -18,15 +22,19 @@ def random_free_points(workspace, count, rng):
     return points[workspace.points_free(points)][:count]
 
 
-@pytest.mark.parametrize("name", MAPS)
+@pytest.mark.parametrize('name', MAPS)
 def test_a_segment_is_clear_exactly_when_shapely_says_so(name):
     workspace = shipped_map(name).workspace
     rng = np.random.default_rng(3)
     starts = random_free_points(workspace, 3000, rng)
     ends = starts + rng.normal(0.0, 0.4, starts.shape)
     r = workspace.robot_radius
-    compiled = np.array([compiled_motion.segment_clear(a[0], a[1], b[0], b[1], workspace.walls, r)
-                         for a, b in zip(starts, ends)])
+    compiled = np.array(
+        [
+            compiled_motion.segment_clear(a[0], a[1], b[0], b[1], workspace.walls, r)
+            for a, b in zip(starts, ends)
+        ]
+    )
     reference = workspace.segments_free(starts, ends)
     lines = shapely.linestrings(np.stack([starts, ends], axis=1))
     clearance = shapely.distance(workspace._wall_lines, lines)
@@ -38,15 +46,18 @@ def test_a_segment_is_clear_exactly_when_shapely_says_so(name):
 
 
 def test_a_disc_may_touch_a_wall_but_not_cross_it():
-    workspace = shipped_map("lab_small").workspace       # bounds (0, 0)-(4, 3), r = 0.12
+    workspace = shipped_map('lab_small').workspace  # bounds (0, 0)-(4, 3), r = 0.12
     r = workspace.robot_radius
-    clear = lambda a, b: compiled_motion.segment_clear(a[0], a[1], b[0], b[1], workspace.walls, r)  # noqa: E731
+
+    def clear(a, b):
+        return compiled_motion.segment_clear(a[0], a[1], b[0], b[1], workspace.walls, r)
+
     assert clear((1.0, 1.0), (1.0, 3.0 - 1.001 * r))
     assert not clear((1.0, 1.0), (1.0, 3.0 - 0.999 * r))
-    assert not clear((1.0, 1.0), (1.0, 5.0))             # through the wall and out
+    assert not clear((1.0, 1.0), (1.0, 5.0))  # through the wall and out
 
 
-@pytest.mark.parametrize("name", MAPS)
+@pytest.mark.parametrize('name', MAPS)
 def test_team_motions_admitted_by_the_kernels_pass_the_judge(name):
     herding_map = shipped_map(name)
     workspace, grid = herding_map.workspace, ClearanceGrid(herding_map.workspace)
@@ -60,7 +71,7 @@ def test_team_motions_admitted_by_the_kernels_pass_the_judge(name):
             continue
         c1 = c0 + rng.normal(0.0, 0.3, c0.shape)
         free = motion_is_free(workspace, c0, c1, grid)
-        assert free == motion_is_free(workspace, c0, c1)        # the grid only skips work
+        assert free == motion_is_free(workspace, c0, c1)  # the grid only skips work
         if free:
             admitted += 1
             assert motion_is_free_reference(workspace, c0, c1)
@@ -72,7 +83,7 @@ def test_team_motions_admitted_by_the_kernels_pass_the_judge(name):
 
 
 def test_herders_may_not_pass_through_each_other():
-    workspace = shipped_map("lab_empty").workspace
+    workspace = shipped_map('lab_empty').workspace
     c0 = np.array([[2.0, 2.0], [3.0, 2.0], [2.5, 3.0]])
     swap = c0[[1, 0, 2]]
     assert not motion_is_free(workspace, c0, swap)
@@ -88,11 +99,18 @@ def test_nearest_node_over_buckets_is_the_brute_force_one():
         config = np.clip(base + rng.normal(0, 0.5, (6, 2)) + rng.normal(0, 1, 2), 0, [8, 5])
         tree.add(config, np.zeros((1, 2)), -1, 0.1, 0.0)
     for q in range(1000):
-        if q % 2:        # anywhere, also off the map
+        if q % 2:  # anywhere, also off the map
             query = rng.uniform(-1.0, 9.0, (6, 2))
-        else:            # near a node
+        else:  # near a node
             query = tree.configs[rng.integers(tree.size)] + rng.normal(0, 0.02, (6, 2))
         k, distance = tree.nearest(query)
-        brute_force = np.linalg.norm((tree.configs[:tree.size] - query).reshape(tree.size, -1), axis=1)
-        assert (k, distance) == (int(np.argmin(brute_force)), pytest.approx(brute_force.min(), rel=1e-12))
-        assert tree.any_within(query, distance * 1.0001) and not tree.any_within(query, distance * 0.9999)
+        brute_force = np.linalg.norm(
+            (tree.configs[: tree.size] - query).reshape(tree.size, -1), axis=1
+        )
+        assert (k, distance) == (
+            int(np.argmin(brute_force)),
+            pytest.approx(brute_force.min(), rel=1e-12),
+        )
+        assert tree.any_within(query, distance * 1.0001) and not tree.any_within(
+            query, distance * 0.9999
+        )

@@ -1,11 +1,10 @@
 import itertools
 
-import numpy as np
-import pytest
+from herding_planner.caging.enclosing_circle import smallest_enclosing_circle
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from herding_planner.caging.enclosing_circle import smallest_enclosing_circle
+import numpy as np
+import pytest
 
 
 def brute_force(points):
@@ -22,7 +21,9 @@ def brute_force(points):
         centre = np.linalg.solve(m, rhs)
         candidates.append((centre, np.linalg.norm(a - centre)))
     for centre, r in candidates:
-        if np.all(np.linalg.norm(points - centre, axis=1) <= r + 1e-9) and (best is None or r < best[1]):
+        if np.all(np.linalg.norm(points - centre, axis=1) <= r + 1e-9) and (
+            best is None or r < best[1]
+        ):
             best = (centre, r)
     return best
 
@@ -41,7 +42,7 @@ def test_matches_brute_force(seed, count):
 def test_small_cases():
     centre, radius = smallest_enclosing_circle([[1.0, 2.0]])
     assert radius == 0 and np.allclose(centre, [1, 2])
-    centre, radius = smallest_enclosing_circle([[0, 0], [2, 0], [1, 0]])   # collinear
+    centre, radius = smallest_enclosing_circle([[0, 0], [2, 0], [1, 0]])  # collinear
     assert radius == pytest.approx(1) and np.allclose(centre, [1, 0])
     with pytest.raises(ValueError):
         smallest_enclosing_circle(np.zeros((0, 2)))

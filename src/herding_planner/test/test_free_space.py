@@ -1,11 +1,15 @@
-"""The free-space test is conservative: no free position is closer than the robot radius to
-an obstacle or to the bounds, also at obstacle corners, where grown polygons round off."""
-import numpy as np
-import shapely
-from shapely.geometry import Polygon, box
+"""
+The free-space test is conservative.
+
+No free position is closer than the robot radius to an obstacle or to the bounds, also at obstacle
+corners, where grown polygons round off.
+"""
 
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.workspace import Workspace
+import numpy as np
+import shapely
+from shapely.geometry import box, Polygon
 
 
 def _boundary_points(workspace: Workspace, spacing: float = 0.002) -> np.ndarray:
@@ -32,18 +36,22 @@ def test_no_free_position_is_closer_than_the_radius_to_a_corner():
     # Convex and reflex corners, acute ones among them, and a rotated square.
     triangle = Polygon([(1.0, 1.0), (1.6, 1.1), (1.2, 1.5)])
     diamond = shapely.affinity.rotate(box(2.5, 0.5, 3.0, 1.0), 30)
-    notch = Polygon([(0, 0), (4, 0), (4, 3), (2, 3), (2, 2), (1.8, 2), (1.8, 3), (0, 3)])  # bounds with reflex corners
+    notch = Polygon(
+        [(0, 0), (4, 0), (4, 3), (2, 3), (2, 2), (1.8, 2), (1.8, 3), (0, 3)]
+    )  # bounds with reflex corners
     workspace = Workspace(notch, (triangle, diamond), robot_radius=0.12)
     points = _boundary_points(workspace)
     assert len(points) > 1000
     clearance = _clearance(workspace, points)
-    assert clearance.min() >= 0.12 - 1e-9, f"{0.12 - clearance.min():.2e} m inside the robot radius"
+    assert clearance.min() >= 0.12 - 1e-9, (
+        f'{0.12 - clearance.min():.2e} m inside the robot radius'
+    )
     # ... and conservative by no more than the rounding allowance on straight edges.
     assert np.median(clearance) < 0.12 + 4e-4
 
 
 def test_the_shipped_maps_keep_the_radius_everywhere():
-    for name in ("lab_narrow_passage", "lab_clutter"):
+    for name in ('lab_narrow_passage', 'lab_clutter'):
         workspace = shipped_map(name).workspace
         clearance = _clearance(workspace, _boundary_points(workspace, spacing=0.01))
         assert clearance.min() >= workspace.robot_radius - 1e-9, name
@@ -66,8 +74,11 @@ def test_random_obstacles_of_every_corner_angle_keep_the_radius():
 
 
 def _assert_quick_accept_is_free(workspace: Workspace, samples: int, seed: int) -> int:
-    """Discs of the guidance grid's safe clearance about random points lie in the free space;
-    how many were checked."""
+    """
+    Discs of the guidance grid's safe clearance about random points lie in the free space.
+
+    How many were checked.
+    """
     from herding_planner.planning.guidance import ClearanceGrid
 
     grid = ClearanceGrid(workspace)
@@ -77,13 +88,15 @@ def _assert_quick_accept_is_free(workspace: Workspace, samples: int, seed: int) 
     safe = grid.safe_clearance_at(centres)
     centres, safe = centres[safe > 0], safe[safe > 0]
     angles = np.linspace(0, 2 * np.pi, 24, endpoint=False)
-    rim = (centres[:, None, :] + safe[:, None, None] * np.stack([np.cos(angles), np.sin(angles)], -1)).reshape(-1, 2)
+    rim = (
+        centres[:, None, :] + safe[:, None, None] * np.stack([np.cos(angles), np.sin(angles)], -1)
+    ).reshape(-1, 2)
     assert workspace.points_free(rim).all()
     return len(centres)
 
 
 def test_the_guidance_grid_quick_accept_stays_inside_the_conservative_free_space():
-    assert _assert_quick_accept_is_free(shipped_map("lab_clutter").workspace, 4000, seed=2) > 1000
+    assert _assert_quick_accept_is_free(shipped_map('lab_clutter').workspace, 4000, seed=2) > 1000
 
 
 def test_the_quick_accept_holds_on_a_benchmark_environment_with_coarse_cells():
@@ -91,6 +104,6 @@ def test_the_quick_accept_holds_on_a_benchmark_environment_with_coarse_cells():
 
     from herding_planner.planning.maps import load_benchmark_environment
 
-    envs = pathlib.Path(__file__).resolve().parents[4] / "shared" / "envs"
-    workspace = load_benchmark_environment(envs / "random_polygons_really_planar.json").workspace
+    envs = pathlib.Path(__file__).resolve().parents[4] / 'shared' / 'envs'
+    workspace = load_benchmark_environment(envs / 'random_polygons_really_planar.json').workspace
     assert _assert_quick_accept_is_free(workspace, 3000, seed=3) > 1000

@@ -1,8 +1,6 @@
 """Proposition 2 / Remark 1: safely connected moves, checked by hand and by simulation."""
-import math
 
-import numpy as np
-import pytest
+import math
 
 from herding_planner.caging.cage_verification import verify_cage
 from herding_planner.caging.safe_moves import (
@@ -13,6 +11,8 @@ from herding_planner.caging.safe_moves import (
     longest_safe_phase_at_speed,
     max_displacement,
 )
+import numpy as np
+import pytest
 
 
 def square(side=2.0, shift=(0.0, 0.0)):
@@ -23,7 +23,7 @@ def test_max_displacement_is_the_longest_herder_move():
     c0 = square()
     c1 = c0 + [[0.1, 0], [0, 0.3], [0, 0], [-0.2, 0]]
     assert max_displacement(c0, c1) == pytest.approx(0.3)
-    with pytest.raises(ValueError, match="same herders"):
+    with pytest.raises(ValueError, match='same herders'):
         max_displacement(c0, c1[:3])
 
 
@@ -42,12 +42,12 @@ def test_time_and_displacement_forms_agree():
 
 
 def test_check_move_on_a_square():
-    c0 = square()                       # sheep at the centre: d = sqrt 2, omega = 1
+    c0 = square()  # sheep at the centre: d = sqrt 2, omega = 1
     sheep = [[1.0, 1.0]]
     margin = math.sqrt(2) - 1.0
-    small = c0 + [0.05, 0.0]            # eps_r = 0.05
+    small = c0 + [0.05, 0.0]  # eps_r = 0.05
     result = check_move(c0, small, sheep, herder_speed=0.2, sheep_speed=0.08)
-    assert result.safe and result.reason == ""
+    assert result.safe and result.reason == ''
     assert result.min_margin == pytest.approx(margin)
     assert result.max_displacement == pytest.approx(0.05)
     assert result.shortest_phase == pytest.approx(0.25)
@@ -55,22 +55,22 @@ def test_check_move_on_a_square():
     assert result.longest_phase == pytest.approx((margin - 0.1) / 0.08)
     assert result.slack == pytest.approx(margin - 0.12)
 
-    big = c0 + [0.2, 0.0]               # 2 * 0.2 + 0.08 = 0.48 > 0.414
+    big = c0 + [0.2, 0.0]  # 2 * 0.2 + 0.08 = 0.48 > 0.414
     result = check_move(c0, big, sheep, herder_speed=0.2, sheep_speed=0.08)
-    assert not result.safe and "not above" in result.reason
+    assert not result.safe and 'not above' in result.reason
     assert not are_safely_connected(c0, big, sheep, 0.2, 0.08)
 
 
 def test_a_move_from_a_non_cage_is_never_safe():
     c0 = square()
     result = check_move(c0, c0, [[5.0, 5.0]], herder_speed=0.2, sheep_speed=0.08)
-    assert not result.safe and "does not cage" in result.reason
+    assert not result.safe and 'does not cage' in result.reason
 
 
 def test_bad_speeds_are_rejected():
-    with pytest.raises(ValueError, match="herder_speed"):
+    with pytest.raises(ValueError, match='herder_speed'):
         check_move(square(), square(), [[1, 1]], herder_speed=0.0, sheep_speed=0.1)
-    with pytest.raises(ValueError, match="sheep_speed"):
+    with pytest.raises(ValueError, match='sheep_speed'):
         check_move(square(), square(), [[1, 1]], herder_speed=0.2, sheep_speed=-1)
 
 

@@ -1,4 +1,5 @@
-"""Where a sheep goes: the paper's sheep models and a plug-in point for others (no ROS).
+"""
+Where a sheep goes: the paper's sheep models and a plug-in point for others (no ROS).
 
 Per phase (herding_msgs/Phase numbers):
 
@@ -17,43 +18,43 @@ Sheep keep ``spacing`` from each other and stay clear of obstacles: a move that 
 break either slides around the neighbour it presses against, or along one axis, or is
 cancelled. Metres, seconds.
 """
+
 from __future__ import annotations
 
+from dataclasses import dataclass
 import importlib
 import math
-from dataclasses import dataclass
-
-import numpy as np
-import shapely
 
 from herding_common.phase import MOVING_PHASES
 from herding_planner.caging.cage_verification import verify_cage
 from herding_planner.planning.maps import HerdingMap
+import numpy as np
+import shapely
 
 
 @dataclass(frozen=True)
 class FlockSettings:
-    herding_speed: float = 0.08      # v_s^H [m/s]
-    repulsion_speed: float = 0.2     # v_R of eq. (6) [m/s]
-    spacing: float = 0.3             # sheep keep this far apart (centre to centre) [m]
-    robot_radius: float = 0.12       # sheep are discs of this radius [m]
+    herding_speed: float = 0.08  # v_s^H [m/s]
+    repulsion_speed: float = 0.2  # v_R of eq. (6) [m/s]
+    spacing: float = 0.3  # sheep keep this far apart (centre to centre) [m]
+    robot_radius: float = 0.12  # sheep are discs of this radius [m]
 
     def __post_init__(self):
-        for name in ("herding_speed", "repulsion_speed", "spacing"):
+        for name in ('herding_speed', 'repulsion_speed', 'spacing'):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a number >= 0, got {value!r}")
+                raise ValueError(f'{name} must be a number >= 0, got {value!r}')
 
 
 @dataclass(frozen=True)
 class SheepView:
     """What one sheep knows at one instant (world frame, metres, seconds)."""
 
-    index: int                  # this sheep's row in ``sheep``
-    sheep: np.ndarray           # (m, 2) every sheep, this one included
-    herders: np.ndarray         # (n, 2)
+    index: int  # this sheep's row in ``sheep``
+    sheep: np.ndarray  # (m, 2) every sheep, this one included
+    herders: np.ndarray  # (n, 2)
     time: float
-    dt: float                   # until the next decision
+    dt: float  # until the next decision
 
     @property
     def position(self) -> np.ndarray:
@@ -61,14 +62,17 @@ class SheepView:
 
 
 class HerdingBehaviour:
-    """Base of a herding-phase behaviour. Subclass it and name it as ``module:Class``.
+    """
+    Base of a herding-phase behaviour. Subclass it and name it as ``module:Class``.
 
     ``velocity`` returns the world-frame velocity (vx, vy) [m/s] the sheep wants while
     the herders move; it is capped at ``settings.herding_speed`` (the bound the
     planner's safety argument assumes) and kept clear of obstacles and other sheep.
     """
 
-    def __init__(self, name: str, herding_map: HerdingMap, settings: FlockSettings, rng: np.random.Generator):
+    def __init__(
+        self, name: str, herding_map: HerdingMap, settings: FlockSettings, rng: np.random.Generator
+    ):
         self.name, self.map, self.settings, self.rng = name, herding_map, settings, rng
 
     def velocity(self, view: SheepView) -> np.ndarray:
@@ -76,10 +80,14 @@ class HerdingBehaviour:
 
 
 class Wander(HerdingBehaviour):
-    """A random heading at constant v_s, redrawn after an exponential while (mean 2 s)
-    or when the sheep is blocked."""
+    """
+    Walk a random heading at constant v_s.
 
-    mean_hold = 2.0   # [s]
+    The heading is redrawn after an exponential while (mean 2 s) or when the sheep is
+    blocked.
+    """
+
+    mean_hold = 2.0  # [s]
 
     def __init__(self, *args):
         super().__init__(*args)
@@ -89,7 +97,9 @@ class Wander(HerdingBehaviour):
     def velocity(self, view: SheepView) -> np.ndarray:
         if view.time >= self.until:
             self.redraw(view.time)
-        return self.settings.herding_speed * np.array([math.cos(self.heading), math.sin(self.heading)])
+        return self.settings.herding_speed * np.array(
+            [math.cos(self.heading), math.sin(self.heading)]
+        )
 
     def redraw(self, now: float) -> None:
         self.heading = float(self.rng.uniform(-math.pi, math.pi))
@@ -105,7 +115,7 @@ class Escape(HerdingBehaviour):
         if cage.weakest_segment is not None:
             i, j = cage.weakest_segment
             target = 0.5 * (view.herders[i] + view.herders[j])
-        else:   # not caged: run from the herders
+        else:  # not caged: run from the herders
             target = 2 * view.position - view.herders.mean(axis=0)
         return _towards(view.position, target, self.settings.herding_speed)
 
@@ -118,22 +128,24 @@ class AwayFromGoal(HerdingBehaviour):
         return _towards(view.position, 2 * view.position - goal, self.settings.herding_speed)
 
 
-BUILT_IN = {"wander": Wander, "escape": Escape, "away_from_goal": AwayFromGoal}
+BUILT_IN = {'wander': Wander, 'escape': Escape, 'away_from_goal': AwayFromGoal}
 
 
 def behaviour_class(mode: str) -> type:
-    """A built-in mode's class, or the class named by ``module:Class``."""
+    """Return a built-in mode's class, or the class named by ``module:Class``."""
     if mode in BUILT_IN:
         return BUILT_IN[mode]
-    if ":" not in mode:
-        raise ValueError(f"unknown sheep mode {mode!r}: use one of {sorted(BUILT_IN)} or module:Class")
-    module_name, _, class_name = mode.partition(":")
+    if ':' not in mode:
+        raise ValueError(
+            f'unknown sheep mode {mode!r}: use one of {sorted(BUILT_IN)} or module:Class'
+        )
+    module_name, _, class_name = mode.partition(':')
     try:
         cls = getattr(importlib.import_module(module_name), class_name)
     except (ImportError, AttributeError) as exc:
-        raise ValueError(f"sheep mode {mode!r}: cannot load it ({exc})") from None
-    if not (isinstance(cls, type) and callable(getattr(cls, "velocity", None))):
-        raise ValueError(f"sheep mode {mode!r} is not a class with a velocity(view) method")
+        raise ValueError(f'sheep mode {mode!r}: cannot load it ({exc})') from None
+    if not (isinstance(cls, type) and callable(getattr(cls, 'velocity', None))):
+        raise ValueError(f'sheep mode {mode!r} is not a class with a velocity(view) method')
     return cls
 
 
@@ -153,24 +165,42 @@ def repulsion_speed(distance: float, v_repulsion: float) -> float:
 class Flock:
     """Every sheep's velocity command for one instant."""
 
-    def __init__(self, names: list[str], modes: list[str], herding_map: HerdingMap,
-                 settings: FlockSettings = FlockSettings(), seed: int = 0):
+    def __init__(
+        self,
+        names: list[str],
+        modes: list[str],
+        herding_map: HerdingMap,
+        settings: FlockSettings = FlockSettings(),
+        seed: int = 0,
+    ):
         if len(modes) == 1:
             modes = modes * len(names)
         if len(modes) != len(names):
-            raise ValueError(f"{len(names)} sheep but {len(modes)} modes: give one mode, or one per sheep")
-        self.names, self.modes, self.map, self.settings = list(names), list(modes), herding_map, settings
+            raise ValueError(
+                f'{len(names)} sheep but {len(modes)} modes: give one mode, or one per sheep'
+            )
+        self.names, self.modes, self.map, self.settings = (
+            list(names),
+            list(modes),
+            herding_map,
+            settings,
+        )
         seeds = np.random.SeedSequence(seed).spawn(len(names))
-        self.behaviours = [behaviour_class(mode)(name, herding_map, settings, np.random.default_rng(s))
-                           for name, mode, s in zip(names, modes, seeds)]
+        self.behaviours = [
+            behaviour_class(mode)(name, herding_map, settings, np.random.default_rng(s))
+            for name, mode, s in zip(names, modes, seeds)
+        ]
         free = herding_map.workspace.bounds.buffer(-settings.robot_radius)
         if herding_map.workspace.obstacles:
-            free = free.difference(shapely.union_all(herding_map.workspace.obstacles).buffer(settings.robot_radius))
+            free = free.difference(
+                shapely.union_all(herding_map.workspace.obstacles).buffer(settings.robot_radius)
+            )
         shapely.prepare(free)
         self._free = free
 
-    def velocities(self, phase: int | None, sheep: np.ndarray, herders: np.ndarray,
-                   time: float, dt: float) -> np.ndarray:
+    def velocities(
+        self, phase: int | None, sheep: np.ndarray, herders: np.ndarray, time: float, dt: float
+    ) -> np.ndarray:
         """(m, 2) world-frame velocities [m/s]; zero before the first phase flag."""
         out = np.zeros((len(sheep), 2))
         if phase is None or len(herders) == 0:
@@ -180,13 +210,15 @@ class Flock:
                 view = SheepView(i, sheep, herders, time, dt)
                 wanted = np.asarray(self.behaviours[i].velocity(view), dtype=float).reshape(2)
                 if not np.isfinite(wanted).all():
-                    raise ValueError(f"behaviour {self.modes[i]} of {self.names[i]} returned {wanted}")
+                    raise ValueError(
+                        f'behaviour {self.modes[i]} of {self.names[i]} returned {wanted}'
+                    )
                 speed = float(np.hypot(*wanted))
                 if speed > self.settings.herding_speed:
                     wanted *= self.settings.herding_speed / speed
                 out[i] = self._keep_clear(i, sheep, wanted, dt, herders=None)
                 if not out[i].any() and isinstance(self.behaviours[i], Wander) and wanted.any():
-                    self.behaviours[i].redraw(time)   # blocked: pick another heading
+                    self.behaviours[i].redraw(time)  # blocked: pick another heading
             else:
                 out[i] = self._repulsion(i, sheep, herders, dt)
         return out
@@ -200,7 +232,7 @@ class Flock:
             return np.zeros(2)
         speed = repulsion_speed(nearest, self.settings.repulsion_speed)
         step = speed * dt
-        near = d <= nearest + 2.0 * step       # herders about as near as the nearest
+        near = d <= nearest + 2.0 * step  # herders about as near as the nearest
         candidates = [(away[near] / d[near, None]).sum(axis=0), away[int(np.argmin(d))]]
         for u in candidates:
             norm = float(np.hypot(*u))
@@ -212,14 +244,29 @@ class Flock:
                 return v
         return np.zeros(2)
 
-    def _keep_clear(self, i: int, sheep: np.ndarray, v: np.ndarray, dt: float,
-                    herders: np.ndarray | None, nearest: float = 0.0) -> np.ndarray:
-        """v, or its slide along one axis, or zero: whichever first keeps the sheep in free
-        space, ``spacing`` from the others and (if ``herders`` is given) no nearer to its
-        nearest herder."""
+    def _keep_clear(
+        self,
+        i: int,
+        sheep: np.ndarray,
+        v: np.ndarray,
+        dt: float,
+        herders: np.ndarray | None,
+        nearest: float = 0.0,
+    ) -> np.ndarray:
+        """
+        v, or its slide along one axis, or zero.
+
+        Whichever first keeps the sheep in free space, ``spacing`` from the others and (if
+        ``herders`` is given) no nearer to its nearest herder.
+        """
         y = sheep[i]
         others = np.delete(sheep, i, axis=0)
-        for trial in (v, self._around_neighbours(y, others, v, dt), np.array([v[0], 0.0]), np.array([0.0, v[1]])):
+        for trial in (
+            v,
+            self._around_neighbours(y, others, v, dt),
+            np.array([v[0], 0.0]),
+            np.array([0.0, v[1]]),
+        ):
             if not trial.any():
                 continue
             nxt = y + trial * dt
@@ -235,9 +282,14 @@ class Flock:
             return trial
         return np.zeros(2)
 
-    def _around_neighbours(self, y: np.ndarray, others: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
-        """v without its components towards the sheep it would come too near: a sheep
-        pressed against another slides around it instead of stopping."""
+    def _around_neighbours(
+        self, y: np.ndarray, others: np.ndarray, v: np.ndarray, dt: float
+    ) -> np.ndarray:
+        """
+        V without its components towards the sheep it would come too near.
+
+        A sheep pressed against another slides around it instead of stopping.
+        """
         if not len(others):
             return v
         towards = others - y

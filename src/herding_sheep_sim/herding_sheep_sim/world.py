@@ -1,4 +1,5 @@
-"""The simulated world: robots as discs that execute velocity commands (no ROS).
+"""
+The simulated world: robots as discs that execute velocity commands (no ROS).
 
 Every body (herder or sheep) is a disc of radius ``robot_radius`` [m] with a speed
 limit [m/s]. A command holds until it is replaced or older than the body's
@@ -11,17 +12,17 @@ body by its (speed-limited) velocity; a move that would put a disc into an obsta
 outside the bounds or into another disc is reduced to its slide along one axis, or
 cancelled. World frame: x, y in metres, yaw in radians counter-clockwise, z up.
 """
+
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
+from herding_planner.planning.workspace import Workspace
 import numpy as np
 import shapely
 
-from herding_planner.planning.workspace import Workspace
-
-HERDER, SHEEP = "herder", "sheep"
+HERDER, SHEEP = 'herder', 'sheep'
 
 
 @dataclass
@@ -32,19 +33,25 @@ class Body:
     y: float
     yaw: float = 0.0
     max_speed: float = 0.3
-    command: tuple[float, float, float] = (0.0, 0.0, 0.0)   # vx, vy [m/s], wz [rad/s]
-    command_frame: str = "world"
+    command: tuple[float, float, float] = (0.0, 0.0, 0.0)  # vx, vy [m/s], wz [rad/s]
+    command_frame: str = 'world'
     command_time: float = -math.inf
-    path: float = field(default=0.0)   # distance travelled [m]
-    command_timeout: float | None = None   # [s]; None: the world's
+    path: float = field(default=0.0)  # distance travelled [m]
+    command_timeout: float | None = None  # [s]; None: the world's
 
 
 class World:
-    def __init__(self, workspace: Workspace, bodies: list[Body], robot_radius: float = 0.12,
-                 command_timeout: float = 0.5, max_yaw_rate: float = 2.0):
+    def __init__(
+        self,
+        workspace: Workspace,
+        bodies: list[Body],
+        robot_radius: float = 0.12,
+        command_timeout: float = 0.5,
+        max_yaw_rate: float = 2.0,
+    ):
         names = [b.name for b in bodies]
         if len(set(names)) != len(names):
-            raise ValueError(f"body names must be unique, got {names}")
+            raise ValueError(f'body names must be unique, got {names}')
         self.workspace = workspace
         # The free space for discs of our radius (the map's may differ).
         free = workspace.bounds.buffer(-robot_radius)
@@ -59,7 +66,7 @@ class World:
         self.time = 0.0
         blocked = [b.name for b in bodies if not self.is_free(b.x, b.y)]
         if blocked:
-            raise ValueError(f"bodies {blocked} start inside an obstacle or outside the map")
+            raise ValueError(f'bodies {blocked} start inside an obstacle or outside the map')
 
     def is_free(self, x: float, y: float) -> bool:
         return bool(shapely.intersects_xy(self._free, x, y))
@@ -68,19 +75,19 @@ class World:
         """Set a body's velocity command; '' if accepted, else why not."""
         body = self.bodies.get(name)
         if body is None:
-            return f"no body named {name!r}"
+            return f'no body named {name!r}'
         if not all(math.isfinite(v) for v in (vx, vy, wz)):
             body.command, body.command_time = (0.0, 0.0, 0.0), self.time
-            return f"command for {name} is not finite ({vx}, {vy}, {wz}): stopped"
+            return f'command for {name} is not finite ({vx}, {vy}, {wz}): stopped'
         body.command, body.command_frame, body.command_time = (vx, vy, wz), frame, self.time
-        return ""
+        return ''
 
     def _world_velocity(self, body: Body) -> tuple[float, float, float]:
         timeout = self.command_timeout if body.command_timeout is None else body.command_timeout
         if self.time - body.command_time > timeout:
             return 0.0, 0.0, 0.0
         vx, vy, wz = body.command
-        if body.command_frame != "world":
+        if body.command_frame != 'world':
             c, s = math.cos(body.yaw), math.sin(body.yaw)
             vx, vy = c * vx - s * vy, s * vx + c * vy
         speed = math.hypot(vx, vy)
@@ -90,7 +97,7 @@ class World:
 
     def step(self, dt: float) -> None:
         if not dt > 0:
-            raise ValueError(f"dt must be > 0, got {dt}")
+            raise ValueError(f'dt must be > 0, got {dt}')
         velocities = {name: self._world_velocity(b) for name, b in self.bodies.items()}
         for name, body in self.bodies.items():
             vx, vy, wz = velocities[name]

@@ -1,7 +1,9 @@
-"""Whether two cage verifications agree: the compiled path held against gudhi's.
+"""
+Whether two cage verifications agree: the compiled path held against gudhi's.
 
 Used by the tests that compare the two paths and by the verification benchmark.
 """
+
 from __future__ import annotations
 
 import math
@@ -16,9 +18,14 @@ def close(a: float, b: float, tolerance: float = 1e-9) -> bool:
     return abs(a - b) <= tolerance + tolerance * max(abs(a), abs(b))
 
 
-def differences(fast: CageReport, reference: CageReport, unique_triangulation: bool = True,
-                tolerance: float = 1e-9) -> list[str]:
-    """What differs between two reports of the same herders and sheep (empty: they agree).
+def differences(
+    fast: CageReport,
+    reference: CageReport,
+    unique_triangulation: bool = True,
+    tolerance: float = 1e-9,
+) -> list[str]:
+    """
+    List what differs between two reports of the same herders and sheep (empty: they agree).
 
     Always compared: every sheep's verdict and distance. A caged sheep's margin and
     width must be equal within ``tolerance``; its chain must be the same where the
@@ -27,22 +34,24 @@ def differences(fast: CageReport, reference: CageReport, unique_triangulation: b
     compared only where the triangulation is unique.
     """
     if len(fast.sheep) != len(reference.sheep):
-        return [f"{len(fast.sheep)} sheep against {len(reference.sheep)}"]
+        return [f'{len(fast.sheep)} sheep against {len(reference.sheep)}']
     found = []
     for i, (a, b) in enumerate(zip(fast.sheep, reference.sheep)):
         if a.caged != b.caged:
-            found.append(f"sheep {i}: caged {a.caged} against {b.caged} ({a.reason or b.reason})")
+            found.append(f'sheep {i}: caged {a.caged} against {b.caged} ({a.reason or b.reason})')
             continue
-        if unique_triangulation and a.reason.split(" (")[0] != b.reason.split(" (")[0]:
-            found.append(f"sheep {i}: reason {a.reason!r} against {b.reason!r}")
+        if unique_triangulation and a.reason.split(' (')[0] != b.reason.split(' (')[0]:
+            found.append(f'sheep {i}: reason {a.reason!r} against {b.reason!r}')
         if not close(a.distance, b.distance, tolerance):
-            found.append(f"sheep {i}: distance {a.distance} against {b.distance}")
+            found.append(f'sheep {i}: distance {a.distance} against {b.distance}')
         if a.caged or unique_triangulation:
             if unique_triangulation and a.chain != b.chain:
-                found.append(f"sheep {i}: chain {a.chain} against {b.chain}")
-            for field in ("margin", "chain_width", "fence_potential"):
+                found.append(f'sheep {i}: chain {a.chain} against {b.chain}')
+            for field in ('margin', 'chain_width', 'fence_potential'):
                 if not close(getattr(a, field), getattr(b, field), tolerance):
-                    found.append(f"sheep {i}: {field} {getattr(a, field)} against {getattr(b, field)}")
+                    found.append(
+                        f'sheep {i}: {field} {getattr(a, field)} against {getattr(b, field)}'
+                    )
     if not close(fast.p_max, reference.p_max, tolerance):
-        found.append(f"p_max {fast.p_max} against {reference.p_max}")
+        found.append(f'p_max {fast.p_max} against {reference.p_max}')
     return found

@@ -1,4 +1,5 @@
-"""Cage verification (paper section 7, Algorithm 3, Proposition 1).
+"""
+Cage verification (paper section 7, Algorithm 3, Proposition 1).
 
 Herders at x_1..x_n induce the potential p_d(d_c(x)); its superlevel set at level
 p_d(R) is the union of discs of radius R about the herders, whose topology the alpha
@@ -24,13 +25,11 @@ margins (tests compare them on 100,000 configurations).
 
 Units: metres in, metres out; chain indices refer to the rows of ``herders``.
 """
+
 from __future__ import annotations
 
 import math
 from typing import NamedTuple
-
-import numpy as np
-from numpy.typing import ArrayLike
 
 from herding_planner.caging import compiled_cage as kernel
 from herding_planner.caging.cage_reasons import (
@@ -47,10 +46,13 @@ from herding_planner.caging.cage_reasons import (
 from herding_planner.caging.gudhi_holes import hole_results
 from herding_planner.caging.points import as_points
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
+import numpy as np
+from numpy.typing import ArrayLike
 
 
 class SheepCage(NamedTuple):
-    """Verification result for one sheep.
+    """
+    Verification result for one sheep.
 
     ``chain`` is the optimal caging chain (herder indices, counter-clockwise, starting
     at the smallest index). It is also given for a sheep that sits in a hole but too
@@ -60,12 +62,12 @@ class SheepCage(NamedTuple):
 
     caged: bool
     chain: tuple[int, ...]
-    chain_width: float        # omega(g) [m]; nan without a chain
-    distance: float           # d(y): distance to the nearest herder [m]
-    margin: float             # d(y) - omega(g) [m]; nan without a chain
-    fence_potential: float    # p_d(omega(g)); nan without a chain
-    potential: float          # p_d(d(y))
-    reason: str = ""          # why not caged; empty when caged
+    chain_width: float  # omega(g) [m]; nan without a chain
+    distance: float  # d(y): distance to the nearest herder [m]
+    margin: float  # d(y) - omega(g) [m]; nan without a chain
+    fence_potential: float  # p_d(omega(g)); nan without a chain
+    potential: float  # p_d(d(y))
+    reason: str = ''  # why not caged; empty when caged
     # The chain's longest segment as two herder indices: the fence is weakest at its
     # midpoint (where an escaping sheep heads). None without a chain.
     weakest_segment: tuple[int, int] | None = None
@@ -75,7 +77,7 @@ class CageReport(NamedTuple):
     """Verification of a whole flock: the flock is caged only if every sheep is."""
 
     sheep: tuple[SheepCage, ...]
-    p_max: float              # the paper's P_max: max over sheep of p_d(d(y))
+    p_max: float  # the paper's P_max: max over sheep of p_d(d(y))
 
     @property
     def all_caged(self) -> bool:
@@ -88,9 +90,11 @@ class CageReport(NamedTuple):
         return min(margins) if margins else math.nan
 
 
-
-def verify_cage(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL) -> CageReport:
-    """Which sheep the herders cage, and by which optimal chain (Algorithm 3).
+def verify_cage(
+    herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL
+) -> CageReport:
+    """
+    Which sheep the herders cage, and by which optimal chain (Algorithm 3).
 
     ``herders``: (n, 2) positions [m]; ``sheep``: (m, 2) positions [m]. Coincident
     herders count once (they induce the same potential); ``chain`` then names the
@@ -98,13 +102,15 @@ def verify_cage(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotenti
     up to 16 herders and 10 sheep, through gudhi above or where the kernel defers.
     """
     # The planner's arrays skip as_points (the kernel checks finiteness itself).
-    herders = herders if _plain_points(herders) else np.ascontiguousarray(as_points(herders, "herders"))
-    sheep = sheep if _plain_points(sheep) else np.ascontiguousarray(as_points(sheep, "sheep"))
+    herders = (
+        herders if _plain_points(herders) else np.ascontiguousarray(as_points(herders, 'herders'))
+    )
+    sheep = sheep if _plain_points(sheep) else np.ascontiguousarray(as_points(sheep, 'sheep'))
     assert isinstance(herders, np.ndarray) and isinstance(sheep, np.ndarray)
     if 3 <= herders.shape[0] <= kernel.MAX_HERDERS and sheep.shape[0] <= kernel.MAX_SHEEP:
         try:
             status, rows = kernel.verify_packed(herders, sheep)
-        except ZeroDivisionError:     # a degenerate case the kernel's checks missed: ask gudhi
+        except ZeroDivisionError:  # a degenerate case the kernel's checks missed: ask gudhi
             status = kernel.FAILED
         if status == kernel.CAGED:
             return _compiled_report(rows.tolist(), potential)
@@ -112,32 +118,42 @@ def verify_cage(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotenti
 
 
 def cage_margin(herders: np.ndarray, sheep: np.ndarray) -> tuple[bool, float]:
-    """(every sheep caged, smallest margin [m]): ``verify_cage``'s ``all_caged`` and
-    ``min_margin`` without the result objects, for the planner's float (n, 2) arrays."""
+    """
+    (every sheep caged, smallest margin [m]).
+
+    ``verify_cage``'s ``all_caged`` and ``min_margin`` without the result objects, for the
+    planner's float (n, 2) arrays.
+    """
     if 3 <= herders.shape[0] <= kernel.MAX_HERDERS and sheep.shape[0] <= kernel.MAX_SHEEP:
         try:
-            caged, margin = kernel.min_cage_margin(np.ascontiguousarray(herders), np.ascontiguousarray(sheep))
+            caged, margin = kernel.min_cage_margin(
+                np.ascontiguousarray(herders), np.ascontiguousarray(sheep)
+            )
         except ZeroDivisionError:
             margin = -math.inf
-        if margin != -math.inf:          # -inf: a case the kernel leaves to gudhi
+        if margin != -math.inf:  # -inf: a case the kernel leaves to gudhi
             return bool(caged), float(margin)
     report = verify_cage_reference(herders, sheep)
     return report.all_caged, report.min_margin
 
 
-def verify_cage_reference(herders: ArrayLike, sheep: ArrayLike,
-                          potential: DistancePotential = DEFAULT_POTENTIAL) -> CageReport:
+def verify_cage_reference(
+    herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL
+) -> CageReport:
     """``verify_cage`` through gudhi's alpha complex only, for every team size."""
-    herders = as_points(herders, "herders")
-    sheep = as_points(sheep, "sheep")
+    herders = as_points(herders, 'herders')
+    sheep = as_points(sheep, 'sheep')
     if len(herders) == 0:
         return _report([uncaged(math.inf, NO_HERDERS_TEXT) for _ in sheep], potential)
     unique_index = _distinct(herders.tolist())
     sheep_list = sheep.tolist()
     # sqrt(dx*dx + dy*dy), the kernel's formula, so both paths agree to the last bit.
     offsets = sheep[:, None, :] - herders[None, :, :]
-    distances = np.sqrt(np.min(offsets[..., 0] * offsets[..., 0] + offsets[..., 1] * offsets[..., 1], axis=1)
-                        if len(sheep) else np.zeros(0)).tolist()
+    distances = np.sqrt(
+        np.min(offsets[..., 0] * offsets[..., 0] + offsets[..., 1] * offsets[..., 1], axis=1)
+        if len(sheep)
+        else np.zeros(0)
+    ).tolist()
     if len(unique_index) < 3:
         why = too_few_text(len(herders), len(unique_index))
         return _report([uncaged(d, why) for d in distances], potential)
@@ -153,15 +169,25 @@ _FLOAT = np.dtype(np.float64)
 
 def _plain_points(values) -> bool:
     # C order too: another layout would make numba compile the kernel anew, for seconds.
-    return (type(values) is np.ndarray and values.dtype == _FLOAT and values.ndim == 2
-            and values.shape[1] == 2 and values.flags.c_contiguous)
+    return (
+        type(values) is np.ndarray
+        and values.dtype == _FLOAT
+        and values.ndim == 2
+        and values.shape[1] == 2
+        and values.flags.c_contiguous
+    )
 
-_TEXTS = {kernel.ON_HERDER: ON_HERDER_TEXT, kernel.OUTSIDE_HULL: OUTSIDE_HULL_TEXT,
-          kernel.ON_HOLE_BOUNDARY: ON_HOLE_BOUNDARY_TEXT, kernel.ON_SEGMENT: ON_SEGMENT_TEXT}
+
+_TEXTS = {
+    kernel.ON_HERDER: ON_HERDER_TEXT,
+    kernel.OUTSIDE_HULL: OUTSIDE_HULL_TEXT,
+    kernel.ON_HOLE_BOUNDARY: ON_HOLE_BOUNDARY_TEXT,
+    kernel.ON_SEGMENT: ON_SEGMENT_TEXT,
+}
 
 
 def _compiled_report(rows: list[list[float]], potential: DistancePotential) -> CageReport:
-    """The report from the kernel's rows (see compiled_cage.verify_packed)."""
+    """Return the report from the kernel's rows (see compiled_cage.verify_packed)."""
     results = []
     for row in rows:
         code, d = int(row[kernel.CODE]), row[kernel.DISTANCE]
@@ -170,27 +196,49 @@ def _compiled_report(rows: list[list[float]], potential: DistancePotential) -> C
             results.append(uncaged(d, _TEXTS[code]))
             continue
         w = row[kernel.WIDTH]
-        reason = "" if code == kernel.CAGED else (
-            too_close_text(d, w) if code == kernel.TOO_CLOSE else _TEXTS[code])
-        chain = tuple(map(int, row[kernel.CHAIN:kernel.CHAIN + length]))
-        results.append((code == kernel.CAGED, chain, w, d, d - w, reason,
-                        (int(row[kernel.WEAK_A]), int(row[kernel.WEAK_B]))))
+        reason = (
+            ''
+            if code == kernel.CAGED
+            else (too_close_text(d, w) if code == kernel.TOO_CLOSE else _TEXTS[code])
+        )
+        chain = tuple(map(int, row[kernel.CHAIN: kernel.CHAIN + length]))
+        results.append(
+            (
+                code == kernel.CAGED,
+                chain,
+                w,
+                d,
+                d - w,
+                reason,
+                (int(row[kernel.WEAK_A]), int(row[kernel.WEAK_B])),
+            )
+        )
     return _report(results, potential)
 
 
 def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
-    """SheepCage records with their potentials, evaluated in one vectorised call.
+    """
+    Build the SheepCage records with their potentials, evaluated in one vectorised call.
 
     ``results`` rows: (caged, chain, chain_width, distance, margin, reason, weakest_segment).
     """
     m = len(results)
     distances = [r[3] for r in results] + [r[2] for r in results]
-    of_floats = getattr(potential, "of_floats", None)
-    values = (of_floats(distances) if of_floats is not None
-              else np.asarray(potential(np.array(distances, dtype=float)), dtype=float).tolist())
+    of_floats = getattr(potential, 'of_floats', None)
+    values = (
+        of_floats(distances)
+        if of_floats is not None
+        else np.asarray(potential(np.array(distances, dtype=float)), dtype=float).tolist()
+    )
     # tuple.__new__: a NamedTuple's own constructor costs a Python call per sheep.
-    sheep = tuple([_new_tuple(SheepCage, (r[0], r[1], r[2], r[3], r[4], values[m + i], values[i], r[5], r[6]))
-                   for i, r in enumerate(results)])
+    sheep = tuple(
+        [
+            _new_tuple(
+                SheepCage, (r[0], r[1], r[2], r[3], r[4], values[m + i], values[i], r[5], r[6])
+            )
+            for i, r in enumerate(results)
+        ]
+    )
     return _new_tuple(CageReport, (sheep, max(values[:m]) if m else math.nan))
 
 
@@ -198,7 +246,7 @@ _new_tuple = tuple.__new__
 
 
 def _distinct(points: list) -> list[int]:
-    """Indices of the first herder at each distinct position."""
+    """Return the indices of the first herder at each distinct position."""
     rows = list(map(tuple, points))
     if len(set(rows)) == len(rows):
         return list(range(len(rows)))
@@ -206,6 +254,8 @@ def _distinct(points: list) -> list[int]:
     return [first.setdefault(row, i) for i, row in enumerate(rows) if row not in first]
 
 
-def is_caging(herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL) -> bool:
-    """True if the herders cage every sheep."""
+def is_caging(
+    herders: ArrayLike, sheep: ArrayLike, potential: DistancePotential = DEFAULT_POTENTIAL
+) -> bool:
+    """Return True if the herders cage every sheep."""
     return verify_cage(herders, sheep, potential).all_caged

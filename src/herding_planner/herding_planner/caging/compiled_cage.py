@@ -1,4 +1,5 @@
-"""Cage verification for small teams, compiled with numba (the fast path of Algorithm 3).
+"""
+Cage verification for small teams, compiled with numba (the fast path of Algorithm 3).
 
 The same computation as the gudhi path in ``gudhi_holes.py``, for up to
 ``MAX_HERDERS`` distinct herders and ``MAX_SHEEP`` sheep:
@@ -11,17 +12,17 @@ The same computation as the gudhi path in ``gudhi_holes.py``, for up to
 3. hole births by one descending Kruskal pass over the dual graph, the hole of each
    sheep's triangle, its boundary cycles, and the chain that holds the sheep.
 
-Where floating point leaves the triangulation undecided (an orientation within its
-rounding error, a flip that would not terminate) the kernel reports ``FAILED`` and the
-caller uses the gudhi path, whose predicates are exact. Distances are ``sqrt(dx*dx + dy*dy)`` in both paths, so verdicts
-agree even where a sheep sits exactly at a chain's width. Units: metres.
+Where floating point leaves the triangulation undecided (an orientation within its rounding error,
+a flip that would not terminate) the kernel reports ``FAILED`` and the caller uses the gudhi path,
+whose predicates are exact. Distances are ``sqrt(dx*dx + dy*dy)`` in both paths, so verdicts agree
+even where a sheep sits exactly at a chain's width. Units: metres.
 """
-from __future__ import annotations
 
-import numpy as np
+from __future__ import annotations
 
 from herding_planner.caging.compiled_delaunay import orient, third, triangulate
 from herding_planner.jit import njit
+import numpy as np
 
 MAX_HERDERS = 16
 MAX_SHEEP = 10
@@ -39,7 +40,7 @@ FAILED = 7
 NOT_FINITE = 8
 TOO_FEW = 9
 
-_ON_EDGE = 1e-12        # as the gudhi path: relative distance counted as on a segment
+_ON_EDGE = 1e-12  # as the gudhi path: relative distance counted as on a segment
 
 
 @njit
@@ -49,7 +50,7 @@ def _edge_weights(px, py, tri, owner, count, k, weight):
         for e in range(3):
             a, b = tri[t, e], tri[t, (e + 1) % 3]
             if a > b and owner[b * k + a] >= 0:
-                continue                        # done from the other side
+                continue  # done from the other side
             dx, dy = px[b] - px[a], py[b] - py[a]
             value = 0.25 * (dx * dx + dy * dy)
             attached = False
@@ -93,8 +94,8 @@ def _hole_births(tri, owner, weight, count, k, birth):
                 continue
             ea[n_edges], eb[n_edges], ew[n_edges] = a, b, weight[a * k + b]
             n_edges += 1
-    order = np.argsort(-ew[:n_edges], kind="mergesort")
-    comp = np.arange(count + 1)                 # comp[count]: the unbounded face
+    order = np.argsort(-ew[:n_edges], kind='mergesort')
+    comp = np.arange(count + 1)  # comp[count]: the unbounded face
     birth[:count] = np.inf
     for idx in range(n_edges):
         j = order[idx]
@@ -130,7 +131,9 @@ def _locate(px, py, tri, count, x0, y0):
         s3 = (ax - cx) * (y0 - cy) - (ay - cy) * (x0 - cx)
         if s1 >= 0 and s2 >= 0 and s3 >= 0:
             return t
-        worst = min(s1, s2, s3) / ((bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2 + (cy - ay) ** 2)
+        worst = min(s1, s2, s3) / (
+            (bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2 + (cy - ay) ** 2
+        )
         if worst > best:
             best, best_t = worst, t
     return best_t if best > -1e-12 else -1
@@ -138,9 +141,12 @@ def _locate(px, py, tri, count, x0, y0):
 
 @njit
 def _hole_cycles(px, py, tri, owner, weight, birth, count, k, start_t, cycles, cycle_len):
-    """The boundary cycles of start_t's hole at its birth (counter-clockwise, each
-    starting at its smallest vertex, in the order the gudhi path traces them).
-    Returns how many cycles."""
+    """
+    Trace the boundary cycles of start_t's hole at its birth; return how many.
+
+    Counter-clockwise, each starting at its smallest vertex, in the order the gudhi path
+    traces them.
+    """
     level = birth[start_t]
     in_hole = np.zeros(count, np.bool_)
     stack = np.empty(count, np.int64)
@@ -210,7 +216,9 @@ def _inside(px, py, cycle, length, x0, y0):
     j = cycle[length - 1]
     for idx in range(length):
         i = cycle[idx]
-        if (py[i] > y0) != (py[j] > y0) and x0 < px[j] + (y0 - py[j]) * (px[i] - px[j]) / (py[i] - py[j]):
+        if (py[i] > y0) != (py[j] > y0) and x0 < px[j] + (y0 - py[j]) * (px[i] - px[j]) / (
+            py[i] - py[j]
+        ):
             inside = not inside
         j = i
     return inside
@@ -224,7 +232,11 @@ def _edge_distance(px, py, cycle, length, x0, y0):
         i = cycle[idx]
         dx, dy = px[i] - px[j], py[i] - py[j]
         length2 = dx * dx + dy * dy
-        s = 0.0 if length2 == 0 else min(1.0, max(0.0, ((x0 - px[j]) * dx + (y0 - py[j]) * dy) / length2))
+        s = (
+            0.0
+            if length2 == 0
+            else min(1.0, max(0.0, ((x0 - px[j]) * dx + (y0 - py[j]) * dy) / length2))
+        )
         ex, ey = px[j] + s * dx - x0, py[j] + s * dy - y0
         best = min(best, np.sqrt(ex * ex + ey * ey))
         j = i
@@ -237,7 +249,8 @@ CODE, CHAIN_LEN, WIDTH, DISTANCE, WEAK_A, WEAK_B, CHAIN = range(7)
 
 @njit
 def verify_packed(herders, sheep):
-    """Algorithm 3 for herders (n, 2) and sheep (m, 2): (status, rows).
+    """
+    Algorithm 3 for herders (n, 2) and sheep (m, 2): (status, rows).
 
     status CAGED: ``rows`` (m, CHAIN + n) holds per sheep its outcome code, chain
     length, width, distance, weakest segment and chain (herder rows; coincident herders
@@ -345,7 +358,8 @@ def verify_packed(herders, sheep):
 
 @njit
 def min_cage_margin(herders, sheep):
-    """(all caged, smallest margin d - omega over the sheep [m]) for herders (n, 2).
+    """
+    (all caged, smallest margin d - omega over the sheep [m]) for herders (n, 2).
 
     The planner's question about a configuration, without result objects: False with
     nan when some sheep is not caged, False with -inf for a case only the gudhi path

@@ -1,18 +1,19 @@
-"""The Delaunay triangulation of a few points, compiled with numba (step 1 of the compiled
-cage verification, compiled_cage.py): a sweep in x order, then Lawson flips until every
-interior edge is locally Delaunay. Cocircular points, where the triangulation is not
-unique, may end with either diagonal. Where floating point leaves an orientation
-undecided the functions say so, and the caller takes the gudhi path. Units: those of the
-points.
 """
+The Delaunay triangulation of a few points, compiled with numba.
+
+Step 1 of the compiled cage verification (compiled_cage.py): a sweep in x order, then Lawson flips
+until every interior edge is locally Delaunay. Cocircular points, where the triangulation is not
+unique, may end with either diagonal. Where floating point leaves an orientation undecided the
+functions say so, and the caller takes the gudhi path. Units: those of the points.
+"""
+
 from __future__ import annotations
 
+from herding_planner.jit import njit
 import numpy as np
 
-from herding_planner.jit import njit
-
-_INCIRCLE_TOL = 1e-13   # relative: a fourth point this near the circle counts as on it
-_ORIENT_TOL = 1e-12     # relative: an orientation this near zero is not trusted
+_INCIRCLE_TOL = 1e-13  # relative: a fourth point this near the circle counts as on it
+_ORIENT_TOL = 1e-12  # relative: an orientation this near zero is not trusted
 
 
 @njit
@@ -22,8 +23,10 @@ def orient(px, py, a, b, c):
 
 @njit
 def orient_error(px, py, a, b, c):
-    """A bound on orient's rounding error, generously above the true one (~3e-16 x this)."""
-    return _ORIENT_TOL * (abs((px[b] - px[a]) * (py[c] - py[a])) + abs((py[b] - py[a]) * (px[c] - px[a])))
+    """Return a bound on orient's rounding error, generously above the true one (~3e-16 x this)."""
+    return _ORIENT_TOL * (
+        abs((px[b] - px[a]) * (py[c] - py[a])) + abs((py[b] - py[a]) * (px[c] - px[a]))
+    )
 
 
 @njit
@@ -33,10 +36,16 @@ def in_circle(px, py, a, b, c, d):
     bdx, bdy = px[b] - px[d], py[b] - py[d]
     cdx, cdy = px[c] - px[d], py[c] - py[d]
     alift, blift, clift = adx * adx + ady * ady, bdx * bdx + bdy * bdy, cdx * cdx + cdy * cdy
-    det = (alift * (bdx * cdy - cdx * bdy) + blift * (cdx * ady - adx * cdy)
-           + clift * (adx * bdy - bdx * ady))
-    bound = (alift * (abs(bdx * cdy) + abs(cdx * bdy)) + blift * (abs(cdx * ady) + abs(adx * cdy))
-             + clift * (abs(adx * bdy) + abs(bdx * ady)))
+    det = (
+        alift * (bdx * cdy - cdx * bdy)
+        + blift * (cdx * ady - adx * cdy)
+        + clift * (adx * bdy - bdx * ady)
+    )
+    bound = (
+        alift * (abs(bdx * cdy) + abs(cdx * bdy))
+        + blift * (abs(cdx * ady) + abs(adx * cdy))
+        + clift * (abs(adx * bdy) + abs(bdx * ady))
+    )
     return det - _INCIRCLE_TOL * bound
 
 
@@ -50,22 +59,25 @@ def set_triangle(tri, owner, k, t, a, b, c):
 
 @njit
 def triangulate(px, py, tri, owner):
-    """Delaunay triangles (counter-clockwise) of k distinct points into ``tri``.
+    """
+    Delaunay triangles (counter-clockwise) of k distinct points into ``tri``.
 
     ``owner[a * k + b]`` is the triangle with the directed edge a -> b, or -1.
     Returns the number of triangles, 0 if the points are collinear, -1 on failure.
     """
     k = px.shape[0]
     owner[:] = -1
-    order = np.argsort(px, kind="mergesort")
-    for i in range(1, k):                      # ties in x by y (insertion sort: k is small)
+    order = np.argsort(px, kind='mergesort')
+    for i in range(1, k):  # ties in x by y (insertion sort: k is small)
         j = i
         while j > 0 and px[order[j - 1]] == px[order[j]] and py[order[j - 1]] > py[order[j]]:
             order[j - 1], order[j] = order[j], order[j - 1]
             j -= 1
     first = -1
     for j in range(2, k):
-        if abs(orient(px, py, order[0], order[1], order[j])) > orient_error(px, py, order[0], order[1], order[j]):
+        if abs(orient(px, py, order[0], order[1], order[j])) > orient_error(
+            px, py, order[0], order[1], order[j]
+        ):
             first = j
             break
     if first < 0:
@@ -74,7 +86,7 @@ def triangulate(px, py, tri, owner):
     count = 0
     hull = np.empty(k, np.int64)
     left = orient(px, py, order[0], order[1], apex) > 0.0
-    for i in range(first - 1):                 # the collinear run, fanned to the apex
+    for i in range(first - 1):  # the collinear run, fanned to the apex
         a, b = order[i], order[i + 1]
         if left:
             set_triangle(tri, owner, k, count, a, b, apex)
@@ -100,17 +112,17 @@ def triangulate(px, py, tri, owner):
             a, b = hull[i], hull[(i + 1) % size]
             o = orient(px, py, a, b, p)
             if o != 0.0 and abs(o) <= orient_error(px, py, a, b, p):
-                return -1                      # floating point cannot tell the side
+                return -1  # floating point cannot tell the side
             visible[i] = o < 0.0
             if visible[i]:
                 seen += 1
         if seen == 0:
             return -1
-        start = -1                             # first visible edge after an invisible one
+        start = -1  # first visible edge after an invisible one
         for i in range(size):
             if visible[i] and not visible[(i - 1) % size]:
                 if start >= 0:
-                    return -1                  # not one run of visible edges
+                    return -1  # not one run of visible edges
                 start = i
         if start < 0:
             return -1
@@ -131,7 +143,7 @@ def triangulate(px, py, tri, owner):
         hull[:size] = new_hull[:size]
     if not flip_to_delaunay(px, py, tri, owner, count, k):
         return -1
-    for t in range(count):                     # every triangle surely counter-clockwise
+    for t in range(count):  # every triangle surely counter-clockwise
         a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
         if orient(px, py, a, b, c) <= orient_error(px, py, a, b, c):
             return -1
@@ -160,9 +172,11 @@ def flip_to_delaunay(px, py, tri, owner, count, k):
                 u = owner[b * k + a]
                 if u >= 0:
                     d = third(tri, u, a, b)
-                    if (in_circle(px, py, a, b, c, d) > 0.0
-                            and orient(px, py, a, d, c) > orient_error(px, py, a, d, c)
-                            and orient(px, py, d, b, c) > orient_error(px, py, d, b, c)):
+                    if (
+                        in_circle(px, py, a, b, c, d) > 0.0
+                        and orient(px, py, a, d, c) > orient_error(px, py, a, d, c)
+                        and orient(px, py, d, b, c) > orient_error(px, py, d, b, c)
+                    ):
                         owner[a * k + b] = -1
                         owner[b * k + a] = -1
                         set_triangle(tri, owner, k, t, a, d, c)

@@ -1,17 +1,18 @@
-"""The smallest circle enclosing a set of points (Welzl's algorithm, exact up to rounding).
+"""
+The smallest circle enclosing a set of points (Welzl's algorithm, exact up to rounding).
 
 Used by cage acquisition (paper section 6): the circle that is guaranteed to hold
 every sheep at time 0.
 """
+
 from __future__ import annotations
 
 import math
 import random
 
+from herding_planner.caging.points import as_points
 import numpy as np
 from numpy.typing import ArrayLike
-
-from herding_planner.caging.points import as_points
 
 # Relative slack for "inside the circle" under rounding.
 _EPS = 1e-12
@@ -42,14 +43,15 @@ def _inside(circle, p) -> bool:
 
 
 def smallest_enclosing_circle(points: ArrayLike, seed: int = 0) -> tuple[np.ndarray, float]:
-    """(centre (2,), radius) of the smallest circle holding every point [m].
+    """
+    (centre (2,), radius) of the smallest circle holding every point [m].
 
     Welzl's randomised incremental algorithm, expected linear time; ``seed`` fixes the
     shuffle so results are reproducible. A single point gives radius 0.
     """
-    pts = as_points(points, "points")
+    pts = as_points(points, 'points')
     if len(pts) == 0:
-        raise ValueError("points: the enclosing circle of no points is undefined")
+        raise ValueError('points: the enclosing circle of no points is undefined')
     order = [tuple(p) for p in pts.tolist()]
     random.Random(seed).shuffle(order)
     circle = (order[0][0], order[0][1], 0.0)

@@ -1,4 +1,5 @@
-"""Cage verification through gudhi's alpha complex: the reference path of Algorithm 3.
+"""
+Cage verification through gudhi's alpha complex: the reference path of Algorithm 3.
 
 Herders at x_1..x_n induce the potential p_d(d_c(x)); its superlevel set at level
 p_d(R) is the union of discs of radius R about the herders, whose topology the alpha
@@ -15,13 +16,12 @@ triangle at once.
 Any number of herders; the compiled path (compiled_cage.py) computes the same for
 small teams. The independent judges (mission_check, path_verification) use this one.
 """
+
 from __future__ import annotations
 
 import math
 
 import gudhi
-import numpy as np
-
 from herding_planner.caging.cage_reasons import (
     ON_HERDER_TEXT,
     ON_HOLE_BOUNDARY_TEXT,
@@ -30,6 +30,7 @@ from herding_planner.caging.cage_reasons import (
     too_close_text,
     uncaged,
 )
+import numpy as np
 
 _OUTSIDE = -1  # the unbounded face in the dual graph
 _ON_EDGE = 1e-12  # relative distance below which a sheep counts as on a chain segment
@@ -41,9 +42,11 @@ def _length(a, b) -> float:
     return math.sqrt(dx * dx + dy * dy)
 
 
-def hole_results(herders: np.ndarray, sheep: list, distances: list,
-                 unique_index: list[int]) -> list[tuple] | None:
-    """Algorithm 3's rows (see cage_reasons) for distinct, not collinear ``herders``.
+def hole_results(
+    herders: np.ndarray, sheep: list, distances: list, unique_index: list[int]
+) -> list[tuple] | None:
+    """
+    Algorithm 3's rows (see cage_reasons) for distinct, not collinear ``herders``.
 
     Returns None when the herders span no triangle (collinear).
     """
@@ -51,7 +54,7 @@ def hole_results(herders: np.ndarray, sheep: list, distances: list,
     if not complex_.triangles:
         return None
     results = []
-    holes: dict[int, list[_Chain]] = {}   # boundary cycles, shared by every triangle of a hole
+    holes: dict[int, list[_Chain]] = {}  # boundary cycles, shared by every triangle of a hole
     located = complex_.locate_all(np.asarray(sheep, dtype=float)).tolist()
     for y, d, t in zip(sheep, distances, located):
         if d == 0.0:
@@ -61,13 +64,16 @@ def hole_results(herders: np.ndarray, sheep: list, distances: list,
         else:
             if t not in holes:
                 hole, cycles = complex_.hole_boundary(t)
-                holes.update(dict.fromkeys(hole, [_Chain(c, complex_.points, unique_index) for c in cycles]))
+                holes.update(
+                    dict.fromkeys(hole, [_Chain(c, complex_.points, unique_index) for c in cycles])
+                )
             results.append(judge(y, d, holes[t]))
     return results
 
 
 class HoleComplex:
-    """The alpha filtration of a herder configuration, digested for hole look-ups.
+    """
+    The alpha filtration of a herder configuration, digested for hole look-ups.
 
     Built once per configuration and reused for every sheep.
     """
@@ -99,13 +105,15 @@ class HoleComplex:
                 triangles.append((a, b, c) if ccw else (a, c, b))
         self.edge_weight = edge_weight
         self.triangles = triangles
-        self.across = {edge: (ts[0], ts[1] if len(ts) == 2 else _OUTSIDE) for edge, ts in sides.items()}
+        self.across = {
+            edge: (ts[0], ts[1] if len(ts) == 2 else _OUTSIDE) for edge, ts in sides.items()
+        }
         self.birth = self._hole_birth()
 
     def _hole_birth(self) -> list[float]:
         """Per triangle: the squared radius at which its hole is sealed off from outside."""
         count = len(self.triangles)
-        outside = count                                   # the unbounded face's slot
+        outside = count  # the unbounded face's slot
         parent = list(range(count + 1))
         members = [[t] for t in range(count)] + [[]]
         birth = [math.inf] * count
@@ -135,23 +143,29 @@ class HoleComplex:
         return birth
 
     def locate_all(self, ys: np.ndarray) -> np.ndarray:
-        """Per row of ys (m, 2): the index of the first Delaunay triangle holding it (its
-        boundary included), else of the nearest miss scaled by the triangle's size (rounding
-        can put a point on a shared edge outside both triangles) if within 1e-12, else -1."""
-        corners = np.asarray(self.points)[np.asarray(self.triangles)]          # (T, 3, 2)
+        """
+        Per row of ys (m, 2).
+
+        The index of the first Delaunay triangle holding it (its boundary included), else
+        of the nearest miss scaled by the triangle's size (rounding can put a point on a
+        shared edge outside both triangles) if within 1e-12, else -1.
+        """
+        corners = np.asarray(self.points)[np.asarray(self.triangles)]  # (T, 3, 2)
         (ax, ay), (bx, by), (cx, cy) = (corners[:, k].T for k in range(3))
         x0, y0 = ys[:, :1], ys[:, 1:]
-        s1 = (bx - ax) * (y0 - ay) - (by - ay) * (x0 - ax)                      # (m, T)
+        s1 = (bx - ax) * (y0 - ay) - (by - ay) * (x0 - ax)  # (m, T)
         s2 = (cx - bx) * (y0 - by) - (cy - by) * (x0 - bx)
         s3 = (ax - cx) * (y0 - cy) - (ay - cy) * (x0 - cx)
         inside = (s1 >= 0) & (s2 >= 0) & (s3 >= 0)
-        worst = np.minimum(np.minimum(s1, s2), s3) / ((bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2
-                                                      + (cy - ay) ** 2)
+        worst = np.minimum(np.minimum(s1, s2), s3) / (
+            (bx - ax) ** 2 + (by - ay) ** 2 + (cx - ax) ** 2 + (cy - ay) ** 2
+        )
         near_miss = np.where(worst.max(axis=1) > -1e-12, worst.argmax(axis=1), -1)
         return np.where(inside.any(axis=1), inside.argmax(axis=1), near_miss)
 
     def hole_boundary(self, triangle: int) -> tuple[set[int], list[list[int]]]:
-        """``triangle``'s hole at its birth: its triangles and its boundary cycles.
+        """
+        ``triangle``'s hole at its birth: its triangles and its boundary cycles.
 
         The cycles run counter-clockwise around the hole. Every triangle of the hole
         has the same birth (its way out crosses the same rim), so they share the result.
@@ -195,8 +209,14 @@ class HoleComplex:
                 else:
                     cx, cy = points[current]
                     back = math.atan2(points[previous][1] - cy, points[previous][0] - cx)
-                    nxt = min(choices, key=lambda w: (back - math.atan2(points[w][1] - cy, points[w][0] - cx))
-                              % (2 * math.pi) or 2 * math.pi)
+                    nxt = min(
+                        choices,
+                        key=lambda w: (
+                            (back - math.atan2(points[w][1] - cy, points[w][0] - cx))
+                            % (2 * math.pi)
+                            or 2 * math.pi
+                        ),
+                    )
                 choices.remove(nxt)
                 if not choices:
                     del outgoing[current]
@@ -226,7 +246,11 @@ def _distance_to_polygon_edges(y, polygon) -> float:
     for xi, yi in polygon:
         dx, dy = xi - xj, yi - yj
         length2 = dx * dx + dy * dy
-        t = 0.0 if length2 == 0 else min(1.0, max(0.0, ((x0 - xj) * dx + (y0 - yj) * dy) / length2))
+        t = (
+            0.0
+            if length2 == 0
+            else min(1.0, max(0.0, ((x0 - xj) * dx + (y0 - yj) * dy) / length2))
+        )
         ex, ey = xj + t * dx - x0, yj + t * dy - y0
         best = min(best, math.sqrt(ex * ex + ey * ey))
         xj, yj = xi, yi
@@ -238,16 +262,15 @@ def _canonical(cycle: list[int]) -> tuple[int, ...]:
     return tuple(cycle[k:] + cycle[:k])
 
 
-
 class _Chain:
     """One boundary cycle of a hole, measured once for every sheep in that hole."""
 
-    __slots__ = ("polygon", "width", "chain", "weakest")
+    __slots__ = ('polygon', 'width', 'chain', 'weakest')
 
     def __init__(self, cycle: list[int], points: list, unique_index: list[int]):
         self.polygon = [points[i] for i in cycle]
         lengths = [_length(self.polygon[i - 1], self.polygon[i]) for i in range(len(cycle))]
-        longest = max(range(len(lengths)), key=lengths.__getitem__)   # segment (longest-1, longest)
+        longest = max(range(len(lengths)), key=lengths.__getitem__)  # segment (longest-1, longest)
         self.width = lengths[longest] / 2.0
         chain = [unique_index[i] for i in cycle]
         self.chain = _canonical(chain)
@@ -267,7 +290,7 @@ def judge(y, d, chains: list[_Chain]) -> tuple:
         else:
             return uncaged(d, ON_HOLE_BOUNDARY_TEXT)
     width = g.width
-    reason = ""
+    reason = ''
     # A sheep on a chain segment is within half that segment of a herder, so margin <= 0:
     # only then is the (costlier) on-segment test needed, for the reason.
     if d <= width:
@@ -276,5 +299,3 @@ def judge(y, d, chains: list[_Chain]) -> tuple:
         else:
             reason = too_close_text(d, width)
     return (d > width, g.chain, width, d, d - width, reason, g.weakest)
-
-

@@ -1,6 +1,8 @@
-"""Which herders' bridges have fallen silent: the planner's view of a herder that died
-or lost its link (no ROS). Times are seconds on a steady clock, never simulated time: a
-cut link or a dead Pi stops nothing on the workstation's clock.
+"""
+Which herders' bridges have fallen silent.
+
+The planner's view of a herder that died or lost its link (no ROS). Times are seconds on a steady
+clock, never simulated time: a cut link or a dead Pi stops nothing on the workstation's clock.
 
 A bridge is silent when its last status is older than ``timeout``. It counts as failed
 only if
@@ -14,18 +16,23 @@ only if
   (Seen on a 2-core machine under load: five bridges "silent" at once, all heard again
   0.1 s later.)
 """
+
 from __future__ import annotations
 
 
 class BridgeWatch:
+    """Track the last status of every herder's bridge on the steady clock."""
+
     def __init__(self, timeout: float, confirm: float = 0.5):
         if not (timeout > 0 and confirm >= 0):
-            raise ValueError(f"bridge timeout must be > 0 and confirm >= 0, got {timeout}, {confirm}")
+            raise ValueError(
+                f'bridge timeout must be > 0 and confirm >= 0, got {timeout}, {confirm}'
+            )
         self.timeout = timeout
         self.confirm = confirm
-        self.last_heard: dict[str, float] = {}     # herder -> time of its bridge's last status
+        self.last_heard: dict[str, float] = {}  # herder -> time of its bridge's last status
         self._silent_since: dict[str, float] = {}
-        self._reported: set[str] = set()           # failed, and not heard since
+        self._reported: set[str] = set()  # failed, and not heard since
         self._last_check: float | None = None
 
     def heard(self, name: str, now: float) -> None:
@@ -34,11 +41,15 @@ class BridgeWatch:
         self._reported.discard(name)
 
     def check(self, now: float, out_of_team=frozenset()) -> list[tuple[str, float]]:
-        """The herders whose bridge has failed since the last check (each once until it is
-        heard again; none of ``out_of_team``), with how long each has been silent [s]."""
+        """
+        Return the herders whose bridge has failed since the last check.
+
+        Each once until it is heard again, none of ``out_of_team``, with how long each has been
+        silent [s].
+        """
         stalled = self._last_check is not None and now - self._last_check > self.timeout
         self._last_check = now
-        if stalled:                # let the statuses queued meanwhile come in first
+        if stalled:  # let the statuses queued meanwhile come in first
             return []
         if not self.last_heard or now - max(self.last_heard.values()) > 0.5 * self.timeout:
             self._silent_since.clear()

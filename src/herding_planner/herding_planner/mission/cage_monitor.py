@@ -1,4 +1,5 @@
-"""The live cage monitor: verifies the cage with *measured* positions, and keeps score.
+"""
+The live cage monitor: verifies the cage with *measured* positions, and keeps score.
 
 The planner node calls :meth:`CageMonitor.check` at a fixed rate and at every phase
 boundary. It remembers the smallest cage margin and the largest P_max (the paper's
@@ -6,17 +7,19 @@ metric: the largest potential any sheep sees, section 10) of the mission, and co
 *escapes*: instants at which a sheep that was caged is found outside every cage.
 Metres, seconds.
 """
+
 from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from herding_planner.caging.cage_verification import CageReport, verify_cage
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
+import numpy as np
 
 
 class CageMonitor:
+    """Verify the measured cage and keep the mission's score."""
+
     def __init__(self, potential: DistancePotential = DEFAULT_POTENTIAL):
         self.potential = potential
         self.reset()
@@ -48,6 +51,9 @@ def reindexed(report: CageReport, herders: list[int]) -> CageReport:
 
     def full(cage):
         segment = cage.weakest_segment
-        return cage._replace(chain=tuple(herders[i] for i in cage.chain),
-                             weakest_segment=None if segment is None else tuple(herders[i] for i in segment))
+        return cage._replace(
+            chain=tuple(herders[i] for i in cage.chain),
+            weakest_segment=None if segment is None else tuple(herders[i] for i in segment),
+        )
+
     return report._replace(sheep=tuple(full(c) for c in report.sheep))

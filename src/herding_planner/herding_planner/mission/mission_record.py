@@ -1,4 +1,5 @@
-"""The running mission on disk, so that a planner restarted mid-mission resumes it.
+"""
+The running mission on disk, so that a planner restarted mid-mission resumes it.
 
 An action goal does not outlive its server: when the planner process dies (a crash, a
 power cut, ``systemctl restart``), the client's goal is gone with it. The planner
@@ -15,16 +16,17 @@ The file is written atomically (a temporary file, then ``os.replace``), so a cra
 while writing leaves the old record or none, never half of one. Wall time, not the
 node's clock: the record is about the process, and simulated time restarts with it.
 """
+
 from __future__ import annotations
 
+from dataclasses import dataclass
 import json
 import math
 import os
 import pathlib
 import time
-from dataclasses import dataclass
 
-FORMAT = "herding_mission/1"
+FORMAT = 'herding_mission/1'
 
 
 class MissionRecordError(ValueError):
@@ -34,9 +36,9 @@ class MissionRecordError(ValueError):
 @dataclass(frozen=True)
 class RecordedMission:
     map_name: str
-    goal: list[list[float]]          # goal region polygon, [[x, y], ...] in the world frame [m]
-    planning_time_limit: float       # [s] of CPU per planning attempt
-    begun: float                     # wall time the mission began [s since the epoch]
+    goal: list[list[float]]  # goal region polygon, [[x, y], ...] in the world frame [m]
+    planning_time_limit: float  # [s] of CPU per planning attempt
+    begun: float  # wall time the mission began [s since the epoch]
 
 
 class MissionRecord:
@@ -45,7 +47,7 @@ class MissionRecord:
     def __init__(self, path: str | os.PathLike | None, max_age: float = 120.0):
         self.path = pathlib.Path(os.path.expanduser(str(path))) if path else None
         if not (math.isfinite(max_age) and max_age > 0):
-            raise ValueError(f"max_age must be a positive number, got {max_age}")
+            raise ValueError(f'max_age must be a positive number, got {max_age}')
         self.max_age = max_age
 
     @property
@@ -56,10 +58,18 @@ class MissionRecord:
         if self.path is None:
             return
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        text = json.dumps({"format": FORMAT, "map": mission.map_name, "goal": mission.goal,
-                           "planning_time_limit": mission.planning_time_limit, "begun": mission.begun}, indent=1)
-        partial = self.path.with_name(self.path.name + ".partial")
-        partial.write_text(text + "\n")
+        text = json.dumps(
+            {
+                'format': FORMAT,
+                'map': mission.map_name,
+                'goal': mission.goal,
+                'planning_time_limit': mission.planning_time_limit,
+                'begun': mission.begun,
+            },
+            indent=1,
+        )
+        partial = self.path.with_name(self.path.name + '.partial')
+        partial.write_text(text + '\n')
         os.replace(partial, self.path)
 
     def touch(self) -> None:
@@ -72,43 +82,56 @@ class MissionRecord:
             self.path.unlink(missing_ok=True)
 
     def pending(self, now: float | None = None) -> RecordedMission | None:
-        """The recorded mission if there is a fresh one; None if there is none.
+        """
+        Return the recorded mission if there is a fresh one; None if there is none.
 
         Raises :class:`MissionRecordError` for a stale or unreadable record (the caller
-        logs it and does not resume)."""
+        logs it and does not resume).
+        """
         if self.path is None or not self.path.exists():
             return None
         now = time.time() if now is None else now
         age = now - self.path.stat().st_mtime
         if age > self.max_age:
-            raise MissionRecordError(f"the mission recorded in {self.path} was last running {age:.0f} s ago "
-                                     f"(more than {self.max_age:g} s): not resumed")
+            raise MissionRecordError(
+                f'the mission recorded in {self.path} was last running {age:.0f} s ago '
+                f'(more than {self.max_age:g} s): not resumed'
+            )
         try:
             data = json.loads(self.path.read_text())
         except (OSError, ValueError) as exc:
-            raise MissionRecordError(f"mission record {self.path} is unreadable: {exc}") from exc
-        if not isinstance(data, dict) or data.get("format") != FORMAT:
-            raise MissionRecordError(f"mission record {self.path} is not a {FORMAT} record")
+            raise MissionRecordError(f'mission record {self.path} is unreadable: {exc}') from exc
+        if not isinstance(data, dict) or data.get('format') != FORMAT:
+            raise MissionRecordError(f'mission record {self.path} is not a {FORMAT} record')
         try:
-            goal = [[float(x), float(y)] for x, y in data["goal"]]
-            mission = RecordedMission(str(data["map"]), goal, float(data["planning_time_limit"]),
-                                      float(data["begun"]))
+            goal = [[float(x), float(y)] for x, y in data['goal']]
+            mission = RecordedMission(
+                str(data['map']), goal, float(data['planning_time_limit']), float(data['begun'])
+            )
         except (KeyError, TypeError, ValueError) as exc:
-            raise MissionRecordError(f"mission record {self.path} is malformed: {exc!r}") from exc
+            raise MissionRecordError(f'mission record {self.path} is malformed: {exc!r}') from exc
         if len(goal) < 3 or not all(math.isfinite(v) for point in goal for v in point):
-            raise MissionRecordError(f"mission record {self.path}: the goal needs >= 3 finite points")
+            raise MissionRecordError(
+                f'mission record {self.path}: the goal needs >= 3 finite points'
+            )
         if not (math.isfinite(mission.planning_time_limit) and mission.planning_time_limit > 0):
-            raise MissionRecordError(f"mission record {self.path}: planning_time_limit must be > 0")
+            raise MissionRecordError(
+                f'mission record {self.path}: planning_time_limit must be > 0'
+            )
         return mission
 
 
-TOUCH_PERIOD = 1.0    # [s] of wall time between touches of the running mission's record
+TOUCH_PERIOD = 1.0  # [s] of wall time between touches of the running mission's record
 
 
 class RecordKeeper:
-    """The planner's use of its record: what to resume at start-up, and the record kept
-    while a mission runs. A record that cannot be written (a full disk, a read-only path)
-    is reported through ``log_error`` once, not fatal: the mission goes on without it."""
+    """
+    The planner's use of its record.
+
+    What to resume at start-up, and the record kept while a mission runs. A record that cannot
+    be written (a full disk, a read-only path) is reported through ``log_error`` once, not
+    fatal: the mission goes on without it.
+    """
 
     def __init__(self, record: MissionRecord, log_error, log_warning):
         self.record = record
@@ -117,8 +140,11 @@ class RecordKeeper:
         self._failed = False
 
     def resumable(self, herding_map, with_goal):
-        """(``herding_map`` with the recorded goal, the record) of a mission to resume, or
-        None (none recorded, or one that cannot be resumed here: logged)."""
+        """
+        Return (``herding_map`` with the recorded goal, the record) of a mission to resume.
+
+        None if none is recorded, or if it cannot be resumed here (logged).
+        """
         try:
             mission = self.record.pending()
         except MissionRecordError as exc:
@@ -127,17 +153,21 @@ class RecordKeeper:
         if mission is None:
             return None
         if mission.map_name != herding_map.name:
-            self._log_error(f"the mission in {self.record.path} was on map '{mission.map_name}', this "
-                            f"planner runs '{herding_map.name}': not resumed")
+            self._log_error(
+                f"the mission in {self.record.path} was on map '{mission.map_name}', this "
+                f"planner runs '{herding_map.name}': not resumed"
+            )
             return None
         try:
             resumed_map = with_goal(herding_map, mission.goal)
         except ValueError as exc:
-            self._log_error(f"the mission in {self.record.path} is not resumed: {exc}")
+            self._log_error(f'the mission in {self.record.path} is not resumed: {exc}')
             return None
-        begun = time.strftime("%Y-%m-%d %H:%M:%S", time.localtime(mission.begun))
-        self._log_warning(f"resuming the mission begun {begun} (recorded in {self.record.path}): "
-                          f"the planner was restarted mid-mission; it starts once every subject is seen")
+        begun = time.strftime('%Y-%m-%d %H:%M:%S', time.localtime(mission.begun))
+        self._log_warning(
+            f'resuming the mission begun {begun} (recorded in {self.record.path}): '
+            f'the planner was restarted mid-mission; it starts once every subject is seen'
+        )
         return resumed_map, mission
 
     def _keep(self, action, what: str) -> None:
@@ -146,18 +176,18 @@ class RecordKeeper:
             self._failed = False
         except OSError as exc:
             if not self._failed:
-                self._log_error(f"mission record {self.record.path}: cannot {what}: {exc}")
+                self._log_error(f'mission record {self.record.path}: cannot {what}: {exc}')
             self._failed = True
 
     def begun(self, mission: RecordedMission, now: float) -> None:
-        """A mission began (``now``: steady clock [s])."""
-        self._keep(lambda: self.record.save(mission), "write it")
+        """Note that a mission began (``now``: steady clock [s])."""
+        self._keep(lambda: self.record.save(mission), 'write it')
         self._touched = now
 
     def running(self, now: float) -> None:
         if self.record.enabled and now - self._touched >= TOUCH_PERIOD:
             self._touched = now
-            self._keep(self.record.touch, "touch it")
+            self._keep(self.record.touch, 'touch it')
 
     def ended(self) -> None:
-        self._keep(self.record.clear, "delete it")
+        self._keep(self.record.clear, 'delete it')

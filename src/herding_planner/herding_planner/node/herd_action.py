@@ -1,36 +1,47 @@
-"""The planner's herding action, herding/herd (herding_msgs/action/Herd): a mission to a
-goal region, with feedback until it ends. One mission at a time: a request while one runs
-is refused. The wait loop runs in the executor's pool; ``idle`` is set while none runs."""
+"""
+The planner's herding action, herding/herd (herding_msgs/action/Herd).
+
+A mission to a goal region, with feedback until it ends. One mission at a time: a request while one
+runs is refused. The wait loop runs in the executor's pool; ``idle`` is set while none runs.
+"""
+
 from __future__ import annotations
 
 import math
 import threading
 import time
 
+from herding_common import topics
 from herding_msgs.action import Herd
+from herding_planner.planning.maps import MapError, with_goal
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 
-from herding_common import topics
-from herding_planner.planning.maps import MapError, with_goal
-
-FEEDBACK_PERIOD = 0.1   # [s]
+FEEDBACK_PERIOD = 0.1  # [s]
 
 
 class HerdAction:
+    """The herding action server of the planner node."""
+
     def __init__(self, node):
         self.node = node
-        self.idle = threading.Event()     # no action is in its wait loop
+        self.idle = threading.Event()  # no action is in its wait loop
         self.idle.set()
-        self.server = ActionServer(node, Herd, topics.HERD_ACTION, self._execute, goal_callback=self._on_goal,
-                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
-                                   callback_group=ReentrantCallbackGroup())
+        self.server = ActionServer(
+            node,
+            Herd,
+            topics.HERD_ACTION,
+            self._execute,
+            goal_callback=self._on_goal,
+            cancel_callback=lambda _: CancelResponse.ACCEPT,
+            callback_group=ReentrantCallbackGroup(),
+        )
 
     def _on_goal(self, goal_request) -> GoalResponse:
         node = self.node
         with node.lock:
             if node.scheduler.active:
-                node.get_logger().error("herding request refused: a mission is running")
+                node.get_logger().error('herding request refused: a mission is running')
                 return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
@@ -45,12 +56,12 @@ class HerdAction:
                 if points:
                     herding_map = with_goal(node.map, points)
             except MapError as exc:
-                node.get_logger().error(f"herding request refused: {exc}")
-                result.success, result.reason = False, f"invalid goal region: {exc}"
+                node.get_logger().error(f'herding request refused: {exc}')
+                result.success, result.reason = False, f'invalid goal region: {exc}'
                 goal_handle.abort()
                 return result
             if node.scheduler.active:
-                result.success, result.reason = False, "a mission is running"
+                result.success, result.reason = False, 'a mission is running'
                 goal_handle.abort()
                 return result
             if request.planning_time_limit > 0:
@@ -69,19 +80,21 @@ class HerdAction:
         while True:
             time.sleep(FEEDBACK_PERIOD)
             if node._shutting_down:
-                result.success, result.reason = False, "the planner shut down"
+                result.success, result.reason = False, 'the planner shut down'
                 goal_handle.abort()
                 return result
             with node.lock:
                 s = node.scheduler.state
                 monitor = node.scheduler.monitor_
                 if goal_handle.is_cancel_requested:
-                    node.scheduler.stop(node._now(), "cancelled by the client")
+                    node.scheduler.stop(node._now(), 'cancelled by the client')
                     node._log_events()
                 if s.finished:
-                    result.success, result.reason = s.success, "" if s.success else s.reason
+                    result.success, result.reason = s.success, '' if s.success else s.reason
                     result.steps, result.replans = s.steps, s.replans
-                    result.min_margin = float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
+                    result.min_margin = (
+                        float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
+                    )
                     result.p_max = float(monitor.max_p)
                     result.elapsed = node._mission_time(node._now())
                     if goal_handle.is_cancel_requested:
@@ -95,6 +108,10 @@ class HerdAction:
                 fb.phase, fb.step, fb.total_steps = s.phase, s.path_index, s.path_length
                 fb.progress = float(s.path_index / s.path_length) if s.path_length else 0.0
                 last = monitor.last
-                fb.cage_margin = float(last.min_margin) if last is not None and math.isfinite(last.min_margin) else 0.0
+                fb.cage_margin = (
+                    float(last.min_margin)
+                    if last is not None and math.isfinite(last.min_margin)
+                    else 0.0
+                )
                 fb.p_max = float(last.p_max) if last is not None else 0.0
             goal_handle.publish_feedback(fb)

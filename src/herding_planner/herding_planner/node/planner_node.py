@@ -1,20 +1,26 @@
-"""Planner node: cage acquisition, the RRT caging planner, the phase scheduler and the
-live cage monitor, over DDS. The logic is in herding_planner.mission (phase_scheduler.py,
-herder_watch.py, mission_record.py); this is the shell.
+"""
+Planner node.
+
+Cage acquisition, the RRT caging planner, the phase scheduler and the live cage monitor, over DDS.
+The logic is in herding_planner.mission (phase_scheduler.py, herder_watch.py, mission_record.py);
+this is the shell.
 
 Names are relative to the node's namespace (herding_common/topics.py):
 
-subscribes  vicon/<name>/<name>     geometry_msgs/PoseStamped of every herder and sheep (sensor-data QoS;
-                                    ``pose_topic``)
-            <herder>/bridge_status  herding_msgs/BridgeStatus from each herder's bridge: its sign of
-                                    life; silent for ``bridge_timeout`` (wall time) -> herder failed
-                                    (so is a herder without a pose for ``herder_lost_timeout``)
+subscribes  vicon/<name>/<name>     geometry_msgs/PoseStamped of every herder and sheep
+                                    (sensor-data QoS; ``pose_topic``)
+            <herder>/bridge_status  herding_msgs/BridgeStatus from each herder's bridge: its
+                                    sign of life; silent for ``bridge_timeout`` (wall time)
+                                    -> herder failed (so is a herder without a pose for
+                                    ``herder_lost_timeout``)
 publishes   herding/phase           herding_msgs/Phase, on every change and at ``heartbeat_rate``
                                     (bridges stop when it goes stale); reliable, transient local
             herding/waypoints       herding_msgs/TeamWaypoints for ACQUIRING and HERDING phases
-            herding/cage_status     herding_msgs/CageStatus at ``monitor_rate``: the measured cage, P_max
+            herding/cage_status     herding_msgs/CageStatus at ``monitor_rate``: the measured
+                                    cage, P_max
             herding/markers         visualization_msgs/MarkerArray for RViz (frame ``frame_id``)
-            /diagnostics            diagnostic_msgs/DiagnosticArray at 1 Hz: mission, cage, pose rates
+            /diagnostics            diagnostic_msgs/DiagnosticArray at 1 Hz: mission, cage,
+                                    pose rates
 serves      herding/herd            herding_msgs/action/Herd: a mission to a goal region
             herding/declare_herder_failed  herding_msgs/srv/DeclareHerderFailed
 
@@ -23,6 +29,7 @@ subject has been seen. With ``mission_record`` (a file) a planner restarted mid-
 resumes the mission it was running, the action's goal region included (mission_record.py).
 Run with ``use_sim_time: true`` against the simulated world.
 """
+
 from __future__ import annotations
 
 import re
@@ -32,17 +39,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
-from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
-from herding_msgs.srv import DeclareHerderFailed
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.clock import Clock, ClockType
-from rclpy.duration import Duration
-from rclpy.executors import MultiThreadedExecutor
-from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
-from std_msgs.msg import Header
-from visualization_msgs.msg import MarkerArray
-
 from herding_common import topics
 from herding_common.diagnostics import PERIOD as DIAGNOSTICS_PERIOD
 from herding_common.diagnostics import RateCounter
@@ -50,6 +46,8 @@ from herding_common.node_runner import run_node
 from herding_common.phase import MOVING_PHASES, phase_name
 from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
 from herding_common.subject_poses import SubjectPoses
+from herding_msgs.msg import BridgeStatus, CageStatus, Phase, TeamWaypoints
+from herding_msgs.srv import DeclareHerderFailed
 from herding_planner.jit import warm_up_kernels
 from herding_planner.mission.bridge_watch import BridgeWatch
 from herding_planner.mission.herder_watch import HerderWatch
@@ -62,11 +60,23 @@ from herding_planner.node.planner_params import NODE_NAME, PlannerParams
 from herding_planner.planning.background_planning import BackgroundPlanner
 from herding_planner.planning.maps import with_goal
 from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWriter
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from std_msgs.msg import Header
+from visualization_msgs.msg import MarkerArray
 
-SILENCE_CONFIRM = 0.5    # [s] a bridge's silence must last this much beyond bridge_timeout (bridge_watch.py)
+SILENCE_CONFIRM = (
+    0.5  # [s] a bridge's silence must last this much beyond bridge_timeout (bridge_watch.py)
+)
 
 
 class PlannerNode(Node):
+    """The planner node: the shell around the mission scheduler."""
+
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         p = PlannerParams.from_node(self)
@@ -79,34 +89,49 @@ class PlannerNode(Node):
         self.mission_config = p.mission_config()
         diameter = self.map.workspace.diameter
         if p.safety_margin >= diameter:
-            raise ValueError(f"safety_margin {p.safety_margin} m is larger than the map ({diameter:.2f} m)")
+            raise ValueError(
+                f'safety_margin {p.safety_margin} m is larger than the map ({diameter:.2f} m)'
+            )
         self.planning_time_limit = p.planning_time_limit
         self.autostart = bool(p.autostart)
-        self.record = RecordKeeper(MissionRecord(p.mission_record, p.mission_record_max_age),
-                                   self.get_logger().error, self.get_logger().warning)
+        self.record = RecordKeeper(
+            MissionRecord(p.mission_record, p.mission_record_max_age),
+            self.get_logger().error,
+            self.get_logger().warning,
+        )
         self._resume = self.record.resumable(self.map, with_goal)
         self.scheduler = MissionScheduler(self.map, len(self.herder_names), self.mission_config)
         # A herder is told to hold while one is unseen, so a jump of its pose is never taken
         # for motion (subject_poses.py): a glitch is not a lost cage.
-        self.poses = SubjectPoses(names, p.pose_timeout, self.map.workspace.extent, frame_id=p.frame_id,
-                                  robots=self.herder_names, robot_max_speed=p.max_plausible_speed)
+        self.poses = SubjectPoses(
+            names,
+            p.pose_timeout,
+            self.map.workspace.extent,
+            frame_id=p.frame_id,
+            robots=self.herder_names,
+            robot_max_speed=p.max_plausible_speed,
+        )
         self.lock = threading.RLock()
         self._shutting_down = False
         # Compiled (once per machine) or loaded before any planning process starts.
-        self.get_logger().info(f"planning kernels ready in {warm_up_kernels():.1f} s")
+        self.get_logger().info(f'planning kernels ready in {warm_up_kernels():.1f} s')
         self.planning = BackgroundPlanner()
         self.planning_log = PlanningLogWriter(p.planning_log, self.get_logger().error)
         self._published_sequence = -1
-        self._phase_msg: Phase | None = None      # the last phase flag sent
-        self._phase_send_lock = threading.Lock()  # keeps flags in order: a re-send never follows a newer flag
+        self._phase_msg: Phase | None = None  # the last phase flag sent
+        self._phase_send_lock = (
+            threading.Lock()
+        )  # keeps flags in order: a re-send never follows a newer flag
         # On the node's clock; None while it has no time yet (use_sim_time before the first
         # /clock reads 0), so that a mission begun then does not look seconds old at once.
         self._mission_started_at: float | None = None
         self._reported_finish = False
         self._events_logged = 0
-        self._last_problem: dict[str, str] = {}     # per subject: the kind of its last pose problem
+        self._last_problem: dict[str, str] = {}  # per subject: the kind of its last pose problem
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        watch = BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
+        watch = (
+            BridgeWatch(self.bridge_timeout, SILENCE_CONFIRM) if self.bridge_timeout > 0 else None
+        )
         self.herder_watch = HerderWatch(self.herder_names, watch, self.herder_lost_timeout)
         self.pose_rates = RateCounter(names, self._steady_now())
         self.planning_attempts = 0
@@ -116,34 +141,61 @@ class PlannerNode(Node):
         # check) must not leave them queued until they look stale.
         poses = MutuallyExclusiveCallbackGroup()
         for name in names:
-            self.create_subscription(PoseStamped, topics.mocap_pose(name, p.pose_topic),
-                                     lambda m, n=name: self._on_pose(n, m), qos_profile_sensor_data,
-                                     callback_group=poses, **NO_EVENTS_SUB)
+            self.create_subscription(
+                PoseStamped,
+                topics.mocap_pose(name, p.pose_topic),
+                lambda m, n=name: self._on_pose(n, m),
+                qos_profile_sensor_data,
+                callback_group=poses,
+                **NO_EVENTS_SUB,
+            )
         if self.bridge_timeout > 0:
             for name in self.herder_names:
-                self.create_subscription(BridgeStatus, topics.bridge_status(name),
-                                         lambda _m, n=name: self._on_bridge(n), 10, callback_group=control,
-                                         **NO_EVENTS_SUB)
-        self.create_service(DeclareHerderFailed, topics.DECLARE_HERDER_FAILED, self._on_declare_failed,
-                            callback_group=control)
+                self.create_subscription(
+                    BridgeStatus,
+                    topics.bridge_status(name),
+                    lambda _m, n=name: self._on_bridge(n),
+                    10,
+                    callback_group=control,
+                    **NO_EVENTS_SUB,
+                )
+        self.create_service(
+            DeclareHerderFailed,
+            topics.DECLARE_HERDER_FAILED,
+            self._on_declare_failed,
+            callback_group=control,
+        )
         self.phase_pub = self.create_publisher(Phase, topics.PHASE, PLAN_QOS)
         self.waypoint_pub = self.create_publisher(TeamWaypoints, topics.WAYPOINTS, PLAN_QOS)
-        self.status_pub = self.create_publisher(CageStatus, topics.CAGE_STATUS, 10, **NO_EVENTS_PUB)
+        self.status_pub = self.create_publisher(
+            CageStatus, topics.CAGE_STATUS, 10, **NO_EVENTS_PUB
+        )
         self.marker_pub = self.create_publisher(MarkerArray, topics.MARKERS, 10, **NO_EVENTS_PUB)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
-        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, callback_group=control, clock=self.steady)
+        self.create_timer(
+            DIAGNOSTICS_PERIOD,
+            self._publish_diagnostics,
+            callback_group=control,
+            clock=self.steady,
+        )
         self.create_timer(1.0 / p.control_rate, self._control_tick, callback_group=control)
         self.create_timer(1.0 / p.monitor_rate, self._monitor_tick, callback_group=control)
         # The phase flag is the bridges' sign of a live link: sent on wall time, so it keeps
         # coming however slowly simulated time runs, and in a group of its own, without the
         # scheduler's lock, so that a long control tick (an acquisition) does not hold it
         # back past the bridges' link_timeout (0.2 s) and stop every herder.
-        self.create_timer(1.0 / p.heartbeat_rate, self._heartbeat, callback_group=MutuallyExclusiveCallbackGroup(),
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(
+            1.0 / p.heartbeat_rate,
+            self._heartbeat,
+            callback_group=MutuallyExclusiveCallbackGroup(),
+            clock=Clock(clock_type=ClockType.STEADY_TIME),
+        )
         self.herd_action = HerdAction(self)
-        self.get_logger().info(f"map '{self.map.name}', herders {self.herder_names}, sheep {self.sheep_names}, "
-                               f"v_r {p.herder_speed} m/s, v_s {p.sheep_speed} m/s, "
-                               f"t_R/t_H {p.repulsion_ratio}, autostart {self.autostart}")
+        self.get_logger().info(
+            f"map '{self.map.name}', herders {self.herder_names}, sheep {self.sheep_names}, "
+            f'v_r {p.herder_speed} m/s, v_s {p.sheep_speed} m/s, '
+            f't_R/t_H {p.repulsion_ratio}, autostart {self.autostart}'
+        )
 
     # ------------------------------------------------------------------ time and poses
 
@@ -154,7 +206,7 @@ class PlannerNode(Node):
         self.pose_rates.count(name)
         problem = self.poses.offer_msg(name, msg)
         # Once per subject and kind of problem in a row, not once per pose (the numbers change).
-        kind = re.sub(r"[-+0-9.e]+", "#", problem)
+        kind = re.sub(r'[-+0-9.e]+', '#', problem)
         if problem and kind != self._last_problem.get(name):
             self.get_logger().error(problem)
         self._last_problem[name] = kind
@@ -168,30 +220,37 @@ class PlannerNode(Node):
     # ------------------------------------------------------------------ failed herders
 
     def _mission_time(self, now: float) -> float:
-        """Seconds of the running (or last) mission on the node's clock, counted from the
-        first tick of the mission at which the clock had a time."""
+        """
+        Return the seconds of the running (or last) mission on the node's clock.
+
+        Counted from the first tick of the mission at which the clock had a time.
+        """
         return 0.0 if self._mission_started_at is None else now - self._mission_started_at
 
     def _steady_now(self) -> float:
         return self.steady.now().nanoseconds * 1e-9
 
     def _position_of(self, name: str):
-        """The herder's measured position if it is fresh, else None."""
+        """Return the herder's measured position if it is fresh, else None."""
         position, missing = self.poses.positions([name], self._now())
         return None if missing else position[0]
 
     def _on_bridge(self, name: str):
         with self.lock:
-            change = self.herder_watch.bridge_heard(name, self._steady_now(), self.scheduler.failed)
+            change = self.herder_watch.bridge_heard(
+                name, self._steady_now(), self.scheduler.failed
+            )
             if change is not None:
                 self._apply(change, self._now())
 
     def _apply(self, change, now: float):
-        """A herder out of the team (failed) or back in it (may rejoin at the next acquisition)."""
+        """Take a herder out of the team (failed) or back (it rejoins at the next acquisition)."""
         name = self.herder_names[change.herder]
         if change.failed:
-            self.get_logger().error(f"herder {name} failed: {change.reason}")
-            self.scheduler.declare_failed(change.herder, now, f"{name}: {change.reason}", self._position_of(name))
+            self.get_logger().error(f'herder {name} failed: {change.reason}')
+            self.scheduler.declare_failed(
+                change.herder, now, f'{name}: {change.reason}', self._position_of(name)
+            )
         else:
             self.get_logger().info(change.reason)
             self.scheduler.declare_recovered(change.herder, now)
@@ -201,30 +260,45 @@ class PlannerNode(Node):
         for change in self.herder_watch.silent_bridges(self._steady_now(), self.scheduler.failed):
             self._apply(change, now)
         ages = {name: self.poses.age(name, now) for name in self.poses.names}
-        for change in self.herder_watch.lost_herders(ages, self.poses.timeout, self._mission_time(now),
-                                                     self.scheduler.failed, self.scheduler.active):
+        for change in self.herder_watch.lost_herders(
+            ages,
+            self.poses.timeout,
+            self._mission_time(now),
+            self.scheduler.failed,
+            self.scheduler.active,
+        ):
             self._apply(change, now)
 
     def _on_declare_failed(self, request, response):
         with self.lock:
             if request.herder_name not in self.herder_names:
                 response.accepted = False
-                response.message = f"unknown herder {request.herder_name!r}; herders are {self.herder_names}"
-                self.get_logger().error(f"declare_herder_failed refused: {response.message}")
+                response.message = (
+                    f'unknown herder {request.herder_name!r}; herders are {self.herder_names}'
+                )
+                self.get_logger().error(f'declare_herder_failed refused: {response.message}')
                 return response
             i = self.herder_names.index(request.herder_name)
             if i in self.scheduler.failed:
-                response.accepted, response.message = True, f"{request.herder_name} was already out of the team"
+                response.accepted, response.message = (
+                    True,
+                    f'{request.herder_name} was already out of the team',
+                )
                 return response
-            why = request.reason or "declared failed"
-            self.get_logger().error(f"herder {request.herder_name} declared failed: {why}")
-            self.scheduler.declare_failed(i, self._now(), f"{request.herder_name}: {why}",
-                                          self._position_of(request.herder_name))
+            why = request.reason or 'declared failed'
+            self.get_logger().error(f'herder {request.herder_name} declared failed: {why}')
+            self.scheduler.declare_failed(
+                i,
+                self._now(),
+                f'{request.herder_name}: {why}',
+                self._position_of(request.herder_name),
+            )
             self._log_events()
             left = len(self.scheduler.available)
             response.accepted = True
-            response.message = (f"{request.herder_name} is out of the team; {left} herders left" +
-                                ("" if left >= 3 else ": too few for a cage, holding"))
+            response.message = f'{request.herder_name} is out of the team; {left} herders left' + (
+                '' if left >= 3 else ': too few for a cage, holding'
+            )
             return response
 
     # ------------------------------------------------------------------ the scheduler
@@ -248,13 +322,15 @@ class PlannerNode(Node):
             if self.scheduler.active:
                 self.record.running(self._steady_now())
             if missing:
-                self.scheduler.hold_for_poses(now, f"no fresh pose of {', '.join(missing)}")
+                self.scheduler.hold_for_poses(now, f'no fresh pose of {", ".join(missing)}')
             else:
                 result = self.planning.result()
                 if result is not None:
-                    self.get_logger().info(f"planning: {'found' if result.success else 'failed'} "
-                                           f"({result.reason or f'{result.steps} steps'}) "
-                                           f"in {result.planning_time:.2f} s")
+                    self.get_logger().info(
+                        f'planning: {"found" if result.success else "failed"} '
+                        f'({result.reason or f"{result.steps} steps"}) '
+                        f'in {result.planning_time:.2f} s'
+                    )
                     self.planning_log.returned(result)
                     self.scheduler.accept_plan(result, now)
                 sheep_age = max(self.poses.age(name, now) for name in self.sheep_names)
@@ -263,7 +339,7 @@ class PlannerNode(Node):
                 if request is not None:
                     self._start_planning(*request)
             if self.planning.busy and not self.scheduler.awaiting_plan:
-                self.planning.stop()      # the mission moved on (a failure, a stop): no use for it
+                self.planning.stop()  # the mission moved on (a failure, a stop): no use for it
             if self.scheduler.state.sequence != self._published_sequence:
                 self._publish_phase()
             self._log_events()
@@ -278,27 +354,44 @@ class PlannerNode(Node):
     def _begin(self, now, herding_map=None, begun=None):
         self.planning.stop()
         self.scheduler.start(herding_map)
-        goal = [[float(x), float(y)] for x, y in list(self.scheduler.map.goal.exterior.coords)[:-1]]
-        mission = RecordedMission(self.map.name, goal, float(self.planning_time_limit),
-                                  time.time() if begun is None else begun)
+        goal = [
+            [float(x), float(y)] for x, y in list(self.scheduler.map.goal.exterior.coords)[:-1]
+        ]
+        mission = RecordedMission(
+            self.map.name,
+            goal,
+            float(self.planning_time_limit),
+            time.time() if begun is None else begun,
+        )
         self.record.begun(mission, self._steady_now())
         self._events_logged = 0
         self._mission_started_at = now if now > 0 else None
         self._reported_finish = False
-        self.get_logger().info(f"mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started")
+        self.get_logger().info(
+            f'mission to the goal {list(self.scheduler.map.goal.exterior.coords)[:4]} started'
+        )
 
     def _start_planning(self, herders, sheep, fixed):
         # Each attempt its own seed, the first `seed`.
-        config = self.params.planner_config(self.scheduler.state.plans_requested - 1, self.scheduler.plan_slack,
-                                            self.planning_time_limit)
-        attempt = PlanningAttempt(self.scheduler.planning_map, config, herders, sheep, fixed,
-                                  self.scheduler.state.phase_start)
+        config = self.params.planner_config(
+            self.scheduler.state.plans_requested - 1,
+            self.scheduler.plan_slack,
+            self.planning_time_limit,
+        )
+        attempt = PlanningAttempt(
+            self.scheduler.planning_map,
+            config,
+            herders,
+            sheep,
+            fixed,
+            self.scheduler.state.phase_start,
+        )
         self.planning.start(attempt)
         self.planning_log.started(attempt)
         self.planning_attempts += 1
 
     def request_stop(self):
-        """Ends a running action's wait loop (herding_common.node_runner.run_node calls this first)."""
+        """End a running action's wait loop (node_runner.run_node calls this first)."""
         self._shutting_down = True
 
     def destroy_node(self):
@@ -310,7 +403,7 @@ class PlannerNode(Node):
         if self.context.ok():
             # The bridges stop at once, not a plan_timeout later.
             with self.lock:
-                self.scheduler.stop(self._now(), "the planner shut down")
+                self.scheduler.stop(self._now(), 'the planner shut down')
                 self._log_events()
                 self._publish_phase()
             self.phase_pub.wait_for_all_acked(Duration(seconds=0.5))
@@ -320,13 +413,15 @@ class PlannerNode(Node):
         s = self.scheduler.state
         if s.finished and not self._reported_finish:
             self._reported_finish = True
-            if not self._shutting_down:     # a stopped planner keeps it: see mission_record.py
+            if not self._shutting_down:  # a stopped planner keeps it: see mission_record.py
                 self.record.ended()
             m = self.scheduler.monitor_
-            text = (f"{'SUCCESS' if s.success else 'FAILED'}: {s.reason}; {s.steps} herding steps, "
-                    f"{s.replans} re-plans (and {s.horizon_replans} from the measured state), "
-                    f"smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, "
-                    f"escapes {m.escapes}, mission time {self._mission_time(now):.1f} s")
+            text = (
+                f'{"SUCCESS" if s.success else "FAILED"}: {s.reason}; {s.steps} herding steps, '
+                f'{s.replans} re-plans (and {s.horizon_replans} from the measured state), '
+                f'smallest margin {m.min_margin:.3f} m, largest P_max {m.max_p:.3f}, '
+                f'escapes {m.escapes}, mission time {self._mission_time(now):.1f} s'
+            )
             (self.get_logger().info if s.success else self.get_logger().error)(text)
 
     # ------------------------------------------------------------------ outputs
@@ -337,22 +432,40 @@ class PlannerNode(Node):
             msg = Phase()
             msg.header.stamp = self.get_clock().now().to_msg()
             msg.header.frame_id = self.params.frame_id
-            msg.phase, msg.step, msg.duration, msg.reason = s.phase, s.sequence, float(s.phase_duration), s.reason
+            msg.phase, msg.step, msg.duration, msg.reason = (
+                s.phase,
+                s.sequence,
+                float(s.phase_duration),
+                s.reason,
+            )
             if s.sequence != self._published_sequence:
                 self._published_sequence = s.sequence
                 if s.phase in MOVING_PHASES and s.targets is not None:
-                    self.waypoint_pub.publish(team_waypoints(msg.header, s.sequence, self.herder_names, s.targets,
-                                                             s.herding_duration, self.mission_config.herder_speed))
-                self.get_logger().info(f"[{s.sequence}] {phase_name(s.phase)} "
-                                       f"{s.phase_duration:.2f} s: {s.reason}")
+                    self.waypoint_pub.publish(
+                        team_waypoints(
+                            msg.header,
+                            s.sequence,
+                            self.herder_names,
+                            s.targets,
+                            s.herding_duration,
+                            self.mission_config.herder_speed,
+                        )
+                    )
+                self.get_logger().info(
+                    f'[{s.sequence}] {phase_name(s.phase)} {s.phase_duration:.2f} s: {s.reason}'
+                )
             with self._phase_send_lock:
                 self._phase_msg = msg
                 self.phase_pub.publish(msg)
 
     def _heartbeat(self):
-        """The current phase flag; while the control tick holds the scheduler, the last
-        one again, freshly stamped (the bridges' expiry clock starts only with a new
-        step, so a re-sent flag does not lengthen a herding phase)."""
+        """
+        Send the current phase flag.
+
+        While the control tick holds the scheduler, the last one again, freshly stamped
+        (the bridges' expiry clock starts only with a new step, so a re-sent flag does not
+        lengthen a herding phase).
+        """
         if self.lock.acquire(blocking=False):
             try:
                 self._publish_phase()
@@ -362,7 +475,9 @@ class PlannerNode(Node):
         with self._phase_send_lock:
             last = self._phase_msg
             if last is not None:
-                beat = Phase(phase=last.phase, step=last.step, duration=last.duration, reason=last.reason)
+                beat = Phase(
+                    phase=last.phase, step=last.step, duration=last.duration, reason=last.reason
+                )
                 beat.header.frame_id = last.header.frame_id
                 beat.header.stamp = self.get_clock().now().to_msg()
                 self.phase_pub.publish(beat)
@@ -375,10 +490,25 @@ class PlannerNode(Node):
                 return
             report = self.scheduler.monitor(herders, sheep)
             header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self.params.frame_id)
-            self.status_pub.publish(cage_status(header, self.scheduler.state.sequence, report, self.herder_names,
-                                                self.sheep_names))
-            self.marker_pub.publish(cage_markers(header, self.map, self.scheduler.map.goal,
-                                                 self.scheduler.state.targets, herders, report))
+            self.status_pub.publish(
+                cage_status(
+                    header,
+                    self.scheduler.state.sequence,
+                    report,
+                    self.herder_names,
+                    self.sheep_names,
+                )
+            )
+            self.marker_pub.publish(
+                cage_markers(
+                    header,
+                    self.map,
+                    self.scheduler.map.goal,
+                    self.scheduler.state.targets,
+                    herders,
+                    report,
+                )
+            )
 
     def _publish_diagnostics(self):
         with self.lock:
@@ -386,8 +516,13 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    return run_node(PlannerNode, "herding_planner", args, executor_factory=lambda: MultiThreadedExecutor(num_threads=3))
+    return run_node(
+        PlannerNode,
+        'herding_planner',
+        args,
+        executor_factory=lambda: MultiThreadedExecutor(num_threads=3),
+    )
 
 
-if __name__ == "__main__":
+if __name__ == '__main__':
     sys.exit(main())

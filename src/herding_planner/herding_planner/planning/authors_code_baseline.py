@@ -1,4 +1,5 @@
-"""Baseline (b) of the paper's Tables 2-3: the rule the authors' published code plans by.
+"""
+Baseline (b) of the paper's Tables 2-3: the rule the authors' published code plans by.
 
 Not our planner and not Algorithm 4 as published (that is ``variant="paper"``): our own
 implementation, for comparison only, of what the authors' code (QtHerding, its
@@ -26,15 +27,13 @@ The sheep are carried along a found path by our planner's prediction
 (sheep_prediction.py), so that :func:`proposition_2_breaks` can count the steps that
 would let them escape. World units of the benchmark environments (v_s = v_r there).
 """
+
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
+import time
 
 import gudhi
-import numpy as np
-from numpy.typing import ArrayLike
-
 from herding_planner.caging.cage_verification import verify_cage_reference
 from herding_planner.caging.points import as_points
 from herding_planner.caging.safe_moves import check_move
@@ -42,14 +41,19 @@ from herding_planner.planning.maps import HerdingMap
 from herding_planner.planning.planner_config import PlanResult
 from herding_planner.planning.sheep_prediction import predict_sheep
 from herding_planner.planning.team_motion import last_free_configuration, robots_apart
+import numpy as np
+from numpy.typing import ArrayLike
 
-VARIANT = "authors_code"
+VARIANT = 'authors_code'
 
 
 def cage_epsilon(herders: ArrayLike, threshold: float = 0.25) -> float:
-    """Half the largest persistence >= ``threshold`` of a hole in the herders' alpha
-    complex (squared-radius filtration), or 0 when there is none."""
-    tree = gudhi.AlphaComplex(points=as_points(herders, "herders")).create_simplex_tree()
+    """
+    Return half the largest persistence >= ``threshold`` of a hole, or 0 if there is none.
+
+    Holes of the herders' alpha complex, in the squared-radius filtration.
+    """
+    tree = gudhi.AlphaComplex(points=as_points(herders, 'herders')).create_simplex_tree()
     tree.compute_persistence()
     holes = tree.persistence_intervals_in_dimension(1)
     if len(holes) == 0:
@@ -60,30 +64,37 @@ def cage_epsilon(herders: ArrayLike, threshold: float = 0.25) -> float:
 
 
 def _nearest(configs: np.ndarray, config: np.ndarray) -> int:
-    """The node nearest to ``config`` by the sum of per-herder distances (the authors'
-    configuration space: one plane per herder)."""
+    """
+    Return the node nearest to ``config`` by the sum of per-herder distances.
+
+    The authors' configuration space: one plane per herder.
+    """
     d = configs - config
     return int(np.argmin(np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).sum(axis=1)))
 
 
 def deformation(c0: np.ndarray, c1: np.ndarray) -> float:
-    """The largest herder displacement c0 -> c1 once the centroid's displacement is removed."""
+    """Return the largest herder displacement c0 -> c1 less the centroid's displacement."""
     moves = (c1 - c0) - (c1.mean(axis=0) - c0.mean(axis=0))
     return float(np.linalg.norm(moves, axis=1).max())
 
 
 @dataclass(frozen=True)
 class AuthorsCodeSettings:
-    """The authors' defaults (their settings panel): two near samples per pick, near
-    discs of 0.1 epsilon, far translations over the whole room to the bounds."""
+    """
+    The authors' defaults (their settings panel).
+
+    Two near samples per pick, near discs of 0.1 epsilon, far translations over the whole room
+    to the bounds.
+    """
 
     threshold: float = 0.25
     near_samples: int = 2
     fraction_near: float = 0.1
     fraction_far: float = 1.0
-    time_limit: float = 30.0           # wall seconds
+    time_limit: float = 30.0  # wall seconds
     max_nodes: int = 1_000_000_000
-    sheep_relaxation: float | None = None   # of the prediction; default 0.1 x the start's diameter
+    sheep_relaxation: float | None = None  # of the prediction; default 0.1 x the start's diameter
     sheep_spacing: float = 0.0
 
 
@@ -95,31 +106,40 @@ class AuthorsCodePlanner:
         self.workspace = herding_map.workspace
         self.settings = settings or AuthorsCodeSettings()
 
-    def plan(self, herders: ArrayLike, sheep: ArrayLike, seed: int = 0,
-             time_limit: float | None = None) -> PlanResult:
-        """A path of herder configurations from ``herders`` (n, 2) to the goal, and the
-        sheep (m, 2) our prediction carries along it."""
+    def plan(
+        self, herders: ArrayLike, sheep: ArrayLike, seed: int = 0, time_limit: float | None = None
+    ) -> PlanResult:
+        """
+        Plan a path of herder configurations from ``herders`` (n, 2) to the goal.
+
+        The result holds the sheep (m, 2) our prediction carries along it.
+        """
         s = self.settings
         started = time.perf_counter()
         limit = s.time_limit if time_limit is None else time_limit
         rng = np.random.default_rng(seed)
-        start = np.ascontiguousarray(as_points(herders, "herders"))
-        sheep = as_points(sheep, "sheep")
+        start = np.ascontiguousarray(as_points(herders, 'herders'))
+        sheep = as_points(sheep, 'sheep')
         start_eps = cage_epsilon(start, s.threshold)
         if start_eps <= 0.0 or not self._free(start):
-            return self._failure("the start is not a valid state (no hole, or in collision)", started)
+            return self._failure(
+                'the start is not a valid state (no hole, or in collision)', started
+            )
         self._bounds = np.array(self.workspace.extent, dtype=float)
         self._diameter = float(np.max(np.linalg.norm(start[:, None] - start[None], axis=-1)))
         configs = np.empty((1024,) + start.shape)
         configs[0] = start
         parent, eps = [-1], [start_eps]
-        weights = np.empty(1024)     # prefix sums of the pick weights
+        weights = np.empty(1024)  # prefix sums of the pick weights
         weights[0] = start_eps
         size, iterations, near_left, picked = 1, 0, 0, 0
         while time.perf_counter() - started < limit and size < s.max_nodes:
             iterations += 1
             if near_left == 0:
-                picked = min(int(np.searchsorted(weights[:size], rng.uniform() * weights[size - 1])), size - 1)
+                picked = min(
+                    int(np.searchsorted(weights[:size], rng.uniform() * weights[size - 1])),
+                    size - 1,
+                )
                 near_left = s.near_samples if rng.uniform() <= 0.5 else 0
             if near_left > 0:
                 near_left -= 1
@@ -136,7 +156,9 @@ class AuthorsCodePlanner:
             if fraction <= 0.0:
                 continue
             reached_eps = cage_epsilon(reached, s.threshold)
-            if reached_eps <= 0.0 or deformation(configs[near], reached) >= 0.5 * max(eps[near], reached_eps):
+            if reached_eps <= 0.0 or deformation(configs[near], reached) >= 0.5 * max(
+                eps[near], reached_eps
+            ):
                 continue
             if size == len(configs):
                 configs = np.concatenate([configs, np.empty_like(configs)])
@@ -148,16 +170,20 @@ class AuthorsCodePlanner:
             size += 1
             if self.map.contains_goal(reached).all():
                 return self._success(configs, parent, size - 1, sheep, started, iterations, size)
-        why = "node budget spent" if size >= s.max_nodes else f"time out after {limit:.0f} s"
-        return self._failure(f"{why} ({iterations} iterations, {size} nodes)", started, iterations, size)
+        why = 'node budget spent' if size >= s.max_nodes else f'time out after {limit:.0f} s'
+        return self._failure(
+            f'{why} ({iterations} iterations, {size} nodes)', started, iterations, size
+        )
 
     # ------------------------------------------------------------------ sampling
 
     def _free(self, config: np.ndarray) -> bool:
-        return bool(self.workspace.points_free(config).all()) and robots_apart(config, self.workspace.robot_radius)
+        return bool(self.workspace.points_free(config).all()) and robots_apart(
+            config, self.workspace.robot_radius
+        )
 
     def _sample(self, draw, *arguments) -> np.ndarray | None:
-        """A configuration ``draw(*arguments)`` that is a cage in free space, within 100 draws."""
+        """Return a configuration ``draw(*arguments)``, a cage in free space, within 100 draws."""
         for _ in range(100):
             config = draw(*arguments)
             if self._free(config) and cage_epsilon(config, self.settings.threshold) > 1e-10:
@@ -165,9 +191,12 @@ class AuthorsCodePlanner:
         return None
 
     def _near(self, rng, config: np.ndarray, epsilon: float) -> np.ndarray:
-        """Each herder moved uniformly in a disc; formations wider than the start's
-        accepted with probability exp(1 - 5 D / D_start), the disc grown by 10 % every
-        ten rejections; after 100 the configuration itself."""
+        """
+        Each herder moved uniformly in a disc.
+
+        Formations wider than the start's accepted with probability exp(1 - 5 D / D_start),
+        the disc grown by 10 % every ten rejections; after 100 the configuration itself.
+        """
         n, radius = len(config), epsilon * self.settings.fraction_near
         for tries in range(1, 100):
             if tries % 10 == 0:
@@ -177,13 +206,14 @@ class AuthorsCodePlanner:
             width = float(np.max(np.linalg.norm(out[:, None] - out[None], axis=-1)))
             if width < 1e-10:
                 continue
-            if width <= self._diameter or rng.uniform() < np.exp(1.0 - 5.0 * width / self._diameter):
+            if width <= self._diameter or rng.uniform() < np.exp(
+                1.0 - 5.0 * width / self._diameter
+            ):
                 return out
         return config.copy()
 
     def _far(self, rng, config: np.ndarray) -> np.ndarray:
-        """The formation translated by a uniform fraction of its room to the bounds
-        (herders clamped to the bounds)."""
+        """Translate the formation by a uniform fraction of its room to the bounds (clamped)."""
         xmin, ymin, xmax, ymax = self._bounds
         f = self.settings.fraction_far
         dx = rng.uniform(-(config[:, 0].min() - xmin), xmax - config[:, 0].max()) * f
@@ -202,22 +232,49 @@ class AuthorsCodePlanner:
         flock = [sheep]
         for c0, c1 in zip(path[:-1], path[1:]):
             flock.append(predict_sheep(flock[-1], c0, c1, relaxation, self.settings.sheep_spacing))
-        return PlanResult(True, "", path, np.array(flock), planning_time=time.perf_counter() - started,
-                          iterations=iterations, tree_size=size, variant=VARIANT)
+        return PlanResult(
+            True,
+            '',
+            path,
+            np.array(flock),
+            planning_time=time.perf_counter() - started,
+            iterations=iterations,
+            tree_size=size,
+            variant=VARIANT,
+        )
 
-    def _failure(self, reason: str, started: float, iterations: int = 0, size: int = 0) -> PlanResult:
-        return PlanResult(False, reason, planning_time=time.perf_counter() - started, iterations=iterations,
-                          tree_size=size, variant=VARIANT)
+    def _failure(
+        self, reason: str, started: float, iterations: int = 0, size: int = 0
+    ) -> PlanResult:
+        return PlanResult(
+            False,
+            reason,
+            planning_time=time.perf_counter() - started,
+            iterations=iterations,
+            tree_size=size,
+            variant=VARIANT,
+        )
 
 
-def proposition_2_breaks(configurations: np.ndarray, sheep: np.ndarray, herder_speed: float,
-                         sheep_speed: float) -> int:
-    """How many steps of the path break Proposition 2 for the sheep at their start
-    (not caged there, or margin <= eps_s + 2 eps_r), judged through gudhi."""
+def proposition_2_breaks(
+    configurations: np.ndarray, sheep: np.ndarray, herder_speed: float, sheep_speed: float
+) -> int:
+    """
+    Count the steps of the path that break Proposition 2 for the sheep at their start.
+
+    A step breaks it if the sheep are not caged there, or margin <= eps_s + 2 eps_r, judged
+    through gudhi.
+    """
     breaks = 0
     for k in range(len(configurations) - 1):
         c0 = configurations[k]
-        move = check_move(c0, configurations[k + 1], sheep[k], herder_speed, sheep_speed,
-                          report=verify_cage_reference(c0, sheep[k]))
+        move = check_move(
+            c0,
+            configurations[k + 1],
+            sheep[k],
+            herder_speed,
+            sheep_speed,
+            report=verify_cage_reference(c0, sheep[k]),
+        )
         breaks += not move.safe
     return breaks

@@ -1,4 +1,5 @@
-"""The RRT's Extend and AddVertex (paper Algorithms 5-6), compiled with numba.
+"""
+The RRT's Extend and AddVertex (paper Algorithms 5-6), compiled with numba.
 
 One call grows the tree from node ``near`` towards a sample by up to ``connect``
 discretised actions, each admitted exactly as rrt_caging_planner.py describes: the
@@ -12,19 +13,42 @@ caller's numpy generator, drawn before the call, so one seed gives one tree.
 The tree lives in the caller's SearchTree buffers, which must have room for
 ``connect`` more nodes. Metres throughout.
 """
+
 from __future__ import annotations
 
-import numpy as np
-
-from herding_planner.caging.compiled_cage import CAGED, CHAIN_LEN, DISTANCE, WIDTH, min_cage_margin, verify_packed
+from herding_planner.caging.compiled_cage import (
+    CAGED,
+    CHAIN_LEN,
+    DISTANCE,
+    min_cage_margin,
+    verify_packed,
+    WIDTH,
+)
 from herding_planner.jit import njit
 from herding_planner.planning.compiled_motion import last_free
 from herding_planner.planning.compiled_tree import any_within, bucket_insert
 from herding_planner.planning.sheep_prediction import _predict
+import numpy as np
 
 # Indices into the ``params`` array of extend().
-RHO, DIRECTIONS, MAGNITUDES, STEP_FRACTION, STEP_SLACK, SPEED_RATIO, FLOOR, EPSILON, RELAXATION, SPACING, \
-    RADIUS, ORIGIN_X, ORIGIN_Y, RESOLUTION, SLIDE, WEAR_FLOOR = range(16)
+(
+    RHO,
+    DIRECTIONS,
+    MAGNITUDES,
+    STEP_FRACTION,
+    STEP_SLACK,
+    SPEED_RATIO,
+    FLOOR,
+    EPSILON,
+    RELAXATION,
+    SPACING,
+    RADIUS,
+    ORIGIN_X,
+    ORIGIN_Y,
+    RESOLUTION,
+    SLIDE,
+    WEAR_FLOOR,
+) = range(16)
 PARAMS = 16
 # Progress measures (what the tree's ``progress`` holds) and goal tests.
 NO_PROGRESS, PATH_PROGRESS, RELEASE_PROGRESS = 0, 1, 2
@@ -33,18 +57,25 @@ GOAL_SHEEP, GOAL_ALL, GOAL_RELEASE = 0, 1, 2
 
 @njit
 def max_step(margin, step_fraction, step_slack, speed_ratio):
-    """The largest herder displacement a step from a node of this margin may use [m]."""
+    """Return the largest herder displacement a step from a node of this margin may use [m]."""
     return step_fraction * max(margin - step_slack, 0.0) / (2.0 + speed_ratio)
 
 
 @njit
 def _delta_d(margin, params):
-    return max_step(margin, params[STEP_FRACTION], params[STEP_SLACK], params[SPEED_RATIO]) / params[MAGNITUDES]
+    return (
+        max_step(margin, params[STEP_FRACTION], params[STEP_SLACK], params[SPEED_RATIO])
+        / params[MAGNITUDES]
+    )
 
 
 @njit
 def best_action(c_near, c_rand, margin, params):
-    """Per herder the discretised move (direction k * delta_phi, length m * delta_d) closest to c_rand."""
+    """
+    Return per herder the discretised move closest to c_rand.
+
+    A move of direction k * delta_phi and length m * delta_d.
+    """
     directions, magnitudes = params[DIRECTIONS], params[MAGNITUDES]
     delta_d = _delta_d(margin, params)
     out = c_near.copy()
@@ -62,7 +93,7 @@ def best_action(c_near, c_rand, margin, params):
 
 @njit
 def random_action(c_near, margin, directions_drawn, magnitudes_drawn, params):
-    """The move given by drawn direction and length indices per herder."""
+    """Return the move given by drawn direction and length indices per herder."""
     delta_d = _delta_d(margin, params)
     out = c_near.copy()
     for i in range(c_near.shape[0]):
@@ -112,8 +143,11 @@ def _free_herders(config, fixed):
 
 @njit
 def release_score(config, sheep, fixed):
-    """How near the free herders are to caging the flock alone: their cage's smallest
-    margin over the sheep (-1 for a sheep in no hole of theirs)."""
+    """
+    How near the free herders are to caging the flock alone.
+
+    Their cage's smallest margin over the sheep (-1 for a sheep in no hole of theirs).
+    """
     free = _free_herders(config, fixed)
     if free.shape[0] < 3:
         return -1.0
@@ -144,28 +178,54 @@ def path_progress(sheep, path_points, path_arclength):
 
 @njit
 def keeps_margin(c1, f0, margin0, eps_r, params):
-    """The wear floor (params[WEAR_FLOOR] > 0): the sheep, wherever they run from f0 at v_s
-    in the step's phase at full herder speed, keep a margin at c1 of at least the wear
-    floor, or of margin0 if that is lower: a step does not wear a thin cage thinner."""
+    """
+    Return the wear floor (params[WEAR_FLOOR] > 0).
+
+    The sheep, wherever they run from f0 at v_s in the step's phase at full herder speed, keep
+    a margin at c1 of at least the wear floor, or of margin0 if that is lower: a step does not
+    wear a thin cage thinner.
+    """
     if params[WEAR_FLOOR] <= 0.0:
         return True
     keep = min(margin0, params[WEAR_FLOOR])
     eps_s = params[SPEED_RATIO] * eps_r
     if margin0 - 2.0 * eps_r - eps_s >= keep:
-        return True      # Proposition 2's bound on the margin at c1 already keeps it: no verification
+        return True  # Proposition 2's bound on the margin at c1 already keeps it: no verification
     caged, worst = min_cage_margin(c1, f0)
     return caged and worst - eps_s >= keep
 
 
 @njit
-def admit(configs, heads, following, bucket_shape, c0, f0, margin0, target, fixed, walls, safe_grid, params):
-    """AddVertex (Algorithm 6) for the edge c0 -> target: (ok, c1, f1, margin at c1)."""
+def admit(
+    configs,
+    heads,
+    following,
+    bucket_shape,
+    c0,
+    f0,
+    margin0,
+    target,
+    fixed,
+    walls,
+    safe_grid,
+    params,
+):
+    """Run AddVertex (Algorithm 6) for the edge c0 -> target: (ok, c1, f1, margin at c1)."""
     target = target.copy()
     for i in range(fixed.shape[0]):
         if fixed[i]:
             target[i, 0], target[i, 1] = c0[i, 0], c0[i, 1]
-    c1, _ = last_free(c0, target, walls, params[RADIUS], safe_grid, params[ORIGIN_X], params[ORIGIN_Y],
-                      params[RESOLUTION], 8)                                    # LastBeforeCollision
+    c1, _ = last_free(
+        c0,
+        target,
+        walls,
+        params[RADIUS],
+        safe_grid,
+        params[ORIGIN_X],
+        params[ORIGIN_Y],
+        params[RESOLUTION],
+        8,
+    )  # LastBeforeCollision
     eps_r = 0.0
     for i in range(c0.shape[0]):
         dx, dy = c1[i, 0] - c0[i, 0], c1[i, 1] - c0[i, 1]
@@ -188,7 +248,7 @@ def admit(configs, heads, following, bucket_shape, c0, f0, margin0, target, fixe
 
 @njit
 def _inside_polygon(edges, x, y):
-    """Is (x, y) inside the polygon whose ring edges (E, 4) are given, or on its boundary?"""
+    """Return whether (x, y) is inside the polygon of ring edges (E, 4), or on its boundary."""
     inside = False
     for e in range(edges.shape[0]):
         ax, ay, bx, by = edges[e, 0], edges[e, 1], edges[e, 2], edges[e, 3]
@@ -199,7 +259,11 @@ def _inside_polygon(edges, x, y):
     for e in range(edges.shape[0]):
         dx, dy = edges[e, 2] - edges[e, 0], edges[e, 3] - edges[e, 1]
         length2 = dx * dx + dy * dy
-        t = 0.0 if length2 == 0 else min(1.0, max(0.0, ((x - edges[e, 0]) * dx + (y - edges[e, 1]) * dy) / length2))
+        t = (
+            0.0
+            if length2 == 0
+            else min(1.0, max(0.0, ((x - edges[e, 0]) * dx + (y - edges[e, 1]) * dy) / length2))
+        )
         ex, ey = edges[e, 0] + t * dx - x, edges[e, 1] + t * dy - y
         if ex * ex + ey * ey <= 1e-24 * (1.0 + x * x + y * y):
             return True
@@ -216,9 +280,12 @@ def _all_inside(edges, points):
 
 @njit
 def maybe_goal(config, sheep, progress, goal_edges, goal_kind, floor):
-    """Whether a node may have reached the goal (the planner confirms it): its sheep in
-    the goal region (GOAL_SHEEP), its herders too (GOAL_ALL), or the free herders
-    caging the flock alone at the floor's margin (GOAL_RELEASE)."""
+    """
+    Whether a node may have reached the goal (the planner confirms it).
+
+    Its sheep in the goal region (GOAL_SHEEP), its herders too (GOAL_ALL), or the free herders
+    caging the flock alone at the floor's margin (GOAL_RELEASE).
+    """
     if goal_kind == GOAL_RELEASE:
         return progress >= floor
     if not _all_inside(goal_edges, sheep):
@@ -227,10 +294,35 @@ def maybe_goal(config, sheep, progress, goal_edges, goal_kind, floor):
 
 
 @njit
-def extend(configs, sheep, parent, margins, progress, heads, following, bucket_shape, size, near, c_rand,
-           uniforms, directions_drawn, magnitudes_drawn, fixed, walls, safe_grid, away, wall_near, path_points,
-           path_arclength, progress_kind, goal_edges, goal_kind, params):
-    """Extend (Algorithm 5) from ``near`` towards ``c_rand`` by up to len(uniforms) actions.
+def extend(
+    configs,
+    sheep,
+    parent,
+    margins,
+    progress,
+    heads,
+    following,
+    bucket_shape,
+    size,
+    near,
+    c_rand,
+    uniforms,
+    directions_drawn,
+    magnitudes_drawn,
+    fixed,
+    walls,
+    safe_grid,
+    away,
+    wall_near,
+    path_points,
+    path_arclength,
+    progress_kind,
+    goal_edges,
+    goal_kind,
+    params,
+):
+    """
+    Extend (Algorithm 5) from ``near`` towards ``c_rand`` by up to len(uniforms) actions.
 
     Step k takes a random action when uniforms[k] < rho (directions_drawn[k],
     magnitudes_drawn[k]), else the best one; a guided search (params[SLIDE]) lets herders
@@ -241,14 +333,40 @@ def extend(configs, sheep, parent, margins, progress, heads, following, bucket_s
         c_near = configs[near]
         margin = margins[near]
         if uniforms[step] < params[RHO]:
-            target = random_action(c_near, margin, directions_drawn[step], magnitudes_drawn[step], params)
+            target = random_action(
+                c_near, margin, directions_drawn[step], magnitudes_drawn[step], params
+            )
         else:
             target = best_action(c_near, c_rand, margin, params)
-        ok, c1, f1, m1 = admit(configs, heads, following, bucket_shape, c_near, sheep[near], margin, target,
-                               fixed, walls, safe_grid, params)
+        ok, c1, f1, m1 = admit(
+            configs,
+            heads,
+            following,
+            bucket_shape,
+            c_near,
+            sheep[near],
+            margin,
+            target,
+            fixed,
+            walls,
+            safe_grid,
+            params,
+        )
         if not ok and params[SLIDE] > 0.0:
-            ok, c1, f1, m1 = admit(configs, heads, following, bucket_shape, c_near, sheep[near], margin,
-                                   slide(c_near, target, away, wall_near, params), fixed, walls, safe_grid, params)
+            ok, c1, f1, m1 = admit(
+                configs,
+                heads,
+                following,
+                bucket_shape,
+                c_near,
+                sheep[near],
+                margin,
+                slide(c_near, target, away, wall_near, params),
+                fixed,
+                walls,
+                safe_grid,
+                params,
+            )
         if not ok:
             break
         configs[size] = c1
@@ -290,8 +408,30 @@ def warm_up() -> None:
     release_score(start, sheep[0], np.zeros(n, np.bool_))
     path_progress(sheep[0], np.zeros((2, 2)), np.zeros(2))
     keeps_margin(start, sheep[0], 0.5, 0.01, params)
-    extend(configs, sheep, np.zeros(8, np.int64), margins, np.zeros(8), heads, following, shape, 1, 0,
-           start + 0.2, np.zeros(connect),
-           np.zeros((connect, n), np.int64), np.zeros((connect, n), np.int64), np.zeros(n, np.bool_),
-           np.array([[3.0, -3.0, 3.0, 3.0]]), np.ones((4, 4)), np.zeros((4, 4, 2)), np.ones((4, 4)),
-           np.zeros((2, 2)), np.zeros(2), PATH_PROGRESS, np.array([[5.0, 5.0, 6.0, 5.0]]), GOAL_SHEEP, params)
+    extend(
+        configs,
+        sheep,
+        np.zeros(8, np.int64),
+        margins,
+        np.zeros(8),
+        heads,
+        following,
+        shape,
+        1,
+        0,
+        start + 0.2,
+        np.zeros(connect),
+        np.zeros((connect, n), np.int64),
+        np.zeros((connect, n), np.int64),
+        np.zeros(n, np.bool_),
+        np.array([[3.0, -3.0, 3.0, 3.0]]),
+        np.ones((4, 4)),
+        np.zeros((4, 4, 2)),
+        np.ones((4, 4)),
+        np.zeros((2, 2)),
+        np.zeros(2),
+        PATH_PROGRESS,
+        np.array([[5.0, 5.0, 6.0, 5.0]]),
+        GOAL_SHEEP,
+        params,
+    )

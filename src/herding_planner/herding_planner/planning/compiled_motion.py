@@ -1,4 +1,5 @@
-"""Compiled (numba) collision tests of straight team motions, exact against the walls.
+"""
+Compiled (numba) collision tests of straight team motions, exact against the walls.
 
 A herder is a disc of radius r; its centre moves on the segment a -> b. The motion
 is free when the segment keeps a distance of at least r from every wall edge (the
@@ -9,13 +10,13 @@ exact test (touching counts as free), in floating point with a margin of
 shapely test of ``Workspace`` (the independent judge). Two herders collide when their
 centres come closer than 2 r at any common instant of the motion. Metres throughout.
 """
+
 from __future__ import annotations
 
+from herding_planner.jit import njit
 import numpy as np
 
-from herding_planner.jit import njit
-
-SAFETY_FACTOR = 1.0 + 1e-9    # the planner keeps r * this from walls; the judge needs r
+SAFETY_FACTOR = 1.0 + 1e-9  # the planner keeps r * this from walls; the judge needs r
 
 
 @njit
@@ -39,15 +40,25 @@ def segments_distance2(ax, ay, bx, by, cx, cy, dx, dy):
     """Squared distance between the segments a-b and c-d (0 where they cross or touch)."""
     d1, d2 = _cross(ax, ay, bx, by, cx, cy), _cross(ax, ay, bx, by, dx, dy)
     d3, d4 = _cross(cx, cy, dx, dy, ax, ay), _cross(cx, cy, dx, dy, bx, by)
-    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and ((d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)):
+    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and (
+        (d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)
+    ):
         return 0.0
-    return min(min(_point_segment_distance2(ax, ay, cx, cy, dx, dy), _point_segment_distance2(bx, by, cx, cy, dx, dy)),
-               min(_point_segment_distance2(cx, cy, ax, ay, bx, by), _point_segment_distance2(dx, dy, ax, ay, bx, by)))
+    return min(
+        min(
+            _point_segment_distance2(ax, ay, cx, cy, dx, dy),
+            _point_segment_distance2(bx, by, cx, cy, dx, dy),
+        ),
+        min(
+            _point_segment_distance2(cx, cy, ax, ay, bx, by),
+            _point_segment_distance2(dx, dy, ax, ay, bx, by),
+        ),
+    )
 
 
 @njit
 def segment_clear(ax, ay, bx, by, walls, radius):
-    """Does the disc of ``radius`` swept along a -> b keep off every wall edge (E, 4)?"""
+    """Return whether the disc of ``radius`` swept along a -> b keeps off every wall (E, 4)."""
     reach = radius * SAFETY_FACTOR
     reach2 = reach * reach
     lox, hix = min(ax, bx) - reach, max(ax, bx) + reach
@@ -91,7 +102,8 @@ def _safe_clearance(grid, origin_x, origin_y, resolution, x, y):
 
 @njit
 def motion_free(c0, c1, walls, radius, grid, origin_x, origin_y, resolution):
-    """Is the straight team motion c0 -> c1 free? (c0 must be free.)
+    """
+    Return whether the straight team motion c0 -> c1 is free (c0 must be free).
 
     ``grid``: the ClearanceGrid's safe clearances (a herder whose whole move stays
     within its start's safe clearance needs no wall test), or an empty (0, 0) array.
@@ -112,14 +124,20 @@ def motion_free(c0, c1, walls, radius, grid, origin_x, origin_y, resolution):
 
 @njit
 def last_free(c0, c1, walls, radius, grid, origin_x, origin_y, resolution, iterations):
-    """(c, s): the configuration farthest along c0 -> c1 reachable without collision,
-    by bisection on s to within 2 ** -iterations (s = 1: the whole motion is free)."""
+    """
+    (c, s).
+
+    The configuration farthest along c0 -> c1 reachable without collision, by bisection on s to
+    within 2 ** -iterations (s = 1: the whole motion is free).
+    """
     if motion_free(c0, c1, walls, radius, grid, origin_x, origin_y, resolution):
         return c1.copy(), 1.0
     lo, hi = 0.0, 1.0
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
-        if motion_free(c0, c0 + mid * (c1 - c0), walls, radius, grid, origin_x, origin_y, resolution):
+        if motion_free(
+            c0, c0 + mid * (c1 - c0), walls, radius, grid, origin_x, origin_y, resolution
+        ):
             lo = mid
         else:
             hi = mid

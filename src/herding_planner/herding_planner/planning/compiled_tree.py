@@ -1,4 +1,5 @@
-"""Nearest-node queries of the RRT's search tree, compiled with numba.
+"""
+Nearest-node queries of the RRT's search tree, compiled with numba.
 
 Configurations are (n, 2) herder positions; their distance is the Euclidean norm over
 all 2n coordinates. Two configurations within distance r have centroids within
@@ -7,11 +8,11 @@ answers "is any node within epsilon?" (AddVertex's last test, asked for every
 candidate node) from a few cells instead of the whole tree, and the nearest node
 (Extend's start) from rings of cells about the query. Metres throughout.
 """
+
 from __future__ import annotations
 
-import numpy as np
-
 from herding_planner.jit import njit
+import numpy as np
 
 # Indices into a bucket grid's ``shape`` array: origin, cell size, cells per axis.
 ORIGIN_X, ORIGIN_Y, CELL, CELLS_X, CELLS_Y = range(5)
@@ -44,7 +45,7 @@ def bucket_insert(heads, following, shape, configs, k):
 
 @njit
 def any_within(heads, following, shape, configs, config, radius):
-    """Is some filed node within ``radius`` of ``config`` (distance <= radius)?"""
+    """Return whether some filed node is within ``radius`` of ``config`` (distance <= radius)."""
     cx, cy = _centroid(config)
     reach = radius / np.sqrt(config.shape[0])
     cells_x, cells_y = int(shape[CELLS_X]), int(shape[CELLS_Y])
@@ -85,10 +86,13 @@ def _scan_cell(heads, following, configs, config, b, best, best_k):
 
 @njit
 def nearest_filed(heads, following, shape, configs, config):
-    """(index, distance) of the filed node nearest to ``config``, exactly: the buckets
-    in rings of cells about the query's centroid until no nearer node can lie farther
-    out (a node whose centroid is d away is at least sqrt(n) d away).
-    Every filed node's centroid must lie inside the buckets' extent (tree nodes do)."""
+    """
+    (index, distance) of the filed node nearest to ``config``, exactly.
+
+    The buckets in rings of cells about the query's centroid until no nearer node can lie
+    farther out (a node whose centroid is d away is at least sqrt(n) d away). Every filed
+    node's centroid must lie inside the buckets' extent (tree nodes do).
+    """
     n = config.shape[0]
     cx, cy = _centroid(config)
     cell = shape[CELL]
@@ -101,13 +105,17 @@ def nearest_filed(heads, following, shape, configs, config):
         if r >= 1 and n * ((r - 1) * cell) ** 2 >= best:
             break
         for i in range(max(qi - r, 0), min(qi + r, cells_x - 1) + 1):
-            if i == qi - r or i == qi + r:            # a full column of the ring
+            if i == qi - r or i == qi + r:  # a full column of the ring
                 for j in range(max(qj - r, 0), min(qj + r, cells_y - 1) + 1):
-                    best, best_k = _scan_cell(heads, following, configs, config, i * cells_y + j, best, best_k)
-            else:                                      # its top and bottom cells
+                    best, best_k = _scan_cell(
+                        heads, following, configs, config, i * cells_y + j, best, best_k
+                    )
+            else:  # its top and bottom cells
                 for j in (qj - r, qj + r):
                     if 0 <= j < cells_y:
-                        best, best_k = _scan_cell(heads, following, configs, config, i * cells_y + j, best, best_k)
+                        best, best_k = _scan_cell(
+                            heads, following, configs, config, i * cells_y + j, best, best_k
+                        )
     return best_k, np.sqrt(best)
 
 

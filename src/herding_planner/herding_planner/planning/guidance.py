@@ -1,4 +1,5 @@
-"""Guidance for the caging planner: clearance of the free space and a path for the flock.
+"""
+Guidance for the caging planner: clearance of the free space and a path for the flock.
 
 A grid over the workspace holds, per cell, the clearance: how far a herder's centre
 there is from the nearest obstacle or wall (the free space already accounts for the
@@ -8,19 +9,19 @@ the clearance is below ``preferred_clearance``, so that it keeps to the middle o
 passages. The planner uses the path only to choose where to sample; every tree edge
 still passes the caging and safety checks. Lengths in metres.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from herding_planner.planning.workspace import Workspace
 import numpy as np
-import shapely
 from numpy.typing import ArrayLike
 from scipy import ndimage, sparse
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
+import shapely
 from shapely.geometry import Polygon
-
-from herding_planner.planning.workspace import Workspace
 
 
 class ClearanceGrid:
@@ -33,16 +34,20 @@ class ClearanceGrid:
             # The safe bound below needs the robot radius to be at least half a cell diagonal.
             self.resolution = min(self.resolution, np.sqrt(2.0) * workspace.robot_radius)
         self.origin = np.array([xmin, ymin])
-        self.shape = (int(np.ceil((xmax - xmin) / self.resolution)) + 1,
-                      int(np.ceil((ymax - ymin) / self.resolution)) + 1)
+        self.shape = (
+            int(np.ceil((xmax - xmin) / self.resolution)) + 1,
+            int(np.ceil((ymax - ymin) / self.resolution)) + 1,
+        )
         xs = xmin + np.arange(self.shape[0]) * self.resolution
         ys = ymin + np.arange(self.shape[1]) * self.resolution
-        gx, gy = np.meshgrid(xs, ys, indexing="ij")
+        gx, gy = np.meshgrid(xs, ys, indexing='ij')
         self.free = shapely.intersects_xy(workspace.free, gx, gy)
         # Distance to the nearest blocked cell centre, less half a cell: an estimate,
         # for shaping cages and the flock's path...
         distance = ndimage.distance_transform_edt(self.free) * self.resolution
-        self.clearance = np.where(self.free, np.maximum(distance - 0.5 * self.resolution, 0.0), 0.0)
+        self.clearance = np.where(
+            self.free, np.maximum(distance - 0.5 * self.resolution, 0.0), 0.0
+        )
         # ...and a safe bound for collision checks. The blocked region (obstacles and walls
         # grown by the robot radius) holds a disc of at least half a cell diagonal (rho)
         # tangent at each point of its edge, so its edge lies within 2 rho of a blocked
@@ -56,11 +61,15 @@ class ClearanceGrid:
         self.wall_near = np.where(self.free, np.maximum(distance - 2.0 * rho, 0.0), 0.0)
         gx, gy = np.gradient(self.clearance)
         norm = np.hypot(gx, gy)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            self.away = np.where(norm[..., None] > 0, np.stack([gx, gy], axis=-1) / norm[..., None], 0.0)
+        with np.errstate(invalid='ignore', divide='ignore'):
+            self.away = np.where(
+                norm[..., None] > 0, np.stack([gx, gy], axis=-1) / norm[..., None], 0.0
+            )
 
     def cell(self, points: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        ij = np.rint((np.asarray(points, dtype=float).reshape(-1, 2) - self.origin) / self.resolution).astype(int)
+        ij = np.rint(
+            (np.asarray(points, dtype=float).reshape(-1, 2) - self.origin) / self.resolution
+        ).astype(int)
         return (np.clip(ij[:, 0], 0, self.shape[0] - 1), np.clip(ij[:, 1], 0, self.shape[1] - 1))
 
     def clearance_at(self, points: ArrayLike) -> np.ndarray:
@@ -68,7 +77,7 @@ class ClearanceGrid:
         return self.clearance[self.cell(points)]
 
     def safe_clearance_at(self, points: ArrayLike) -> np.ndarray:
-        """A clearance [m] at each point such that the disc of that radius about it is free."""
+        """Return a clearance [m] per point such that the disc of that radius about it is free."""
         return self.safe_clearance[self.cell(points)]
 
     def centre_of(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -77,13 +86,13 @@ class ClearanceGrid:
 
 @dataclass(frozen=True)
 class GuidancePath:
-    points: np.ndarray        # (L, 2) from the start to inside the goal [m]
-    arclength: np.ndarray     # (L,) [m]
-    clearance: np.ndarray     # (L,) clearance along the path [m]
+    points: np.ndarray  # (L, 2) from the start to inside the goal [m]
+    arclength: np.ndarray  # (L,) [m]
+    clearance: np.ndarray  # (L,) clearance along the path [m]
     _tree: cKDTree = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        object.__setattr__(self, "_tree", cKDTree(self.points))
+        object.__setattr__(self, '_tree', cKDTree(self.points))
 
     @property
     def length(self) -> float:
@@ -103,12 +112,20 @@ class GuidancePath:
         t = 0.0 if span == 0 else (s - self.arclength[k - 1]) / span
         direction = b - a
         norm = np.linalg.norm(direction)
-        return a + t * direction, direction / norm if norm > 0 else np.array([1.0, 0.0]), \
-            float(min(self.clearance[k - 1], self.clearance[k]))
+        return (
+            a + t * direction,
+            direction / norm if norm > 0 else np.array([1.0, 0.0]),
+            float(min(self.clearance[k - 1], self.clearance[k])),
+        )
 
 
-def guidance_path(grid: ClearanceGrid, start: ArrayLike, goal: Polygon, min_clearance: float,
-                  preferred_clearance: float) -> GuidancePath | None:
+def guidance_path(
+    grid: ClearanceGrid,
+    start: ArrayLike,
+    goal: Polygon,
+    min_clearance: float,
+    preferred_clearance: float,
+) -> GuidancePath | None:
     """Clearance-weighted shortest path from ``start`` to the goal, or None if there is none."""
     ok = grid.free & (grid.clearance >= min_clearance)
     nx, ny = grid.shape
@@ -117,8 +134,9 @@ def guidance_path(grid: ClearanceGrid, start: ArrayLike, goal: Polygon, min_clea
     if index.max() < 0:
         return None
     # Moving into a cell costs its distance times a penalty where it is narrow.
-    penalty = preferred_clearance / np.clip(grid.clearance, max(min_clearance, 1e-3 * preferred_clearance),
-                                            preferred_clearance)
+    penalty = preferred_clearance / np.clip(
+        grid.clearance, max(min_clearance, 1e-3 * preferred_clearance), preferred_clearance
+    )
     rows, cols, weights = [], [], []
     for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
         ok_a, ok_b = _pair_views(ok, di, dj)
@@ -129,8 +147,10 @@ def guidance_path(grid: ClearanceGrid, start: ArrayLike, goal: Polygon, min_clea
         rows += [idx_a, idx_b]
         cols += [idx_b, idx_a]
         weights += [w, w]
-    graph = sparse.csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
-                              shape=(int(ok.sum()),) * 2)
+    graph = sparse.csr_matrix(
+        (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(int(ok.sum()),) * 2,
+    )
     si, sj = grid.cell(start)
     if not ok[si[0], sj[0]]:
         # Start from the nearest usable cell (the flock may start where the cage is tight).
@@ -162,7 +182,7 @@ def guidance_path(grid: ClearanceGrid, start: ArrayLike, goal: Polygon, min_clea
 
 
 def _pair_views(array: np.ndarray, di: int, dj: int) -> tuple[np.ndarray, np.ndarray]:
-    """Views A, B of ``array`` with A[i, j] and B[i, j] neighbours at offset (di, dj), di >= 0."""
+    """Return views A, B of ``array``, A[i, j] and B[i, j] neighbours at (di, dj), di >= 0."""
     nx, ny = array.shape
     ja, jb = (slice(0, ny - dj), slice(dj, ny)) if dj >= 0 else (slice(-dj, ny), slice(0, ny + dj))
-    return array[0:nx - di, ja], array[di:nx, jb]
+    return array[0: nx - di, ja], array[di:nx, jb]

@@ -1,42 +1,47 @@
-"""The RRT caging planner's configuration and its result (no ROS). Metres, seconds,
-metres per second; the benchmark environments use their own world units."""
+"""
+The RRT caging planner's configuration and its result (no ROS).
+
+Metres, seconds, metres per second; the benchmark environments use their own world units.
+"""
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from herding_planner.caging.points import non_negative, positive
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
+import numpy as np
 
-VARIANTS = ("paper", "guided")
-GOAL_TESTS = ("sheep", "sheep_and_herders")
-TIME_CLOCKS = ("wall", "cpu")
+VARIANTS = ('paper', 'guided')
+GOAL_TESTS = ('sheep', 'sheep_and_herders')
+TIME_CLOCKS = ('wall', 'cpu')
 
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    herder_speed: float = 0.2           # v_r [m/s]
-    sheep_speed: float = 0.08           # v_s: the sheep's speed bound while herding [m/s]
-    variant: str = "guided"
-    goal_test: str = "sheep"            # "sheep_and_herders": the authors' code's test
-    time_limit: float = 30.0            # [s] of planning (wall clock, or CPU: time_clock)
+    herder_speed: float = 0.2  # v_r [m/s]
+    sheep_speed: float = 0.08  # v_s: the sheep's speed bound while herding [m/s]
+    variant: str = 'guided'
+    goal_test: str = 'sheep'  # "sheep_and_herders": the authors' code's test
+    time_limit: float = 30.0  # [s] of planning (wall clock, or CPU: time_clock)
     # "wall", or "cpu": the planning process's own CPU time, so that a machine busy with
     # other work does not cut the search short; then wall_time_cap bounds the wait.
-    time_clock: str = "wall"
+    time_clock: str = 'wall'
     wall_time_cap: float | None = None  # [s] of wall clock at most, whatever time_clock says
     seed: int | None = 0
-    rho: float = 0.05                   # probability of a random action (Proposition 3)
-    directions: int = 16                # action directions: delta_phi = 2 pi / directions
-    magnitudes: int = 4                 # action lengths m * delta_d, m = 0..magnitudes
-    step_fraction: float = 0.9          # share of the safe displacement bound one step may use
-    min_node_distance: float | None = None   # epsilon; default 0.1 % of the formation's diameter
-    translation_range: float | None = None   # random translations up to this; default the diameter
-    guidance: float = 0.7               # guided: probability of a guided sample
-    connect_steps: int = 12             # guided: actions per extension
-    shortcut: bool = True               # guided: shortcut the path (same checks)
-    sheep_relaxation: float | None = None    # repulsion travel of the prediction [m]; default 10 % of the diameter
-    sheep_spacing: float = 0.0          # predicted sheep keep this far apart [m]
+    rho: float = 0.05  # probability of a random action (Proposition 3)
+    directions: int = 16  # action directions: delta_phi = 2 pi / directions
+    magnitudes: int = 4  # action lengths m * delta_d, m = 0..magnitudes
+    step_fraction: float = 0.9  # share of the safe displacement bound one step may use
+    min_node_distance: float | None = None  # epsilon; default 0.1 % of the formation's diameter
+    translation_range: float | None = None  # random translations up to this; default the diameter
+    guidance: float = 0.7  # guided: probability of a guided sample
+    connect_steps: int = 12  # guided: actions per extension
+    shortcut: bool = True  # guided: shortcut the path (same checks)
+    sheep_relaxation: float | None = (
+        None  # repulsion travel of the prediction [m]; default 10 % of the diameter
+    )
+    sheep_spacing: float = 0.0  # predicted sheep keep this far apart [m]
     # Cages of the path keep this margin [m], or the start's margin if that is lower
     # (a start near the fence).
     min_margin: float = 0.0
@@ -62,29 +67,31 @@ class PlannerConfig:
     start_widening: int = 0
 
     def __post_init__(self):
-        positive(self.herder_speed, "herder_speed")
-        non_negative(self.sheep_speed, "sheep_speed")
-        non_negative(self.min_margin, "min_margin")
-        non_negative(self.step_slack, "step_slack")
-        positive(self.min_partial_progress, "min_partial_progress")
+        positive(self.herder_speed, 'herder_speed')
+        non_negative(self.sheep_speed, 'sheep_speed')
+        non_negative(self.min_margin, 'min_margin')
+        non_negative(self.step_slack, 'step_slack')
+        positive(self.min_partial_progress, 'min_partial_progress')
         if self.start_widening < 0:
-            raise ValueError(f"start_widening must be >= 0, got {self.start_widening}")
-        non_negative(self.wear_floor, "wear_floor")
-        positive(self.time_limit, "time_limit")
+            raise ValueError(f'start_widening must be >= 0, got {self.start_widening}')
+        non_negative(self.wear_floor, 'wear_floor')
+        positive(self.time_limit, 'time_limit')
         if self.time_clock not in TIME_CLOCKS:
-            raise ValueError(f"time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}")
+            raise ValueError(f'time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}')
         if self.wall_time_cap is not None:
-            positive(self.wall_time_cap, "wall_time_cap")
+            positive(self.wall_time_cap, 'wall_time_cap')
         if self.variant not in VARIANTS:
-            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
+            raise ValueError(f'variant must be one of {VARIANTS}, got {self.variant!r}')
         if self.goal_test not in GOAL_TESTS:
-            raise ValueError(f"goal_test must be one of {GOAL_TESTS}, got {self.goal_test!r}")
+            raise ValueError(f'goal_test must be one of {GOAL_TESTS}, got {self.goal_test!r}')
         if not 0.0 < self.rho <= 1.0:
-            raise ValueError(f"rho must be in (0, 1] to keep probabilistic completeness, got {self.rho}")
+            raise ValueError(
+                f'rho must be in (0, 1] to keep probabilistic completeness, got {self.rho}'
+            )
         if not 0.0 < self.step_fraction <= 1.0:
-            raise ValueError(f"step_fraction must be in (0, 1], got {self.step_fraction}")
+            raise ValueError(f'step_fraction must be in (0, 1], got {self.step_fraction}')
         if self.directions < 3 or self.magnitudes < 1:
-            raise ValueError("directions must be >= 3 and magnitudes >= 1")
+            raise ValueError('directions must be >= 3 and magnitudes >= 1')
 
 
 @dataclass(frozen=True)
@@ -93,17 +100,21 @@ class PlanResult:
 
     success: bool
     reason: str
-    configurations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))   # (L, n, 2)
-    sheep: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))            # (L, m, 2)
-    margins: np.ndarray = field(default_factory=lambda: np.zeros(0))        # (L,) cage margin [m]
-    step_displacement: np.ndarray = field(default_factory=lambda: np.zeros(0))   # (L-1,) eps_r [m]
+    configurations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))  # (L, n, 2)
+    sheep: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2)))  # (L, m, 2)
+    margins: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (L,) cage margin [m]
+    step_displacement: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (L-1,) eps_r [m]
     step_shortest_phase: np.ndarray = field(default_factory=lambda: np.zeros(0))  # eps_r / v_r [s]
-    step_longest_phase: np.ndarray = field(default_factory=lambda: np.zeros(0))   # sup of safe T [s]
+    step_longest_phase: np.ndarray = field(
+        default_factory=lambda: np.zeros(0)
+    )  # sup of safe T [s]
     planning_time: float = 0.0
     iterations: int = 0
     tree_size: int = 0
-    variant: str = ""
-    unreachable: bool = False   # no free path for the flock to the goal at all: trying again will not help
+    variant: str = ''
+    unreachable: bool = (
+        False  # no free path for the flock to the goal at all: trying again will not help
+    )
     # The path ends where the free herders cage the flock without the fixed ones (not in
     # the goal): plan(release_fixed=True)'s goal; the fixed herders may then be left behind.
     releases_fixed: bool = False

@@ -1,7 +1,9 @@
-"""Where the RRT caging planner samples: strategies beside its one search core
-(compiled_search.py), compiled with numba. Each returns the configuration (n, 2) to
-extend the tree towards; every edge towards it passes the core's one admission test
-(compiled_extension.admit), whichever sampler chose it.
+"""
+Where the RRT caging planner samples.
+
+Strategies beside its one search core (compiled_search.py), compiled with numba. Each returns the
+configuration (n, 2) to extend the tree towards; every edge towards it passes the core's one
+admission test (compiled_extension.admit), whichever sampler chose it.
 
 * ``paper_sample``: Algorithm 4 as published: a random tree node, then with
   probability 0.5 a random translation of it (shape kept) or a random perturbation
@@ -13,16 +15,18 @@ extend the tree towards; every edge towards it passes the core's one admission t
 Random numbers come pre-drawn from the planner's numpy generator: ``u`` holds
 ``draws_per_sample(n)`` uniforms in [0, 1), ``z`` one standard normal. Metres.
 """
+
 from __future__ import annotations
 
+from herding_planner.jit import njit
 import numpy as np
 
-from herding_planner.jit import njit
-
 # Settings of the samplers, indices into ``sampling``.
-DIAMETER, TRANSLATION, BAND, GUIDANCE, RELEASING, ROBOT_RADIUS, ORIGIN_X, ORIGIN_Y, RESOLUTION = range(9)
+DIAMETER, TRANSLATION, BAND, GUIDANCE, RELEASING, ROBOT_RADIUS, ORIGIN_X, ORIGIN_Y, RESOLUTION = (
+    range(9)
+)
 SETTINGS = 9
-_GUIDED_DRAWS = 6      # uniforms the guided choice uses before the paper's
+_GUIDED_DRAWS = 6  # uniforms the guided choice uses before the paper's
 
 
 def draws_per_sample(n: int) -> int:
@@ -32,18 +36,22 @@ def draws_per_sample(n: int) -> int:
 
 @njit
 def paper_sample(configs, margins, size, u, sampling):
-    """Algorithm 4's sample: u[0] picks the node, u[1] translation or perturbation,
-    u[2:4] the translation, u[4:4 + 2 n] the perturbation."""
-    k = min(int(u[0] * size), size - 1)                           # RandomFromTree
+    """
+    Algorithm 4's sample.
+
+    u[0] picks the node, u[1] translation or perturbation, u[2:4] the translation, u[4:4 + 2 n]
+    the perturbation.
+    """
+    k = min(int(u[0] * size), size - 1)  # RandomFromTree
     out = configs[k].copy()
     n = out.shape[0]
-    if u[1] < 0.5:                                                # RandomTranslation
+    if u[1] < 0.5:  # RandomTranslation
         phi, length = 2 * np.pi * u[2], sampling[TRANSLATION] * u[3]
         for i in range(n):
             out[i, 0] += length * np.cos(phi)
             out[i, 1] += length * np.sin(phi)
         return out
-    for i in range(n):                                            # RandomPerturbation
+    for i in range(n):  # RandomPerturbation
         phi, r = 2 * np.pi * u[4 + i], margins[k] / 2.0 * u[4 + n + i]
         out[i, 0] += r * np.cos(phi)
         out[i, 1] += r * np.sin(phi)
@@ -54,12 +62,14 @@ def paper_sample(configs, margins, size, u, sampling):
 def _clearance_at(clearance, sampling, x, y):
     i = int(np.rint((x - sampling[ORIGIN_X]) / sampling[RESOLUTION]))
     j = int(np.rint((y - sampling[ORIGIN_Y]) / sampling[RESOLUTION]))
-    return clearance[min(max(i, 0), clearance.shape[0] - 1), min(max(j, 0), clearance.shape[1] - 1)]
+    return clearance[
+        min(max(i, 0), clearance.shape[0] - 1), min(max(j, 0), clearance.shape[1] - 1)
+    ]
 
 
 @njit
 def path_point(path_points, path_arclength, s):
-    """The guidance path's point at arc length s (clamped to the path) [m]."""
+    """Return the guidance path's point at arc length s (clamped to the path) [m]."""
     last = path_points.shape[0] - 1
     s = min(max(s, 0.0), path_arclength[last])
     k = min(max(np.searchsorted(path_arclength, s), 1), last) if last > 0 else 0
@@ -72,8 +82,11 @@ def path_point(path_points, path_arclength, s):
 
 @njit
 def _smallest_cage_radius(sheep, n, diameter, robot_radius):
-    """The smallest regular n-gon about the flock worth sampling: a little margin left,
-    and neighbouring herders at least two robot radii apart."""
+    """
+    Return the smallest regular n-gon about the flock worth sampling.
+
+    A little margin left, and neighbouring herders at least two robot radii apart.
+    """
     m = sheep.shape[0]
     mx, my = 0.0, 0.0
     for s in range(m):
@@ -83,12 +96,17 @@ def _smallest_cage_radius(sheep, n, diameter, robot_radius):
     spread = 0.0
     for s in range(m):
         spread = max(spread, np.sqrt((sheep[s, 0] - mx) ** 2 + (sheep[s, 1] - my) ** 2))
-    return max((spread + 0.02 * diameter) / (1.0 - np.sin(np.pi / n)), 1.05 * robot_radius / np.sin(np.pi / n))
+    return max(
+        (spread + 0.02 * diameter) / (1.0 - np.sin(np.pi / n)),
+        1.05 * robot_radius / np.sin(np.pi / n),
+    )
 
 
 @njit
-def cage_ahead(configs, sheep, progress, size, fixed, clearance, path_points, path_arclength, u, z, sampling):
-    """A cage ahead of the most advanced node along the path, or reshaped at the flock."""
+def cage_ahead(
+    configs, sheep, progress, size, fixed, clearance, path_points, path_arclength, u, z, sampling
+):
+    """Return a cage ahead of the most advanced node along the path, or reshaped at the flock."""
     best = -np.inf
     for k in range(size):
         best = max(best, progress[k])
@@ -133,7 +151,9 @@ def cage_ahead(configs, sheep, progress, size, fixed, clearance, path_points, pa
     if releasing or u[2] < 0.3:
         centre_x, centre_y = fx, fy
     else:  # ... or move on along the path
-        centre_x, centre_y = path_point(path_points, path_arclength, progress[k] + (0.2 + 0.8 * u[3]) * diameter)
+        centre_x, centre_y = path_point(
+            path_points, path_arclength, progress[k] + (0.2 + 0.8 * u[3]) * diameter
+        )
     rel = np.empty((n, 2))
     if releasing or u[4] < 0.6:
         # The widest cage that fits here: a regular polygon about the flock (for a given
@@ -144,7 +164,7 @@ def cage_ahead(configs, sheep, progress, size, fixed, clearance, path_points, pa
         for i in range(n):
             angles[i] = np.arctan2(c[i, 1] - fy, c[i, 0] - fx)
         slots = np.empty(n)
-        order = np.argsort(angles, kind="mergesort")
+        order = np.argsort(angles, kind='mergesort')
         for r in range(n):
             slots[order[r]] = 2 * np.pi * r / n
         sx, sy = 0.0, 0.0
@@ -158,7 +178,10 @@ def cage_ahead(configs, sheep, progress, size, fixed, clearance, path_points, pa
             if fixed[i]:
                 # A standing (failed) herder inside the ring would stand between the
                 # others and the flock: draw the ring inside it.
-                room = min(room, 0.9 * np.sqrt((full[i, 0] - centre_x) ** 2 + (full[i, 1] - centre_y) ** 2))
+                room = min(
+                    room,
+                    0.9 * np.sqrt((full[i, 0] - centre_x) ** 2 + (full[i, 1] - centre_y) ** 2),
+                )
         radius = min(max(room, smallest), 0.5 * diameter)
         for i in range(n):
             rel[i, 0] = radius * np.cos(slots[i] + phase)
@@ -172,8 +195,15 @@ def cage_ahead(configs, sheep, progress, size, fixed, clearance, path_points, pa
     for _ in range(8):
         tight = False
         for i in range(n):
-            if _clearance_at(clearance, sampling, centre_x + rel[i, 0] * scale[i],
-                             centre_y + rel[i, 1] * scale[i]) < need:
+            if (
+                _clearance_at(
+                    clearance,
+                    sampling,
+                    centre_x + rel[i, 0] * scale[i],
+                    centre_y + rel[i, 1] * scale[i],
+                )
+                < need
+            ):
                 scale[i] *= 0.8
                 tight = True
         if not tight:
@@ -189,10 +219,33 @@ def cage_ahead(configs, sheep, progress, size, fixed, clearance, path_points, pa
 
 
 @njit
-def guided_sample(configs, sheep, margins, progress, size, fixed, clearance, path_points, path_arclength,
-                  u, z, sampling):
-    """The guided sample with probability sampling[GUIDANCE], else the paper's."""
+def guided_sample(
+    configs,
+    sheep,
+    margins,
+    progress,
+    size,
+    fixed,
+    clearance,
+    path_points,
+    path_arclength,
+    u,
+    z,
+    sampling,
+):
+    """Return the guided sample with probability sampling[GUIDANCE], else the paper's."""
     if u[0] < sampling[GUIDANCE]:
-        return cage_ahead(configs, sheep, progress, size, fixed, clearance, path_points, path_arclength,
-                          u[1:], z, sampling)
+        return cage_ahead(
+            configs,
+            sheep,
+            progress,
+            size,
+            fixed,
+            clearance,
+            path_points,
+            path_arclength,
+            u[1:],
+            z,
+            sampling,
+        )
     return paper_sample(configs, margins, size, u[_GUIDED_DRAWS:], sampling)

@@ -1,24 +1,34 @@
-"""The search tree of the RRT caging planner, in flat numpy buffers for compiled
-nearest-node queries (compiled_tree.py), and the deadline of one planning attempt."""
+"""
+The search tree of the RRT caging planner, and the deadline of one planning attempt.
+
+The tree is in flat numpy buffers for compiled nearest-node queries (compiled_tree.py).
+"""
+
 from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from herding_planner.planning.compiled_tree import any_within, bucket_insert, nearest_filed
+import numpy as np
 
 
 class SearchTree:
-    """Nodes in flat numpy buffers, for compiled nearest-node queries.
+    """
+    Nodes in flat numpy buffers, for compiled nearest-node queries.
 
     ``extent`` (xmin, ymin, xmax, ymax) [m] and ``cell`` [m] lay out the buckets of
     node centroids (compiled_tree.any_within); centroids outside the extent share its
     border cells.
     """
 
-    def __init__(self, n: int, m: int, extent: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0),
-                 cell: float = 0.05, capacity: int = 1024):
+    def __init__(
+        self,
+        n: int,
+        m: int,
+        extent: tuple[float, float, float, float] = (0.0, 0.0, 1.0, 1.0),
+        cell: float = 0.05,
+        capacity: int = 1024,
+    ):
         self.n, self.m, self.size = n, m, 0
         self.configs = np.empty((capacity, n, 2))
         self.sheep = np.empty((capacity, m, 2))
@@ -36,7 +46,11 @@ class SearchTree:
         while self.size + extra > len(self.parent):
             grow = lambda a: np.concatenate([a, np.empty_like(a)])  # noqa: E731
             self.configs, self.sheep = grow(self.configs), grow(self.sheep)
-            self.parent, self.margin, self.progress = grow(self.parent), grow(self.margin), grow(self.progress)
+            self.parent, self.margin, self.progress = (
+                grow(self.parent),
+                grow(self.margin),
+                grow(self.progress),
+            )
             self.following = grow(self.following)
 
     def add(self, config, sheep, parent: int, margin: float, progress: float) -> int:
@@ -49,14 +63,27 @@ class SearchTree:
         return k
 
     def any_within(self, config, radius: float) -> bool:
-        """Is some node within ``radius`` [m] of ``config`` (configuration distance)?"""
-        return bool(any_within(self.bucket_heads, self.following, self.bucket_shape, self.configs,
-                               np.ascontiguousarray(config, dtype=float), radius))
+        """Return whether some node is within ``radius`` [m] of ``config`` (configurations)."""
+        return bool(
+            any_within(
+                self.bucket_heads,
+                self.following,
+                self.bucket_shape,
+                self.configs,
+                np.ascontiguousarray(config, dtype=float),
+                radius,
+            )
+        )
 
     def nearest(self, config) -> tuple[int, float]:
         """(index, configuration distance [m]) of the node nearest to ``config``."""
-        k, distance = nearest_filed(self.bucket_heads, self.following, self.bucket_shape, self.configs,
-                                    np.ascontiguousarray(config, dtype=float))
+        k, distance = nearest_filed(
+            self.bucket_heads,
+            self.following,
+            self.bucket_shape,
+            self.configs,
+            np.ascontiguousarray(config, dtype=float),
+        )
         return int(k), float(distance)
 
     def branch(self, k: int) -> list[int]:
@@ -77,10 +104,10 @@ class Deadline:
         wall = time.perf_counter() - self.wall0
         if self.wall_cap is not None and wall >= self.wall_cap:
             return True
-        return (time.process_time() - self.cpu0 if self.clock == "cpu" else wall) >= self.limit
+        return (time.process_time() - self.cpu0 if self.clock == 'cpu' else wall) >= self.limit
 
     def spent(self) -> str:
         wall = time.perf_counter() - self.wall0
-        if self.clock == "cpu":
-            return f"{time.process_time() - self.cpu0:.1f} s of CPU ({wall:.1f} s wall)"
-        return f"{wall:.1f} s"
+        if self.clock == 'cpu':
+            return f'{time.process_time() - self.cpu0:.1f} s of CPU ({wall:.1f} s wall)'
+        return f'{wall:.1f} s'

@@ -1,4 +1,5 @@
-"""How the planner predicts where the sheep are after one step (herding + repulsion).
+"""
+How the planner predicts where the sheep are after one step (herding + repulsion).
 
 The paper leaves the prediction open (its authors' code ignored the sheep). Ours:
 
@@ -16,18 +17,30 @@ checked against the sheep's worst case (Proposition 2), and the running system
 re-verifies with measured positions. Compiled with numba: the planner predicts at
 every tree edge.
 """
+
 from __future__ import annotations
 
+from herding_planner.jit import njit
 import numpy as np
 
-from herding_planner.jit import njit
 
-
-def predict_sheep(sheep: np.ndarray, c0: np.ndarray, c1: np.ndarray, relaxation: float,
-                  spacing: float = 0.0, iterations: int = 6) -> np.ndarray:
+def predict_sheep(
+    sheep: np.ndarray,
+    c0: np.ndarray,
+    c1: np.ndarray,
+    relaxation: float,
+    spacing: float = 0.0,
+    iterations: int = 6,
+) -> np.ndarray:
     """Predicted sheep positions (m, 2) after the herders move c0 -> c1 and hold still."""
-    return _predict(np.ascontiguousarray(sheep, dtype=float), np.ascontiguousarray(c0, dtype=float),
-                    np.ascontiguousarray(c1, dtype=float), float(relaxation), float(spacing), int(iterations))
+    return _predict(
+        np.ascontiguousarray(sheep, dtype=float),
+        np.ascontiguousarray(c0, dtype=float),
+        np.ascontiguousarray(c1, dtype=float),
+        float(relaxation),
+        float(spacing),
+        int(iterations),
+    )
 
 
 @njit
@@ -73,7 +86,7 @@ def _predict(sheep, c0, c1, relaxation, spacing, iterations):
             closer = False
             for h in range(n):
                 if (c1[h, 0] - nx) ** 2 + (c1[h, 1] - ny) ** 2 < near * near:
-                    closer = True      # it would come closer to a herder: the potential would rise
+                    closer = True  # it would come closer to a herder: the potential would rise
                     break
             if closer:
                 break

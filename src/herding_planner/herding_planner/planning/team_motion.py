@@ -1,5 +1,7 @@
-"""Collision checking of straight-line team motions (the RRT's GetLinearMotion and
-LastBeforeCollision, paper Algorithm 6).
+"""
+Collision checking of straight-line team motions.
+
+The RRT's GetLinearMotion and LastBeforeCollision, paper Algorithm 6.
 
 All herders move at once, each on the straight segment from its position in c0 to
 its position in c1, parameterised by s in [0, 1]. A motion is free when every herder
@@ -9,15 +11,15 @@ robot radii at any s. Positions in metres, arrays (n, 2).
 The planner's checks run compiled (compiled_motion.py, exact against the wall edges);
 ``motion_is_free_reference`` is the same rule through shapely, for the judges.
 """
+
 from __future__ import annotations
 
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from herding_planner.planning import compiled_motion
 from herding_planner.planning.workspace import Workspace
+import numpy as np
 
 if TYPE_CHECKING:
     from herding_planner.planning.guidance import ClearanceGrid
@@ -36,47 +38,66 @@ def closest_approach(c0: np.ndarray, c1: np.ndarray, s_max: float = 1.0) -> floa
     if n < 2:
         return np.inf
     i, j = _pairs(n)
-    d0 = c0[i] - c0[j]                       # relative position at s = 0
-    dv = (c1[i] - c0[i]) - (c1[j] - c0[j])   # its change per unit s
-    dv2 = np.einsum("ij,ij->i", dv, dv)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.where(dv2 > 0, -np.einsum("ij,ij->i", d0, dv) / dv2, 0.0)
+    d0 = c0[i] - c0[j]  # relative position at s = 0
+    dv = (c1[i] - c0[i]) - (c1[j] - c0[j])  # its change per unit s
+    dv2 = np.einsum('ij,ij->i', dv, dv)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        s = np.where(dv2 > 0, -np.einsum('ij,ij->i', d0, dv) / dv2, 0.0)
     s = np.clip(s, 0.0, s_max)
     closest = d0 + s[:, None] * dv
-    return float(np.sqrt(np.min(np.einsum("ij,ij->i", closest, closest))))
+    return float(np.sqrt(np.min(np.einsum('ij,ij->i', closest, closest))))
 
 
 def _grid_arrays(grid: ClearanceGrid | None) -> tuple[np.ndarray, float, float, float]:
     if grid is None:
         return _NO_GRID
-    return grid.safe_clearance, float(grid.origin[0]), float(grid.origin[1]), float(grid.resolution)
+    return (
+        grid.safe_clearance,
+        float(grid.origin[0]),
+        float(grid.origin[1]),
+        float(grid.resolution),
+    )
 
 
 def _points(c: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(c, dtype=float)
 
 
-def motion_is_free(workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid: ClearanceGrid | None = None) -> bool:
-    """Is the whole straight-line team motion c0 -> c1 collision-free?
+def motion_is_free(
+    workspace: Workspace, c0: np.ndarray, c1: np.ndarray, grid: ClearanceGrid | None = None
+) -> bool:
+    """
+    Return whether the whole straight-line team motion c0 -> c1 is collision-free.
 
     c0 must itself be free (the planner's tree nodes are). Herders that stay put need
     no check. With a :class:`~herding_planner.planning.guidance.ClearanceGrid`, a herder
     whose whole move lies within the safe clearance at its start is free without a wall
     test.
     """
-    return bool(compiled_motion.motion_free(_points(c0), _points(c1), workspace.walls, workspace.robot_radius,
-                                            *_grid_arrays(grid)))
+    return bool(
+        compiled_motion.motion_free(
+            _points(c0), _points(c1), workspace.walls, workspace.robot_radius, *_grid_arrays(grid)
+        )
+    )
 
 
-def last_free_configuration(workspace: Workspace, c0: np.ndarray, c1: np.ndarray,
-                            iterations: int = 8, grid=None) -> tuple[np.ndarray, float]:
-    """(c, s): the configuration farthest along c0 -> c1 reachable without collision.
+def last_free_configuration(
+    workspace: Workspace, c0: np.ndarray, c1: np.ndarray, iterations: int = 8, grid=None
+) -> tuple[np.ndarray, float]:
+    """
+    (c, s): the configuration farthest along c0 -> c1 reachable without collision.
 
     s = 1 when the whole motion is free, 0 when not even a small step is (c = c0).
     Found by bisection on s, ``iterations`` halvings (s to within 2**-iterations).
     """
-    c, s = compiled_motion.last_free(_points(c0), _points(c1), workspace.walls, workspace.robot_radius,
-                                     *_grid_arrays(grid), iterations)
+    c, s = compiled_motion.last_free(
+        _points(c0),
+        _points(c1),
+        workspace.walls,
+        workspace.robot_radius,
+        *_grid_arrays(grid),
+        iterations,
+    )
     return c, float(s)
 
 
