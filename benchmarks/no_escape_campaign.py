@@ -140,6 +140,7 @@ def run_one(options: dict, executable: str, herding_map, sheep, mode, ratio, see
         'success': False,
         'escapes': None,
         'replans': None,
+        'unsafe_steps': None,
         'p_max': [],
         'error': '',
     }
@@ -158,6 +159,7 @@ def run_one(options: dict, executable: str, herding_map, sheep, mode, ratio, see
         judged_on=check.judged_on,
         replans=summary.get('replans'),
         steps=summary.get('steps'),
+        unsafe_steps=summary.get('unsafe_steps'),
         caged=check.caged_from is not None,
         reason=summary.get('reason', ''),
         simulated=summary.get('simulated_time'),

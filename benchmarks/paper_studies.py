@@ -124,8 +124,8 @@ def closed_loop_mission(
     Run one closed-loop mission and return it as a row like an offline mission's.
 
     The mission is the demo (every node over DDS, in a Dask worker); escapes are judged on the
-    log's ground truth (mission_check.py). The demo's summary does not count unsafe steps:
-    ``unsafe_steps`` is None.
+    log's ground truth (mission_check.py), unsafe steps counted by the planner (its herding
+    action's result).
     """
     from ament_index_python.packages import get_package_prefix
 
@@ -149,7 +149,6 @@ def closed_loop_mission(
         herders=herders,
         fail=fail,
         uncaged=row['escapes'] or 0,
-        unsafe_steps=None,
     )
 
 
@@ -204,7 +203,7 @@ def missions(study: str, cells, seeds, output: pathlib.Path | None = None) -> li
 
 
 def unsafe_text(group: list[dict]) -> str:
-    counts = [r['unsafe_steps'] for r in group]
+    counts = [r.get('unsafe_steps') for r in group]
     return '-' if None in counts else str(sum(counts))
 
 

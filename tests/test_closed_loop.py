@@ -52,6 +52,11 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     assert check.caged_from is not None and check.records_checked > 100
     assert check.escapes == 0, f'escape at t = {check.first_escape} s'
     assert log.has_truth and check.judged_on == 'ground truth'
+    # The planner's count of path steps unsafe in full for the measured sheep (its herding
+    # action's result): each phase that says so (a step taken in part, a hold, a re-plan) was
+    # one, and only a re-plan leaves one unsaid.
+    said = sum('unsafe for the measured sheep' in p['reason'] for p in log.phases)
+    assert said <= summary['unsafe_steps'] <= said + summary['replans']
     # The log ends with the sheep truly in the goal region (2.7..3.8 x 0.9..2.1).
     x, y = log.true_sheep[-1, 0]
     assert 2.7 <= x <= 3.8 and 0.9 <= y <= 2.1

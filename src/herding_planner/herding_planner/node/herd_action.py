@@ -92,6 +92,7 @@ class HerdAction:
                 if s.finished:
                     result.success, result.reason = s.success, '' if s.success else s.reason
                     result.steps, result.replans = s.steps, s.replans
+                    result.unsafe_steps = s.unsafe_steps
                     result.min_margin = (
                         float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
                     )
