@@ -241,6 +241,27 @@ def node_executable(package: str, executable: str) -> pathlib.Path:
     return path
 
 
+def node_command(package: str, executable: str, *, remaps=(), **parameters) -> list:
+    """
+    Return the command line of a node executable with ROS arguments.
+
+    ``remaps`` are ``from:=to`` rules (``-r``); each keyword is a parameter (``-p
+    name:=value``), a string as it is, a bool as true/false, a list as [a,b].
+    """
+    ros_args = [arg for rule in remaps for arg in ('-r', rule)]
+    for name, value in parameters.items():
+        ros_args += ['-p', f'{name}:={_parameter_text(value)}']
+    return [node_executable(package, executable), *(['--ros-args', *ros_args] if ros_args else [])]
+
+
+def _parameter_text(value) -> str:
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(_parameter_text(v) for v in value) + ']'
+    return str(value)
+
+
 class NodeProcess:
     """A node executable in a subprocess of its own, its output in a log file."""
 

@@ -13,7 +13,7 @@ from node_io import phase_msg, pose_msg, Streamer, waypoints_msg
 import numpy as np
 import pytest
 from rclpy.qos import qos_profile_sensor_data
-from ros_harness import node_executable
+from ros_harness import node_command
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool, ColorRGBA
 
@@ -23,22 +23,16 @@ def bridge(launch):
     # No start-up hold: these tests time what follows the first phase flag (the hold has its
     # own test).
     process = launch(
-        [
-            node_executable('herding_bridge', 'mocap_bridge'),
-            '--ros-args',
-            '-r',
-            '__node:=mocap_bridge_h0',
-            '-p',
-            'robot_names:=[h0]',
-            '-p',
-            'wheel_radius:=0.05',
-            '-p',
-            'base_radius:=0.1',
-            '-p',
-            'max_speed:=0.2',
-            '-p',
-            'startup_hold:=0.0',
-        ]
+        node_command(
+            'herding_bridge',
+            'mocap_bridge',
+            remaps=['__node:=mocap_bridge_h0'],
+            robot_names=['h0'],
+            wheel_radius=0.05,
+            base_radius=0.1,
+            max_speed=0.2,
+            startup_hold=0.0,
+        )
     )
     return process
 
@@ -237,16 +231,13 @@ def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, la
     # cut, clock and poses stop together and no stamp ever looks old. The wall-time link
     # watchdog stops the wheels anyway.
     bridge = launch(
-        [
-            node_executable('herding_bridge', 'mocap_bridge'),
-            '--ros-args',
-            '-r',
-            '__node:=mocap_bridge_h0',
-            '-p',
-            'robot_names:=[h0]',
-            '-p',
-            'use_sim_time:=true',
-        ]
+        node_command(
+            'herding_bridge',
+            'mocap_bridge',
+            remaps=['__node:=mocap_bridge_h0'],
+            robot_names=['h0'],
+            use_sim_time=True,
+        )
     )
     node = ros.node('bridge_link_test')
     state = {'link': True, 't': 100.0}
@@ -316,7 +307,7 @@ def test_a_stopped_bridge_leaves_its_wheels_at_zero(ros, bridge, stop_signal):
 
 
 def test_refuses_to_start_without_robot_names(launch):
-    process = launch([node_executable('herding_bridge', 'mocap_bridge')])
+    process = launch(node_command('herding_bridge', 'mocap_bridge'))
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert 'robot_names is empty' in process.log()
@@ -324,14 +315,7 @@ def test_refuses_to_start_without_robot_names(launch):
 
 def test_refuses_a_pose_topic_that_is_not_one_per_robot(launch):
     process = launch(
-        [
-            node_executable('herding_bridge', 'mocap_bridge'),
-            '--ros-args',
-            '-p',
-            'robot_names:=[h0]',
-            '-p',
-            'pose_topic:=/vicon/all',
-        ]
+        node_command('herding_bridge', 'mocap_bridge', robot_names=['h0'], pose_topic='/vicon/all')
     )
     process.popen.wait(30)
     assert process.popen.returncode == 2
@@ -342,18 +326,13 @@ def test_a_bridge_in_a_namespace_works_on_that_namespace_s_topics_only(ros, laun
     # A second herding system on the same domain: every name resolves in its namespace,
     # the operator stop of the system in the root namespace included.
     bridge = launch(
-        [
-            node_executable('herding_bridge', 'mocap_bridge'),
-            '--ros-args',
-            '-r',
-            '__ns:=/team_b',
-            '-r',
-            '__node:=mocap_bridge_h0',
-            '-p',
-            'robot_names:=[h0]',
-            '-p',
-            'startup_hold:=0.0',
-        ]
+        node_command(
+            'herding_bridge',
+            'mocap_bridge',
+            remaps=['__ns:=/team_b', '__node:=mocap_bridge_h0'],
+            robot_names=['h0'],
+            startup_hold=0.0,
+        )
     )
     node = ros.node('bridge_namespace_test')
     herd_towards(node, 'h0', 4, namespace='/team_b')
@@ -386,14 +365,9 @@ def test_a_bridge_in_a_namespace_works_on_that_namespace_s_topics_only(ros, laun
 def test_a_restarted_bridge_rejoins_by_itself(ros, launch):
     # The waypoints are sent once, before the restart: the new bridge gets them because
     # they are transient-local, and drives again without anyone re-sending anything.
-    argv = [
-        node_executable('herding_bridge', 'mocap_bridge'),
-        '--ros-args',
-        '-r',
-        '__node:=mocap_bridge_h0',
-        '-p',
-        'robot_names:=[h0]',
-    ]
+    argv = node_command(
+        'herding_bridge', 'mocap_bridge', remaps=['__node:=mocap_bridge_h0'], robot_names=['h0']
+    )
     node = ros.node('bridge_restart_test')
     Streamer(
         node,
@@ -461,14 +435,12 @@ def test_a_bridge_that_starts_while_the_operator_stop_is_set_does_not_drive(ros,
     statuses = ros.collect(node, BridgeStatus, '/h1/bridge_status')
     cmds = ros.collect(node, TwistStamped, '/h1/cmd_vel')
     late = launch(
-        [
-            node_executable('herding_bridge', 'mocap_bridge'),
-            '--ros-args',
-            '-r',
-            '__node:=mocap_bridge_h1',
-            '-p',
-            'robot_names:=[h1]',
-        ]
+        node_command(
+            'herding_bridge',
+            'mocap_bridge',
+            remaps=['__node:=mocap_bridge_h1'],
+            robot_names=['h1'],
+        )
     )
     statuses.wait_for(lambda m: 'operator stop' in m.fault, timeout=30)
     time.sleep(1.0)
@@ -484,16 +456,13 @@ def test_a_bridge_that_starts_into_a_running_plan_holds_its_startup_time_first(r
     herd_towards(node, 'h1', 2)
     cmds = ros.collect(node, TwistStamped, '/h1/cmd_vel')
     launch(
-        [
-            node_executable('herding_bridge', 'mocap_bridge'),
-            '--ros-args',
-            '-r',
-            '__node:=mocap_bridge_h1',
-            '-p',
-            'robot_names:=[h1]',
-            '-p',
-            'startup_hold:=1.5',
-        ]
+        node_command(
+            'herding_bridge',
+            'mocap_bridge',
+            remaps=['__node:=mocap_bridge_h1'],
+            robot_names=['h1'],
+            startup_hold=1.5,
+        )
     )
     first_drive = cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
     before = [m for m in cmds.received() if stamp_of(m) < stamp_of(first_drive)]

@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 from rclpy.action import ActionClient
 from rclpy.qos import qos_profile_sensor_data
-from ros_harness import node_executable
+from ros_harness import node_command
 from rosgraph_msgs.msg import Clock
 
 HERDERS = {'h0': (1.6, 1.5), 'h1': (1.0, 2.1), 'h2': (0.4, 1.5), 'h3': (1.0, 0.9)}
@@ -36,22 +36,16 @@ def _wait(ros, future, timeout=30):
 def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     record = tmp_path / 'mission.json'
     planner = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'map:=lab_small',
-            '-p',
-            f'herder_names:=[{",".join(HERDERS)}]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'autostart:=false',
-            '-p',
-            'repulsion_ratio:=2.0',
-            '-p',
-            f'mission_record:={record}',
-        ]
+        node_command(
+            'herding_planner',
+            'planner',
+            map='lab_small',
+            herder_names=list(HERDERS),
+            sheep_names=['s0'],
+            autostart=False,
+            repulsion_ratio=2.0,
+            mission_record=record,
+        )
     )
     node = ros.node('planner_test')
     positions = dict(HERDERS, s0=(1.0, 1.5))
@@ -146,14 +140,7 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
 
 
 def test_planner_refuses_too_few_herders(launch):
-    process = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'herder_names:=[h0, h1]',
-        ]
-    )
+    process = launch(node_command('herding_planner', 'planner', herder_names=['h0', 'h1']))
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert 'at least 3 herders' in process.log()
@@ -163,22 +150,16 @@ def test_a_planner_in_a_namespace_serves_it_and_may_read_a_shared_motion_capture
     # A second team in the lab: its planner in /team_b, the motion capture's poses in the
     # root namespace, which an absolute pose_topic reaches.
     launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-r',
-            '__ns:=/team_b',
-            '-p',
-            'map:=lab_small',
-            '-p',
-            f'herder_names:=[{",".join(HERDERS)}]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'autostart:=false',
-            '-p',
-            'pose_topic:=/vicon/{name}/{name}',
-        ]
+        node_command(
+            'herding_planner',
+            'planner',
+            remaps=['__ns:=/team_b'],
+            map='lab_small',
+            herder_names=list(HERDERS),
+            sheep_names=['s0'],
+            autostart=False,
+            pose_topic='/vicon/{name}/{name}',
+        )
     )
     node = ros.node('planner_namespace_test')
     stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
@@ -196,14 +177,7 @@ def test_a_planner_in_a_namespace_serves_it_and_may_read_a_shared_motion_capture
 
 
 def test_planner_refuses_a_pose_topic_that_is_not_one_per_subject(launch):
-    process = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'pose_topic:=/vicon/{subject}',
-        ]
-    )
+    process = launch(node_command('herding_planner', 'planner', pose_topic='/vicon/{subject}'))
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert 'pose_topic' in process.log() and '{name}' in process.log()
@@ -214,23 +188,15 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
 ):
     herders = dict(HERDERS, h4=(1.45, 1.95))  # the square of HERDERS, and one more at a corner
     planner = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'map:=lab_small',
-            '-p',
-            f'herder_names:=[{",".join(herders)}]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            # The all-silent guard (0.5 s) well above the 5 Hz status period.
-            'bridge_timeout:=1.0',
-            # The herders here stand still whatever they are sent: partial steps, each not a
-            # reason to plan anew (which would leave h1 behind before this test is done with it).
-            '-p',
-            'horizon_replans:=0',
-        ]
+        node_command(
+            'herding_planner',
+            'planner',
+            map='lab_small',
+            herder_names=list(herders),
+            sheep_names=['s0'],
+            bridge_timeout=1.0,
+            horizon_replans=0,
+        )
     )
     node = ros.node('planner_failure_test')
     positions = dict(herders, s0=(1.0, 1.5))
@@ -278,16 +244,13 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
 
 
 def test_a_restarted_planner_resumes_from_the_measured_state(ros, launch):
-    argv = [
-        node_executable('herding_planner', 'planner'),
-        '--ros-args',
-        '-p',
-        'map:=lab_small',
-        '-p',
-        f'herder_names:=[{",".join(HERDERS)}]',
-        '-p',
-        'sheep_names:=[s0]',
-    ]
+    argv = node_command(
+        'herding_planner',
+        'planner',
+        map='lab_small',
+        herder_names=list(HERDERS),
+        sheep_names=['s0'],
+    )
     node = ros.node('planner_restart_test')
     positions = dict(HERDERS, s0=(1.0, 1.5))
     stream_poses(node, positions)
@@ -307,20 +270,15 @@ def test_a_restarted_planner_resumes_an_action_clients_mission_from_its_record(
     ros, launch, tmp_path
 ):
     record = tmp_path / 'mission.json'
-    argv = [
-        node_executable('herding_planner', 'planner'),
-        '--ros-args',
-        '-p',
-        'map:=lab_small',
-        '-p',
-        f'herder_names:=[{",".join(HERDERS)}]',
-        '-p',
-        'sheep_names:=[s0]',
-        '-p',
-        'autostart:=false',
-        '-p',
-        f'mission_record:={record}',
-    ]
+    argv = node_command(
+        'herding_planner',
+        'planner',
+        map='lab_small',
+        herder_names=list(HERDERS),
+        sheep_names=['s0'],
+        autostart=False,
+        mission_record=record,
+    )
     node = ros.node('planner_record_test')
     stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
     phases = ros.collect(node, Phase, '/herding/phase', PLAN_QOS)
@@ -367,20 +325,15 @@ def test_a_stale_mission_record_is_not_resumed(ros, launch, tmp_path):
     )
     os.utime(record, (time.time() - 3600, time.time() - 3600))
     planner = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'map:=lab_small',
-            '-p',
-            f'herder_names:=[{",".join(HERDERS)}]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'autostart:=false',
-            '-p',
-            f'mission_record:={record}',
-        ]
+        node_command(
+            'herding_planner',
+            'planner',
+            map='lab_small',
+            herder_names=list(HERDERS),
+            sheep_names=['s0'],
+            autostart=False,
+            mission_record=record,
+        )
     )
     node = ros.node('planner_stale_record_test')
     stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
@@ -395,18 +348,14 @@ def test_a_stale_mission_record_is_not_resumed(ros, launch, tmp_path):
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])
 def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, stop_signal):
     planner = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'map:=lab_small',
-            '-p',
-            f'herder_names:=[{",".join(HERDERS)}]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'autostart:=false',
-        ]
+        node_command(
+            'herding_planner',
+            'planner',
+            map='lab_small',
+            herder_names=list(HERDERS),
+            sheep_names=['s0'],
+            autostart=False,
+        )
     )
     node = ros.node('planner_stop_test')
     stream_poses(node, dict(HERDERS, s0=(1.0, 1.5)))
@@ -430,20 +379,15 @@ def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, 
 def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_seen(ros, launch):
     herders = dict(HERDERS, h4=(1.45, 1.95))
     planner = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'map:=lab_small',
-            '-p',
-            f'herder_names:=[{",".join(herders)}]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'herder_lost_timeout:=2.0',
-            '-p',
-            'autostart:=false',
-        ]
+        node_command(
+            'herding_planner',
+            'planner',
+            map='lab_small',
+            herder_names=list(herders),
+            sheep_names=['s0'],
+            herder_lost_timeout=2.0,
+            autostart=False,
+        )
     )
     node = ros.node('planner_lost_herder_test')
     seen = {'h4': False}
@@ -497,22 +441,16 @@ def test_a_mission_begun_before_the_simulated_clock_runs_loses_no_herder_when_it
     # multi-host test under load the first poses came just after that first /clock, and
     # three herders were "never seen in 7.0 s of mission".)
     planner = launch(
-        [
-            node_executable('herding_planner', 'planner'),
-            '--ros-args',
-            '-p',
-            'map:=lab_small',
-            '-p',
-            f'herder_names:=[{",".join(HERDERS)}]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'use_sim_time:=true',
-            '-p',
-            'herder_lost_timeout:=2.0',
-            '-p',
-            'autostart:=false',
-        ]
+        node_command(
+            'herding_planner',
+            'planner',
+            map='lab_small',
+            herder_names=list(HERDERS),
+            sheep_names=['s0'],
+            use_sim_time=True,
+            herder_lost_timeout=2.0,
+            autostart=False,
+        )
     )
     node = ros.node('planner_sim_clock_test')
     sim = {'t': None, 'poses': False}

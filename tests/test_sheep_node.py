@@ -10,7 +10,7 @@ from node_io import phase_msg, pose_msg, Streamer
 import numpy as np
 import pytest
 from rclpy.qos import qos_profile_sensor_data
-from ros_harness import node_executable
+from ros_harness import node_command
 
 HERDING, REPULSION = 2, 3
 HERDERS = {'h0': (3.0, 2.5), 'h1': (2.0, 3.2), 'h2': (1.0, 2.5), 'h3': (2.0, 1.6)}
@@ -21,18 +21,14 @@ def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point
     ros, launch
 ):
     launch(
-        [
-            node_executable('herding_sheep_sim', 'sheep'),
-            '--ros-args',
-            '-p',
-            'map:=lab_empty',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            f'herder_names:=[{",".join(HERDERS)}]',
-            '-p',
-            'modes:=[escape]',
-        ]
+        node_command(
+            'herding_sheep_sim',
+            'sheep',
+            map='lab_empty',
+            sheep_names=['s0'],
+            herder_names=list(HERDERS),
+            modes=['escape'],
+        )
     )
     node = ros.node('sheep_test')
     state = {'phase': REPULSION, 'step': 0, 'duration': 0.0}
@@ -104,14 +100,7 @@ def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point
 
 
 def test_an_unknown_behaviour_is_refused_with_its_name(launch):
-    process = launch(
-        [
-            node_executable('herding_sheep_sim', 'sheep'),
-            '--ros-args',
-            '-p',
-            'modes:=[no_such_mode]',
-        ]
-    )
+    process = launch(node_command('herding_sheep_sim', 'sheep', modes=['no_such_mode']))
     process.popen.wait(30)
     assert process.popen.returncode == 2
     assert "unknown sheep mode 'no_such_mode'" in process.log()
@@ -119,16 +108,13 @@ def test_an_unknown_behaviour_is_refused_with_its_name(launch):
 
 def test_a_restarted_sheep_node_rejoins_by_itself(ros, launch):
     # The phase flag is sent once, before the restart: transient-local, the new node gets it.
-    argv = [
-        node_executable('herding_sheep_sim', 'sheep'),
-        '--ros-args',
-        '-p',
-        'map:=lab_empty',
-        '-p',
-        'sheep_names:=[s0]',
-        '-p',
-        f'herder_names:=[{",".join(HERDERS)}]',
-    ]
+    argv = node_command(
+        'herding_sheep_sim',
+        'sheep',
+        map='lab_empty',
+        sheep_names=['s0'],
+        herder_names=list(HERDERS),
+    )
     node = ros.node('sheep_restart_test')
     for name, (x, y) in HERDERS.items():
         Streamer(

@@ -4,7 +4,7 @@ from geometry_msgs.msg import PoseStamped, TwistStamped
 from node_io import Streamer
 import pytest
 from rclpy.qos import qos_profile_sensor_data
-from ros_harness import node_executable
+from ros_harness import node_command
 from rosgraph_msgs.msg import Clock
 
 
@@ -14,22 +14,16 @@ def _seconds(stamp):
 
 def test_world_moves_robots_publishes_vicon_poses_and_the_clock(ros, launch):
     launch(
-        [
-            node_executable('herding_sheep_sim', 'simulated_world'),
-            '--ros-args',
-            '-p',
-            'map:=lab_empty',
-            '-p',
-            'herder_names:=[h0]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'herder_start:=[1.0, 1.0]',
-            '-p',
-            'sheep_start:=[3.0, 4.7]',
-            '-p',
-            "mocap_faults:=['s0:origin:5.0:5.5']",
-        ]
+        node_command(
+            'herding_sheep_sim',
+            'simulated_world',
+            map='lab_empty',
+            herder_names=['h0'],
+            sheep_names=['s0'],
+            herder_start='[1.0, 1.0]',
+            sheep_start='[3.0, 4.7]',
+            mocap_faults="['s0:origin:5.0:5.5']",
+        )
     )  # late enough that discovery is done
     node = ros.node('world_test')
     clock = ros.collect(node, Clock, '/clock')
@@ -77,20 +71,15 @@ def test_world_moves_robots_publishes_vicon_poses_and_the_clock(ros, launch):
 
 def test_world_refuses_a_start_inside_an_obstacle(launch):
     process = launch(
-        [
-            node_executable('herding_sheep_sim', 'simulated_world'),
-            '--ros-args',
-            '-p',
-            'map:=lab_narrow_passage',
-            '-p',
-            'herder_names:=[h0]',
-            '-p',
-            'sheep_names:=[s0]',
-            '-p',
-            'herder_start:=[4.0, 0.5]',
-            '-p',
-            'sheep_start:=[1.0, 1.0]',
-        ]
+        node_command(
+            'herding_sheep_sim',
+            'simulated_world',
+            map='lab_narrow_passage',
+            herder_names=['h0'],
+            sheep_names=['s0'],
+            herder_start='[4.0, 0.5]',
+            sheep_start='[1.0, 1.0]',
+        )
     )
     process.popen.wait(30)
     assert process.popen.returncode == 2
