@@ -254,6 +254,15 @@ def node_command(package: str, executable: str, *, remaps=(), **parameters) -> l
     return [node_executable(package, executable), *(['--ros-args', *ros_args] if ros_args else [])]
 
 
+# The small closed-loop mission of the tests: the demo on lab_small, 4 herders, 1 sheep.
+SMALL_MISSION = ('--map', 'lab_small', '--herders', '4', '--sheep', '1')
+
+
+def demo_command(*options: str) -> list[str]:
+    """Return the demo's command line (herding_bringup herding_demo) with ``options``."""
+    return [str(node_executable('herding_bringup', 'herding_demo')), *options]
+
+
 def _parameter_text(value) -> str:
     if isinstance(value, bool):
         return 'true' if value else 'false'

@@ -18,16 +18,24 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool, ColorRGBA
 
 
+def bridge_command(robot: str, **parameters) -> list:
+    """Return the command line of ``robot``'s bridge, the node mocap_bridge_<robot>."""
+    return node_command(
+        'herding_bridge',
+        'mocap_bridge',
+        remaps=[f'__node:=mocap_bridge_{robot}'],
+        robot_names=[robot],
+        **parameters,
+    )
+
+
 @pytest.fixture
 def bridge(launch):
     # No start-up hold: these tests time what follows the first phase flag (the hold has its
     # own test).
     process = launch(
-        node_command(
-            'herding_bridge',
-            'mocap_bridge',
-            remaps=['__node:=mocap_bridge_h0'],
-            robot_names=['h0'],
+        bridge_command(
+            'h0',
             wheel_radius=0.05,
             base_radius=0.1,
             max_speed=0.2,
@@ -231,11 +239,8 @@ def test_a_cut_link_stops_a_sim_time_bridge_although_its_clock_stops_too(ros, la
     # cut, clock and poses stop together and no stamp ever looks old. The wall-time link
     # watchdog stops the wheels anyway.
     bridge = launch(
-        node_command(
-            'herding_bridge',
-            'mocap_bridge',
-            remaps=['__node:=mocap_bridge_h0'],
-            robot_names=['h0'],
+        bridge_command(
+            'h0',
             use_sim_time=True,
         )
     )
@@ -435,11 +440,8 @@ def test_a_bridge_that_starts_while_the_operator_stop_is_set_does_not_drive(ros,
     statuses = ros.collect(node, BridgeStatus, '/h1/bridge_status')
     cmds = ros.collect(node, TwistStamped, '/h1/cmd_vel')
     late = launch(
-        node_command(
-            'herding_bridge',
-            'mocap_bridge',
-            remaps=['__node:=mocap_bridge_h1'],
-            robot_names=['h1'],
+        bridge_command(
+            'h1',
         )
     )
     statuses.wait_for(lambda m: 'operator stop' in m.fault, timeout=30)
@@ -456,11 +458,8 @@ def test_a_bridge_that_starts_into_a_running_plan_holds_its_startup_time_first(r
     herd_towards(node, 'h1', 2)
     cmds = ros.collect(node, TwistStamped, '/h1/cmd_vel')
     launch(
-        node_command(
-            'herding_bridge',
-            'mocap_bridge',
-            remaps=['__node:=mocap_bridge_h1'],
-            robot_names=['h1'],
+        bridge_command(
+            'h1',
             startup_hold=1.5,
         )
     )

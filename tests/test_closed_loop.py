@@ -18,20 +18,14 @@ from herding_msgs.msg import Phase
 from herding_planner.planning.planning_log import read as read_planning_log
 from herding_planner.planning.planning_log import same_decision
 import numpy as np
-from ros_harness import node_executable
+from ros_harness import demo_command, SMALL_MISSION
 
 
 def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     out = tmp_path / 'mission'
     run = subprocess.run(
         [
-            str(node_executable('herding_bringup', 'herding_demo')),
-            '--map',
-            'lab_small',
-            '--herders',
-            '4',
-            '--sheep',
-            '1',
+            *demo_command(*SMALL_MISSION),
             '--time-limit',
             '240',
             '--output',
@@ -77,13 +71,7 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
     out = tmp_path / 'mission'
     run = subprocess.run(
         [
-            str(node_executable('herding_bringup', 'herding_demo')),
-            '--map',
-            'lab_small',
-            '--herders',
-            '4',
-            '--sheep',
-            '1',
+            *demo_command(*SMALL_MISSION),
             '--time-limit',
             '240',
             '--output',
@@ -137,7 +125,7 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
     out = tmp_path / 'mission'
     run = subprocess.run(
         [
-            str(node_executable('herding_bringup', 'herding_demo')),
+            *demo_command(),
             '--map',
             'lab_small',
             '--herders',
@@ -179,13 +167,7 @@ def _start_demo(out):
     """Return the small demo (its default time limit), its progress lines readable as they come."""
     return subprocess.Popen(
         [
-            str(node_executable('herding_bringup', 'herding_demo')),
-            '--map',
-            'lab_small',
-            '--herders',
-            '4',
-            '--sheep',
-            '1',
+            *demo_command(*SMALL_MISSION),
             '--output',
             str(out),
         ],

@@ -11,7 +11,7 @@ import subprocess
 import textwrap
 
 import pytest
-from ros_harness import node_executable
+from ros_harness import demo_command, SMALL_MISSION
 
 PLUGIN = textwrap.dedent('''
     """A sheep behaviour outside the workspace: wander, and say so once."""
@@ -36,7 +36,7 @@ PLUGIN = textwrap.dedent('''
 
 def demo(*args, env=None, timeout=30):
     return subprocess.run(
-        [str(node_executable('herding_bringup', 'herding_demo')), *args],
+        demo_command(*args),
         capture_output=True,
         text=True,
         timeout=timeout,
@@ -58,12 +58,7 @@ def test_a_plug_in_behaviour_from_outside_the_workspace_runs_a_mission(tmp_path,
     folder, env = plugin
     out = tmp_path / 'mission'
     run = demo(
-        '--map',
-        'lab_small',
-        '--herders',
-        '4',
-        '--sheep',
-        '1',
+        *SMALL_MISSION,
         '--modes',
         'mysheep:NoteTaker',
         '--time-limit',
@@ -82,12 +77,7 @@ def test_a_node_that_dies_at_start_up_is_reported_with_its_own_error(tmp_path, p
     _, env = plugin
     out = tmp_path / 'mission'
     run = demo(
-        '--map',
-        'lab_small',
-        '--herders',
-        '4',
-        '--sheep',
-        '1',
+        *SMALL_MISSION,
         '--modes',
         'mysheep:Broken',
         '--output',

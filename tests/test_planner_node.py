@@ -28,6 +28,12 @@ from rosgraph_msgs.msg import Clock
 HERDERS = {'h0': (1.6, 1.5), 'h1': (1.0, 2.1), 'h2': (0.4, 1.5), 'h3': (1.0, 0.9)}
 
 
+def planner_command(*, remaps=(), **parameters) -> list:
+    """Return the planner's command line on lab_small for HERDERS and one sheep, s0."""
+    defaults = {'map': 'lab_small', 'herder_names': list(HERDERS), 'sheep_names': ['s0']}
+    return node_command('herding_planner', 'planner', remaps=remaps, **{**defaults, **parameters})
+
+
 def _wait(ros, future, timeout=30):
     ros.wait_until(future.done, timeout, 'an action response')
     return future.result()
@@ -36,12 +42,7 @@ def _wait(ros, future, timeout=30):
 def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     record = tmp_path / 'mission.json'
     planner = launch(
-        node_command(
-            'herding_planner',
-            'planner',
-            map='lab_small',
-            herder_names=list(HERDERS),
-            sheep_names=['s0'],
+        planner_command(
             autostart=False,
             repulsion_ratio=2.0,
             mission_record=record,
@@ -150,13 +151,8 @@ def test_a_planner_in_a_namespace_serves_it_and_may_read_a_shared_motion_capture
     # A second team in the lab: its planner in /team_b, the motion capture's poses in the
     # root namespace, which an absolute pose_topic reaches.
     launch(
-        node_command(
-            'herding_planner',
-            'planner',
+        planner_command(
             remaps=['__ns:=/team_b'],
-            map='lab_small',
-            herder_names=list(HERDERS),
-            sheep_names=['s0'],
             autostart=False,
             pose_topic='/vicon/{name}/{name}',
         )
@@ -188,12 +184,8 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
 ):
     herders = dict(HERDERS, h4=(1.45, 1.95))  # the square of HERDERS, and one more at a corner
     planner = launch(
-        node_command(
-            'herding_planner',
-            'planner',
-            map='lab_small',
+        planner_command(
             herder_names=list(herders),
-            sheep_names=['s0'],
             bridge_timeout=1.0,
             horizon_replans=0,
         )
@@ -244,13 +236,7 @@ def test_a_herder_declared_failed_leaves_the_team_and_a_silent_bridge_counts_as_
 
 
 def test_a_restarted_planner_resumes_from_the_measured_state(ros, launch):
-    argv = node_command(
-        'herding_planner',
-        'planner',
-        map='lab_small',
-        herder_names=list(HERDERS),
-        sheep_names=['s0'],
-    )
+    argv = planner_command()
     node = ros.node('planner_restart_test')
     positions = dict(HERDERS, s0=(1.0, 1.5))
     stream_poses(node, positions)
@@ -270,12 +256,7 @@ def test_a_restarted_planner_resumes_an_action_clients_mission_from_its_record(
     ros, launch, tmp_path
 ):
     record = tmp_path / 'mission.json'
-    argv = node_command(
-        'herding_planner',
-        'planner',
-        map='lab_small',
-        herder_names=list(HERDERS),
-        sheep_names=['s0'],
+    argv = planner_command(
         autostart=False,
         mission_record=record,
     )
@@ -325,12 +306,7 @@ def test_a_stale_mission_record_is_not_resumed(ros, launch, tmp_path):
     )
     os.utime(record, (time.time() - 3600, time.time() - 3600))
     planner = launch(
-        node_command(
-            'herding_planner',
-            'planner',
-            map='lab_small',
-            herder_names=list(HERDERS),
-            sheep_names=['s0'],
+        planner_command(
             autostart=False,
             mission_record=record,
         )
@@ -348,12 +324,7 @@ def test_a_stale_mission_record_is_not_resumed(ros, launch, tmp_path):
 @pytest.mark.parametrize('stop_signal', [signal.SIGINT, signal.SIGTERM])
 def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, stop_signal):
     planner = launch(
-        node_command(
-            'herding_planner',
-            'planner',
-            map='lab_small',
-            herder_names=list(HERDERS),
-            sheep_names=['s0'],
+        planner_command(
             autostart=False,
         )
     )
@@ -379,12 +350,8 @@ def test_a_planner_stopped_mid_mission_holds_the_herders_and_exits(ros, launch, 
 def test_a_herder_the_mocap_loses_for_long_leaves_the_team_and_may_rejoin_when_seen(ros, launch):
     herders = dict(HERDERS, h4=(1.45, 1.95))
     planner = launch(
-        node_command(
-            'herding_planner',
-            'planner',
-            map='lab_small',
+        planner_command(
             herder_names=list(herders),
-            sheep_names=['s0'],
             herder_lost_timeout=2.0,
             autostart=False,
         )
@@ -441,12 +408,7 @@ def test_a_mission_begun_before_the_simulated_clock_runs_loses_no_herder_when_it
     # multi-host test under load the first poses came just after that first /clock, and
     # three herders were "never seen in 7.0 s of mission".)
     planner = launch(
-        node_command(
-            'herding_planner',
-            'planner',
-            map='lab_small',
-            herder_names=list(HERDERS),
-            sheep_names=['s0'],
+        planner_command(
             use_sim_time=True,
             herder_lost_timeout=2.0,
             autostart=False,

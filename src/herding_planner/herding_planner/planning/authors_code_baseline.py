@@ -246,14 +246,7 @@ class AuthorsCodePlanner:
     def _failure(
         self, reason: str, started: float, iterations: int = 0, size: int = 0
     ) -> PlanResult:
-        return PlanResult(
-            False,
-            reason,
-            planning_time=time.perf_counter() - started,
-            iterations=iterations,
-            tree_size=size,
-            variant=VARIANT,
-        )
+        return PlanResult.failure(reason, started, VARIANT, iterations, size)
 
 
 def proposition_2_breaks(

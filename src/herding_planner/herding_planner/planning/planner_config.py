@@ -7,6 +7,7 @@ Metres, seconds, metres per second; the benchmark environments use their own wor
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import time
 
 from herding_planner.caging.points import non_negative, positive
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
@@ -130,3 +131,17 @@ class PlanResult:
     @property
     def steps(self) -> int:
         return max(0, len(self.configurations) - 1)
+
+    @classmethod
+    def failure(
+        cls, reason: str, started: float, variant: str, iterations: int = 0, size: int = 0
+    ) -> PlanResult:
+        """Return a failed attempt begun at ``started`` (time.perf_counter) and why."""
+        return cls(
+            False,
+            reason,
+            planning_time=time.perf_counter() - started,
+            iterations=iterations,
+            tree_size=size,
+            variant=variant,
+        )

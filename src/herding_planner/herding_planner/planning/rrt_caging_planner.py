@@ -407,14 +407,7 @@ class CagingPlanner:
     def _failure(
         self, reason: str, started: float, iterations: int = 0, size: int = 0
     ) -> PlanResult:
-        return PlanResult(
-            False,
-            reason,
-            planning_time=time.perf_counter() - started,
-            iterations=iterations,
-            tree_size=size,
-            variant=self.config.variant,
-        )
+        return PlanResult.failure(reason, started, self.config.variant, iterations, size)
 
     def _partial_result(
         self, tree: SearchTree, path, started: float, iterations: int, why: str
