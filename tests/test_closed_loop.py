@@ -164,7 +164,7 @@ def test_a_herder_that_dies_mid_mission_is_left_behind_and_the_rest_finish(tmp_p
 
 
 def _start_demo(out):
-    """Return the small demo (its default time limit), its progress lines readable as they come."""
+    """Start the small demo (its default time limit), its progress lines readable as they come."""
     return subprocess.Popen(
         [
             *demo_command(*SMALL_MISSION),

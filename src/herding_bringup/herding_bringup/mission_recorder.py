@@ -54,7 +54,7 @@ class MissionRecorder:
         return self.node.get_clock().now().nanoseconds * 1e-9
 
     def every_subject_seen(self) -> bool:
-        """Return the world runs with every subject of the mission."""
+        """Return whether the world runs with every subject of the mission."""
         return not self.unseen()
 
     def unseen(self) -> list[str]:

@@ -32,7 +32,7 @@ class TeamMembership:
         return [i for i in range(self.n) if i not in self.failed]
 
     def stands_at(self, measured, where) -> bool:
-        """Return a failed herder is still seen where it stopped."""
+        """Return whether a failed herder is still seen where it stopped."""
         return bool(
             np.all(np.isfinite(measured))
             and np.hypot(*(measured - where)) <= self.standing_tolerance

@@ -179,7 +179,7 @@ def path_progress(sheep, path_points, path_arclength):
 @njit
 def keeps_margin(c1, f0, margin0, eps_r, params):
     """
-    Return the wear floor (params[WEAR_FLOOR] > 0).
+    Return whether a step to c1 keeps the wear floor (params[WEAR_FLOOR] > 0).
 
     The sheep, wherever they run from f0 at v_s in the step's phase at full herder speed, keep
     a margin at c1 of at least the wear floor, or of margin0 if that is lower: a step does not

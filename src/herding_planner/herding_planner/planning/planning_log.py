@@ -94,7 +94,7 @@ def result_summary(result: PlanResult) -> dict:
 
 def same_decision(summary: dict, result: PlanResult) -> bool:
     """
-    Return the replayed ``result`` decides as the logged attempt did.
+    Return whether the replayed ``result`` decides as the logged attempt did.
 
     The same verdict, the same path and a tree of the same size (two failures differ by how far
     they searched).
