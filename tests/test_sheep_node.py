@@ -2,14 +2,13 @@
 
 import math
 
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import TwistStamped
 from herding_common.qos import PLAN_QOS
 from herding_msgs.msg import Phase
 from herding_planner.caging.cage_verification import verify_cage
-from node_io import phase_msg, pose_msg, Streamer
+from node_io import phase_msg, stream_poses, Streamer
 import numpy as np
 import pytest
-from rclpy.qos import qos_profile_sensor_data
 from ros_harness import node_command
 
 HERDING, REPULSION = 2, 3
@@ -32,23 +31,7 @@ def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point
     )
     node = ros.node('sheep_test')
     state = {'phase': REPULSION, 'step': 0, 'duration': 0.0}
-    for name, (x, y) in HERDERS.items():
-        Streamer(
-            node,
-            PoseStamped,
-            f'/vicon/{name}/{name}',
-            50.0,
-            lambda x=x, y=y: pose_msg(node, x, y),
-            qos_profile_sensor_data,
-        )
-    Streamer(
-        node,
-        PoseStamped,
-        '/vicon/s0/s0',
-        50.0,
-        lambda: pose_msg(node, *SHEEP),
-        qos_profile_sensor_data,
-    )
+    stream_poses(node, dict(HERDERS, s0=SHEEP))
     Streamer(
         node,
         Phase,
@@ -116,23 +99,7 @@ def test_a_restarted_sheep_node_rejoins_by_itself(ros, launch):
         herder_names=list(HERDERS),
     )
     node = ros.node('sheep_restart_test')
-    for name, (x, y) in HERDERS.items():
-        Streamer(
-            node,
-            PoseStamped,
-            f'/vicon/{name}/{name}',
-            50.0,
-            lambda x=x, y=y: pose_msg(node, x, y),
-            qos_profile_sensor_data,
-        )
-    Streamer(
-        node,
-        PoseStamped,
-        '/vicon/s0/s0',
-        50.0,
-        lambda: pose_msg(node, *SHEEP),
-        qos_profile_sensor_data,
-    )
+    stream_poses(node, dict(HERDERS, s0=SHEEP))
     node.create_publisher(Phase, '/herding/phase', PLAN_QOS).publish(phase_msg(node, REPULSION))
     cmds = ros.collect(node, TwistStamped, '/s0/cmd_vel')
     moving = lambda m: abs(m.twist.linear.x) + abs(m.twist.linear.y) > 0.1  # noqa: E731
