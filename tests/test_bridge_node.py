@@ -46,13 +46,19 @@ def bridge(launch):
 
 
 def herd_towards(
-    node, robot: str, step: int, make_pose=None, target=(3.0, 1.0), namespace: str = ''
+    node,
+    robot: str,
+    step: int,
+    make_pose=None,
+    target=(3.0, 1.0),
+    namespace: str = '',
+    make_phase=None,
 ) -> None:
     """
     Stream what a herding robot gets.
 
-    Its pose (by default still at (1, 1)), a HERDING phase flag of ``step`` and that step's
-    waypoint, on the topics of ``namespace``.
+    Its pose (by default still at (1, 1)), a phase flag (by default HERDING of ``step``) and
+    that step's waypoint, on the topics of ``namespace``.
     """
     Streamer(
         node,
@@ -67,7 +73,7 @@ def herd_towards(
         Phase,
         f'{namespace}/herding/phase',
         10.0,
-        lambda: phase_msg(node, Phase.HERDING, step),
+        make_phase or (lambda: phase_msg(node, Phase.HERDING, step)),
         PLAN_QOS,
     )
     Streamer(
@@ -155,29 +161,12 @@ def test_drives_to_its_waypoint_in_the_body_frame_and_stops_on_bad_poses(ros, br
 def test_stale_plan_stops_the_robot(ros, bridge):
     node = ros.node('bridge_plan_test')
     state = {'phase': True}
-    Streamer(
+    herd_towards(
         node,
-        PoseStamped,
-        '/vicon/h0/h0',
-        100.0,
-        lambda: pose_msg(node, 1.0, 1.0, 0.0),
-        qos_profile_sensor_data,
-    )
-    Streamer(
-        node,
-        Phase,
-        '/herding/phase',
-        10.0,
-        lambda: phase_msg(node, Phase.HERDING, 3) if state['phase'] else None,
-        PLAN_QOS,
-    )
-    Streamer(
-        node,
-        TeamWaypoints,
-        '/herding/waypoints',
-        2.0,
-        lambda: waypoints_msg(node, 3, {'h0': (1.0, 2.0)}),
-        PLAN_QOS,
+        'h0',
+        3,
+        target=(1.0, 2.0),
+        make_phase=lambda: phase_msg(node, Phase.HERDING, 3) if state['phase'] else None,
     )
     cmds = ros.collect(node, TwistStamped, '/h0/cmd_vel')
     cmds.wait_for(lambda m: m.twist.linear.y > 0.1, timeout=30)
@@ -192,31 +181,8 @@ def test_stale_plan_stops_the_robot(ros, bridge):
 
 def test_a_herding_step_the_planner_fails_to_end_stops_after_its_duration(ros, bridge):
     node = ros.node('bridge_expiry_test')
-    Streamer(
-        node,
-        PoseStamped,
-        '/vicon/h0/h0',
-        100.0,
-        lambda: pose_msg(node, 1.0, 1.0, 0.0),
-        qos_profile_sensor_data,
-    )
     # Step 6, HERDING for 0.6 s, re-sent at 10 Hz by a planner that never moves on.
-    Streamer(
-        node,
-        Phase,
-        '/herding/phase',
-        10.0,
-        lambda: phase_msg(node, Phase.HERDING, 6, 0.6),
-        PLAN_QOS,
-    )
-    Streamer(
-        node,
-        TeamWaypoints,
-        '/herding/waypoints',
-        2.0,
-        lambda: waypoints_msg(node, 6, {'h0': (3.0, 1.0)}),
-        PLAN_QOS,
-    )
+    herd_towards(node, 'h0', 6, make_phase=lambda: phase_msg(node, Phase.HERDING, 6, 0.6))
     cmds = ros.collect(node, TwistStamped, '/h0/cmd_vel')
     leds = ros.collect(node, ColorRGBA, '/h0/led', PLAN_QOS)
     first = cmds.wait_for(lambda m: m.twist.linear.x > 0.1, timeout=30)
@@ -370,9 +336,7 @@ def test_a_bridge_in_a_namespace_works_on_that_namespace_s_topics_only(ros, laun
 def test_a_restarted_bridge_rejoins_by_itself(ros, launch):
     # The waypoints are sent once, before the restart: the new bridge gets them because
     # they are transient-local, and drives again without anyone re-sending anything.
-    argv = node_command(
-        'herding_bridge', 'mocap_bridge', remaps=['__node:=mocap_bridge_h0'], robot_names=['h0']
-    )
+    argv = bridge_command('h0')
     node = ros.node('bridge_restart_test')
     Streamer(
         node,
