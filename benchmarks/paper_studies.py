@@ -203,7 +203,7 @@ def missions(study: str, cells, seeds, output: pathlib.Path | None = None) -> li
 
 
 def unsafe_text(group: list[dict]) -> str:
-    counts = [r.get('unsafe_steps') for r in group]
+    counts = [r['unsafe_steps'] for r in group]
     return '-' if None in counts else str(sum(counts))
 
 
