@@ -7,8 +7,10 @@ Cage verification time per call: the compiled path beside gudhi's, in one run.
 
 For n herders and m sheep, configurations are noisy rings of herders around the sheep
 (most of them cages), as the planner meets them. Per cell: the median and 99th
-percentile of one public ``verify_cage`` call (result objects included; the compiled
-path), of ``verify_cage_reference`` (gudhi's alpha complex; the code before the
+percentile of one public ``verify_cage`` call (the compiled path; its report answers
+``all_caged`` and ``min_margin`` at once and builds the per-sheep records when first read),
+the median of the same call with every record read (``verify_cage(...).sheep``), of
+``verify_cage_reference`` (gudhi's alpha complex; the code before the
 compiled path), and of gudhi's own alpha complex with persistence for the same herders
 (``AlphaComplex(points).create_simplex_tree()`` then ``compute_persistence()``), and
 whether the two verifications agreed on every call. Times in microseconds.
@@ -53,6 +55,15 @@ def timed(function, configs) -> np.ndarray:
     return np.array(times) / 1e3
 
 
+def with_records(herders, sheep):
+    return verify_cage(herders, sheep).sheep
+
+
+# The issue's measurement of gudhi's path for 8 herders and 3 sheep, in microseconds: the
+# yardstick that scales this machine's figures to the speed the 5 us target was set at.
+ISSUE_REFERENCE_US = (80.0, 150.0)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
     parser.add_argument(
@@ -70,7 +81,8 @@ def main() -> int:
     rng = np.random.default_rng(args.seed)
     print(f'cage verification, {args.calls} calls per cell; microseconds per call')
     print(
-        f'{"n":>3} {"m":>3} | {"compiled med":>12} {"p99":>7} | {"gudhi path med":>14} '
+        f'{"n":>3} {"m":>3} | {"compiled med":>12} {"p99":>7} {"+records":>8} | '
+        f'{"gudhi path med":>14} '
         f'{"p99":>7} | {"gudhi alpha+pers med":>20} | {"ratio":>6} | {"caged":>5} | agree'
     )
     rows = []
@@ -78,6 +90,7 @@ def main() -> int:
         for m in range(args.sheep[0], args.sheep[1] + 1):
             configs = list(configurations(n, m, args.calls, rng))
             fast = timed(verify_cage, configs)
+            records = timed(with_records, configs)
             reference = timed(verify_cage_reference, configs)
             persistence = timed(gudhi_persistence, configs)
             agree = all(
@@ -92,10 +105,12 @@ def main() -> int:
                 np.median(reference),
                 np.percentile(reference, 99),
                 np.median(persistence),
+                np.median(records),
             )
             rows.append(row)
             print(
-                f'{n:>3} {m:>3} | {row[2]:12.1f} {row[3]:7.1f} | {row[4]:14.1f} {row[5]:7.1f} | '
+                f'{n:>3} {m:>3} | {row[2]:12.1f} {row[3]:7.1f} {row[7]:8.1f} | '
+                f'{row[4]:14.1f} {row[5]:7.1f} | '
                 f'{row[6]:20.1f} | {row[4] / row[2]:5.1f}x | {100 * caged:4.0f}% | '
                 f'{"yes" if agree else "NO"}',
                 flush=True,
@@ -107,6 +122,16 @@ def main() -> int:
         f"(target 5 us on the issue's machine); below gudhi's alpha complex + persistence in "
         f'{int(np.sum(table[:, 2] < table[:, 6]))} of {len(table)} cells'
     )
+    yardstick = table[(table[:, 0] == 8) & (table[:, 1] == 3)]
+    if len(yardstick):
+        slower = yardstick[0, 4] / np.array(ISSUE_REFERENCE_US)
+        print(
+            f"gudhi's path for 8 herders and 3 sheep: {yardstick[0, 4]:.0f} us here, "
+            f'{ISSUE_REFERENCE_US[0]:.0f}-{ISSUE_REFERENCE_US[1]:.0f} us in the issue: this run '
+            f"is {slower[1]:.1f}-{slower[0]:.1f}x slower; at the issue's speed the n <= 8, "
+            f'm <= 3 compiled medians would be at most {small[:, 2].max() / slower[0]:.1f}-'
+            f'{small[:, 2].max() / slower[1]:.1f} us'
+        )
     _plot(table, args.plot)
     print(f'plot: {args.plot}')
     return 0

@@ -1,9 +1,15 @@
 """Cage verification against an independent raster oracle, symmetries and hand-worked cases."""
 
 import math
+import pickle
 
 from herding_planner.caging.cage_comparison import differences
-from herding_planner.caging.cage_verification import is_caging, verify_cage, verify_cage_reference
+from herding_planner.caging.cage_verification import (
+    CageReport,
+    is_caging,
+    verify_cage,
+    verify_cage_reference,
+)
 from herding_planner.caging.potential import ExponentialPotential, InverseDistancePotential
 from hypothesis import event, given, HealthCheck, settings
 from hypothesis import strategies as st
@@ -258,6 +264,22 @@ def test_bad_arrays_raise_value_errors_naming_the_problem(herders, sheep, proble
 def test_no_sheep_is_not_a_caged_flock():
     report = verify_cage(regular_polygon(4), np.zeros((0, 2)))
     assert report.sheep == () and not report.all_caged
+
+
+@pytest.mark.parametrize('seed', range(20))
+def test_a_report_reads_the_same_before_and_after_its_records_are_built(seed):
+    # The compiled path answers all_caged and min_margin from the kernel's rows and builds
+    # the per-sheep records only when asked: both ways must say the same.
+    rng = np.random.default_rng(seed)
+    n, m = int(rng.integers(3, 9)), int(rng.integers(1, 4))
+    herders = regular_polygon(n, 2.0) + rng.normal(0.0, 0.3, (n, 2))
+    sheep = rng.normal(0.0, 0.8, (m, 2))
+    lazy = verify_cage(herders, sheep)
+    all_caged, min_margin = lazy.all_caged, lazy.min_margin
+    built = CageReport(lazy.sheep, lazy.p_max)
+    assert (all_caged, min_margin) == (built.all_caged, built.min_margin)
+    assert lazy == built == pickle.loads(pickle.dumps(lazy))
+    assert not differences(lazy, verify_cage_reference(herders, sheep))
 
 
 # --------------------------------------------------------------------------- potentials

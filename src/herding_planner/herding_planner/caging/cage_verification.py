@@ -73,21 +73,99 @@ class SheepCage(NamedTuple):
     weakest_segment: tuple[int, int] | None = None
 
 
-class CageReport(NamedTuple):
-    """Verification of a whole flock: the flock is caged only if every sheep is."""
+class CageReport:
+    """
+    Verification of a whole flock: the flock is caged only if every sheep is.
 
-    sheep: tuple[SheepCage, ...]
-    p_max: float  # the paper's P_max: max over sheep of p_d(d(y))
+    ``sheep`` holds one :class:`SheepCage` per sheep, in the order given; ``p_max`` is the
+    paper's P_max, the largest p_d(d(y)) over the sheep. From the compiled path the
+    records are built when first read: the planner's callers mostly ask only
+    ``all_caged`` and ``min_margin``, which come from the kernel's rows directly.
+    """
+
+    __slots__ = ('_sheep', '_p_max', '_rows', '_potential')
+    _sheep: tuple[SheepCage, ...] | None  # None until built from _rows
+    _p_max: float
+    _rows: np.ndarray
+    _potential: DistancePotential
+
+    def __init__(self, sheep: tuple[SheepCage, ...], p_max: float):
+        self._sheep = tuple(sheep)
+        self._p_max = float(p_max)
+        self._rows = _NO_ROWS
+        self._potential = DEFAULT_POTENTIAL
+
+    @classmethod
+    def _of_rows(cls, rows: np.ndarray, potential: DistancePotential) -> CageReport:
+        """Report on the compiled kernel's rows (see compiled_cage.verify_packed), lazily."""
+        report = cls.__new__(cls)
+        report._sheep = None
+        report._p_max = math.nan
+        report._rows = rows
+        report._potential = potential
+        return report
+
+    @property
+    def sheep(self) -> tuple[SheepCage, ...]:
+        sheep = self._sheep
+        if sheep is None:
+            sheep, self._p_max = _compiled_results(self._rows, self._potential)
+            self._sheep = sheep
+        return sheep
+
+    @property
+    def p_max(self) -> float:
+        """P_max: max over sheep of p_d(d(y)); nan without sheep."""
+        if self._sheep is None:
+            self.sheep  # noqa: B018 (builds the records and P_max)
+        return self._p_max
 
     @property
     def all_caged(self) -> bool:
-        return bool(self.sheep) and all(s.caged for s in self.sheep)
+        if self._sheep is None:
+            rows = self._rows.tolist()
+            return bool(rows) and all(row[kernel.CODE] == kernel.CAGED for row in rows)
+        return bool(self._sheep) and all(s.caged for s in self._sheep)
 
     @property
     def min_margin(self) -> float:
         """Smallest margin over all sheep [m]; -inf if any sheep has no chain at all."""
-        margins = [s.margin if s.chain else -math.inf for s in self.sheep]
+        if self._sheep is None:
+            margins = [
+                row[kernel.DISTANCE] - row[kernel.WIDTH] if row[kernel.CHAIN_LEN] else -math.inf
+                for row in self._rows.tolist()
+            ]
+        else:
+            margins = [s.margin if s.chain else -math.inf for s in self._sheep]
         return min(margins) if margins else math.nan
+
+    def with_sheep(self, sheep: tuple[SheepCage, ...]) -> CageReport:
+        """Return the same report with other per-sheep records (P_max kept)."""
+        return CageReport(sheep, self.p_max)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, CageReport):
+            return NotImplemented
+        return (
+            len(self.sheep) == len(other.sheep)
+            and all(map(_same_record, self.sheep, other.sheep))
+            and _same_value(self.p_max, other.p_max)
+        )
+
+    def __repr__(self) -> str:
+        return f'CageReport(sheep={self.sheep!r}, p_max={self.p_max!r})'
+
+    def __reduce__(self):
+        return CageReport, (self.sheep, self.p_max)
+
+
+def _same_value(a, b) -> bool:
+    # nan equals nan here: a sheep without a chain has nan widths in both reports.
+    return a == b or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)
+
+
+def _same_record(a: SheepCage, b: SheepCage) -> bool:
+    return all(map(_same_value, a, b))
 
 
 def verify_cage(
@@ -113,7 +191,7 @@ def verify_cage(
         except ZeroDivisionError:  # a degenerate case the kernel's checks missed: ask gudhi
             status = kernel.FAILED
         if status == kernel.CAGED:
-            return _compiled_report(rows.tolist(), potential)
+            return CageReport._of_rows(rows, potential)
     return verify_cage_reference(herders, sheep, potential)
 
 
@@ -165,6 +243,7 @@ def verify_cage_reference(
 
 
 _FLOAT = np.dtype(np.float64)
+_NO_ROWS = np.zeros((0, kernel.CHAIN))
 
 
 def _plain_points(values) -> bool:
@@ -186,10 +265,12 @@ _TEXTS = {
 }
 
 
-def _compiled_report(rows: list[list[float]], potential: DistancePotential) -> CageReport:
-    """Return the report from the kernel's rows (see compiled_cage.verify_packed)."""
+def _compiled_results(
+    rows: np.ndarray, potential: DistancePotential
+) -> tuple[tuple[SheepCage, ...], float]:
+    """Return the SheepCage records and P_max of the kernel's rows."""
     results = []
-    for row in rows:
+    for row in rows.tolist():
         code, d = int(row[kernel.CODE]), row[kernel.DISTANCE]
         length = int(row[kernel.CHAIN_LEN])
         if not length:
@@ -213,14 +294,22 @@ def _compiled_report(rows: list[list[float]], potential: DistancePotential) -> C
                 (int(row[kernel.WEAK_A]), int(row[kernel.WEAK_B])),
             )
         )
-    return _report(results, potential)
+    return _records(results, potential)
 
 
 def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
+    """Return the report of per-sheep result rows (see ``_records``)."""
+    return CageReport(*_records(results, potential))
+
+
+def _records(
+    results: list[tuple], potential: DistancePotential
+) -> tuple[tuple[SheepCage, ...], float]:
     """
     Build the SheepCage records with their potentials, evaluated in one vectorised call.
 
     ``results`` rows: (caged, chain, chain_width, distance, margin, reason, weakest_segment).
+    Return the records and P_max (nan without sheep).
     """
     m = len(results)
     distances = [r[3] for r in results] + [r[2] for r in results]
@@ -239,7 +328,7 @@ def _report(results: list[tuple], potential: DistancePotential) -> CageReport:
             for i, r in enumerate(results)
         ]
     )
-    return _new_tuple(CageReport, (sheep, max(values[:m]) if m else math.nan))
+    return sheep, (max(values[:m]) if m else math.nan)
 
 
 _new_tuple = tuple.__new__

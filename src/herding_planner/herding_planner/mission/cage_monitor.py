@@ -56,4 +56,4 @@ def reindexed(report: CageReport, herders: list[int]) -> CageReport:
             weakest_segment=None if segment is None else tuple(herders[i] for i in segment),
         )
 
-    return report._replace(sheep=tuple(full(c) for c in report.sheep))
+    return report.with_sheep(tuple(full(c) for c in report.sheep))
