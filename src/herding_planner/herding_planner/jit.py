@@ -35,6 +35,7 @@ KERNEL_MODULES = (
     'herding_planner.caging.compiled_delaunay',
     'herding_planner.caging.compiled_cage',
     'herding_planner.planning.compiled_motion',
+    'herding_planner.caging.compiled_arrivals',
     'herding_planner.planning.sheep_prediction',
     'herding_planner.planning.compiled_tree',
     'herding_planner.planning.compiled_extension',

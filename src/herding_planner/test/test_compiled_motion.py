@@ -57,6 +57,35 @@ def test_a_disc_may_touch_a_wall_but_not_cross_it():
     assert not clear((1.0, 1.0), (1.0, 5.0))  # through the wall and out
 
 
+@pytest.mark.parametrize('name', MAPS + ('lab_small',))
+def test_a_point_is_free_exactly_when_shapely_says_so(name):
+    workspace = shipped_map(name).workspace
+    rng = np.random.default_rng(5)
+    xmin, ymin, xmax, ymax = workspace.extent
+    points = rng.uniform([xmin - 0.5, ymin - 0.5], [xmax + 0.5, ymax + 0.5], (5000, 2))
+    r = workspace.robot_radius
+    compiled = np.array(
+        [
+            compiled_motion.point_free(x, y, workspace.walls, workspace.region_edges, r)
+            for x, y in points
+        ]
+    )
+    reference = workspace.points_free(points)
+    clearance = shapely.distance(workspace._wall_lines, shapely.points(points))
+    band = (clearance >= r) & (clearance < r * compiled_motion.SAFETY_FACTOR)
+    assert not (compiled & ~reference).any()
+    assert not (~compiled & reference & ~band).any()
+    assert compiled.sum() > 500 and (~compiled).sum() > 500
+
+
+def test_a_point_on_a_wall_is_free_only_for_a_point_herder():
+    workspace = shipped_map('lab_small').workspace  # bounds (0, 0)-(4, 3)
+    walls, region = workspace.walls, workspace.region_edges
+    assert compiled_motion.point_free(4.0, 1.0, walls, region, 0.0)
+    assert not compiled_motion.point_free(4.0 + 1e-9, 1.0, walls, region, 0.0)
+    assert not compiled_motion.point_free(4.0, 1.0, walls, region, 0.12)
+
+
 @pytest.mark.parametrize('name', MAPS)
 def test_team_motions_admitted_by_the_kernels_pass_the_judge(name):
     herding_map = shipped_map(name)

@@ -33,7 +33,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import math
 
-from herding_planner.caging.assignment import bottleneck_assignment, has_assignment_within
+from herding_planner.caging import compiled_arrivals
+from herding_planner.caging.assignment import bottleneck_assignment
 from herding_planner.caging.cage_verification import CageReport, verify_cage
 from herding_planner.caging.enclosing_circle import smallest_enclosing_circle
 from herding_planner.caging.points import as_points, non_negative, positive
@@ -43,6 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 _SCAN_STEPS = 64
+_NO_EDGES = np.zeros((0, 4))
 
 
 @dataclass(frozen=True)
@@ -121,12 +123,13 @@ def polygon_vertices(
     centre: ArrayLike, radius: float, team_size: int, orientations: np.ndarray
 ) -> np.ndarray:
     """Vertices (K, k, 2) of the regular k-gons of the given orientations [rad]."""
-    angles = (
-        np.asarray(orientations, dtype=float)[:, None]
-        + 2.0 * np.pi * np.arange(team_size) / team_size
-    )
-    return np.asarray(centre)[None, None, :] + radius * np.stack(
-        [np.cos(angles), np.sin(angles)], axis=-1
+    x, y = np.asarray(centre, dtype=float)
+    return compiled_arrivals.polygon_vertices(
+        float(x),
+        float(y),
+        float(radius),
+        np.ascontiguousarray(orientations, dtype=float).reshape(-1),
+        int(team_size),
     )
 
 
@@ -142,6 +145,7 @@ class _Sizer:
         self.orientations = (
             np.arange(int(problem.orientations)) * period / int(problem.orientations)
         )
+        self.herders = np.ascontiguousarray(problem.herders, dtype=float)
 
     def times(self, r_sheep: float) -> tuple[np.ndarray, np.ndarray, float]:
         """Return vertices (K,k,2), arrivals (K,n,k; inf where forbidden) and t_sheep."""
@@ -149,32 +153,24 @@ class _Sizer:
         r_rob = caging_circle_radius(r_sheep, p.safety_margin, self.k)
         vertices = polygon_vertices(self.centre, r_rob, self.k, self.orientations)
         t_sheep = (r_sheep - self.r0) / p.sheep_speed if p.sheep_speed > 0 else math.inf
-        diff = vertices[:, None, :, :] - p.herders[None, :, None, :]  # (K, n, k, 2)
-        times = np.linalg.norm(diff, axis=-1) / p.herder_speed
         # With sheep that never move any arrival time will do, but a forbidden pair (inf) not.
         t_sheep = min(t_sheep, np.finfo(float).max)
-        if p.workspace is not None:
-            # K orientations of k vertices, as in the paper.
-            K, k = vertices.shape[:2]  # noqa: N806
-            free_vertex = p.workspace.points_free(vertices.reshape(-1, 2)).reshape(K, k)
-            times[~np.broadcast_to(free_vertex[:, None, :], times.shape)] = np.inf
-            if p.workspace.obstacles:
-                # Only the pairs that could matter: in time, to a free vertex.
-                candidates = np.argwhere(times <= t_sheep)
-                if len(candidates):
-                    starts = p.herders[candidates[:, 1]]
-                    ends = vertices[candidates[:, 0], candidates[:, 2]]
-                    blocked = ~p.workspace.segments_free(starts, ends)
-                    c = candidates[blocked]
-                    times[c[:, 0], c[:, 1], c[:, 2]] = np.inf
+        ws = p.workspace
+        times = compiled_arrivals.arrival_times(
+            self.herders,
+            vertices,
+            float(p.herder_speed),
+            float(t_sheep),
+            _NO_EDGES if ws is None else ws.walls,
+            _NO_EDGES if ws is None else ws.region_edges,
+            0.0 if ws is None else float(ws.robot_radius),
+            ws is not None and not ws.convex,
+        )
         return vertices, times, t_sheep
 
     def works(self, r_sheep: float) -> bool:
         _, times, t_sheep = self.times(r_sheep)
-        quick = np.all(
-            np.any(times <= t_sheep, axis=1), axis=1
-        )  # every vertex has a herder in time
-        return any(has_assignment_within(times[o], t_sheep) for o in np.flatnonzero(quick))
+        return compiled_arrivals.some_orientation_within(times, t_sheep)
 
     def smallest_working_radius(self, r_max: float) -> float | None:
         # Geometric steps: fine just above r0, where a narrow window of sizes can lie

@@ -7,8 +7,9 @@ edges of the obstacles' union and of the bounds, ``Workspace.walls``) and the st
 free: a segment that never comes within r > 0 of a wall cannot cross one. This is the
 exact test (touching counts as free), in floating point with a margin of
 ``SAFETY_FACTOR - 1`` relative, so that every motion admitted here also passes the
-shapely test of ``Workspace`` (the independent judge). Two herders collide when their
-centres come closer than 2 r at any common instant of the motion. Metres throughout.
+shapely test of ``Workspace`` (the independent judge); the same holds for a herder standing
+still (``point_free``). Two herders collide when their centres come closer than 2 r at any
+common instant of the motion. Metres throughout.
 """
 
 from __future__ import annotations
@@ -70,6 +71,32 @@ def segment_clear(ax, ay, bx, by, walls, radius):
         if segments_distance2(ax, ay, bx, by, cx, cy, dx, dy) < reach2:
             return False
     return True
+
+
+@njit
+def point_free(x, y, walls, region_edges, radius):
+    """
+    Return whether a herder (disc of ``radius``) may stand at (x, y).
+
+    The centre must lie in the region (bounds minus obstacles; ``region_edges`` (E, 4): the edges
+    of its boundary rings, for a crossing-number test) and keep ``radius`` from every wall.
+    Touching counts as free: with radius 0 a centre on the region's boundary is free.
+    """
+    reach = radius * SAFETY_FACTOR
+    reach2 = reach * reach
+    for e in range(walls.shape[0]):
+        w = walls[e]
+        if _point_segment_distance2(x, y, w[0], w[1], w[2], w[3]) < reach2:
+            return False
+    inside = False
+    for e in range(region_edges.shape[0]):
+        edge = region_edges[e]
+        ax, ay, bx, by = edge[0], edge[1], edge[2], edge[3]
+        if reach == 0.0 and _point_segment_distance2(x, y, ax, ay, bx, by) == 0.0:
+            return True
+        if (ay > y) != (by > y) and x < ax + (y - ay) * (bx - ax) / (by - ay):
+            inside = not inside
+    return inside
 
 
 @njit
@@ -144,7 +171,7 @@ def last_free(c0, c1, walls, radius, grid, origin_x, origin_y, resolution, itera
     return c0 + lo * (c1 - c0), lo
 
 
-KERNELS = (segment_clear, closest_approach, motion_free, last_free)
+KERNELS = (segment_clear, point_free, closest_approach, motion_free, last_free)
 
 
 def warm_up() -> None:
@@ -156,3 +183,4 @@ def warm_up() -> None:
     last_free(c0, c0 + 0.5, walls, 0.1, np.ones((4, 4)), 0.0, 0.0, 0.1, 8)
     motion_free(c0, c0 + 0.5, walls, 0.1, empty, 0.0, 0.0, 0.1)
     motion_free(c0, c0 + 0.5, walls, 0.1, np.ones((4, 4)), 0.0, 0.0, 0.1)
+    point_free(0.5, 0.5, walls, walls, 0.1)

@@ -43,6 +43,10 @@ class Workspace:
     robot_radius: float = 0.12
     free: BaseGeometry = field(init=False, repr=False, compare=False)
     walls: np.ndarray = field(init=False, repr=False, compare=False)  # (E, 4): x0, y0, x1, y1
+    # The boundary rings of bounds minus obstacles, as edges (E, 4), for compiled point tests.
+    region_edges: np.ndarray = field(init=False, repr=False, compare=False)
+    # Bounds minus obstacles is convex: a straight path between free points is free.
+    convex: bool = field(init=False, repr=False, compare=False)
     _region: BaseGeometry = field(init=False, repr=False, compare=False)  # bounds minus obstacles
     _wall_lines: BaseGeometry = field(init=False, repr=False, compare=False)
 
@@ -77,6 +81,8 @@ class Workspace:
         object.__setattr__(self, '_region', region)
         object.__setattr__(self, '_wall_lines', wall_lines)
         object.__setattr__(self, 'walls', line_edges(wall_lines))
+        object.__setattr__(self, 'region_edges', line_edges(region.boundary))
+        object.__setattr__(self, 'convex', bool(shapely.equals(region, region.convex_hull)))
 
     @classmethod
     def rectangle(
