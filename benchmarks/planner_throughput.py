@@ -8,6 +8,11 @@ one before the compiled planning core), in one run.
     scripts/run_benchmark.sh planner_throughput [--max-nodes 20000] [--seeds 0 1 2]
         [--reference 2654d24] [--cells table2 lab]
 
+With the optional ``ompl`` package (``.venv/bin/pip install ompl==2.0.1``) each cell also has
+two rows of OMPL's RRT (C++) calling our checks, on the same starts and node budget, within
+``--ompl-seconds``: with the state check only, and with our planner's edge rule (Proposition 2,
+free team motion); see ompl_reference.py.
+
 Cells: Table 2's narrow passages (gap/d 1.0 and 0.6, 4 and 7 herders, one sheep, the
 statistics mode's random starts, v_s = v_r) and the lab maps from the campaign's start
 (6 herders, 2 sheep, the planner node's settings). Each run plans with a node budget
@@ -63,39 +68,45 @@ def cells(which: list[str], envs: pathlib.Path) -> list[dict]:
     return out
 
 
-def measure(cell: dict, seeds: list[int], max_nodes: int) -> dict:
-    """Plan each seed from the cell's start with a node budget; the figures of the runs."""
-    from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
-
+def problems(cell: dict, seeds: list[int]):
+    """Yield (seed, map, planner settings, herders, sheep) of each run of the cell."""
     if cell['kind'] == 'table2':
         from herding_planner.planning.maps import load_benchmark_environment
         from herding_planner.planning.statistics_mode import random_start
 
         herding_map = load_benchmark_environment(cell['env'], goal=(-50.0, -20.0, -30.0, 0.0))
         config = {'herder_speed': 1.0, 'sheep_speed': 1.0, 'goal_test': 'sheep_and_herders'}
-    else:
-        from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
-        from herding_planner.planning.maps import map_from_spec
-        from herding_sheep_sim.scenario import default_start
-
-        base = map_from_spec(cell['map'])
-        mission = MissionConfig()
-        scheduler = MissionScheduler(base, cell['herders'], mission)
-        herding_map = scheduler.planning_map
-        herders, sheep = default_start(base, cell['herders'], cell['sheep'])
-        config = {
-            'herder_speed': mission.herder_speed,
-            'sheep_speed': mission.sheep_speed,
-            'sheep_spacing': 0.3,
-            'min_margin': 0.12,
-            'step_slack': scheduler.plan_slack,
-        }
-    runs = []
-    for seed in seeds:
-        if cell['kind'] == 'table2':
+        for seed in seeds:
             herders, sheep = random_start(
                 herding_map, cell['herders'], cell['sheep'], np.random.default_rng(seed)
             )
+            yield seed, herding_map, config, herders, sheep
+        return
+    from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
+    from herding_planner.planning.maps import map_from_spec
+    from herding_sheep_sim.scenario import default_start
+
+    base = map_from_spec(cell['map'])
+    mission = MissionConfig()
+    scheduler = MissionScheduler(base, cell['herders'], mission)
+    herders, sheep = default_start(base, cell['herders'], cell['sheep'])
+    config = {
+        'herder_speed': mission.herder_speed,
+        'sheep_speed': mission.sheep_speed,
+        'sheep_spacing': 0.3,
+        'min_margin': 0.12,
+        'step_slack': scheduler.plan_slack,
+    }
+    for seed in seeds:
+        yield seed, scheduler.planning_map, config, herders, sheep
+
+
+def measure(cell: dict, seeds: list[int], max_nodes: int) -> dict:
+    """Plan each seed from the cell's start with a node budget; the figures of the runs."""
+    from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
+
+    runs = []
+    for seed, herding_map, config, herders, sheep in problems(cell, seeds):
         planner = CagingPlanner(
             herding_map, PlannerConfig(**config, time_limit=1e9, max_nodes=max_nodes, seed=seed)
         )
@@ -109,6 +120,22 @@ def measure(cell: dict, seeds: list[int], max_nodes: int) -> dict:
                 'success': bool(result.success),
             }
         )
+    return {'label': cell['label'], 'runs': runs}
+
+
+def measure_ompl(
+    cell: dict, seeds: list[int], max_nodes: int, seconds: float, edges: str
+) -> dict:
+    """Make the same runs with OMPL's RRT and our checks (ompl_reference.py)."""
+    from herding_planner.planning.rrt_caging_planner import PlannerConfig
+    import ompl_reference
+
+    runs = [
+        ompl_reference.plan(
+            herding_map, PlannerConfig(**config), herders, sheep, max_nodes, seconds, edges
+        )
+        for _, herding_map, config, herders, sheep in problems(cell, seeds)
+    ]
     return {'label': cell['label'], 'runs': runs}
 
 
@@ -176,6 +203,13 @@ def main() -> int:
         default='2654d24',
         help="commit to compare with ('' for none; default: before the compiled core)",
     )
+    parser.add_argument(
+        '--ompl-seconds',
+        type=float,
+        default=5.0,
+        help='time cap of an OMPL reference run (0: no OMPL rows; they need the optional ompl '
+        'package)',
+    )
     parser.add_argument('--child', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args()
     chosen = cells(args.cells, args.envs)
@@ -183,6 +217,11 @@ def main() -> int:
         print(json.dumps([measure(cell, args.seeds, args.max_nodes) for cell in chosen]))
         return 0
     print(f'planner throughput: node budget {args.max_nodes} per run, seeds {args.seeds}')
+    import ompl_reference
+
+    ompl_rows = args.ompl_seconds > 0 and ompl_reference.available()
+    if args.ompl_seconds > 0 and not ompl_rows:
+        print("OMPL rows left out: the optional 'ompl' package is not installed")
     if args.reference:
         print(f'reference: commit {args.reference} (running first, in a worktree) ...', flush=True)
         reference = reference_results(args.reference, args)
@@ -199,6 +238,15 @@ def main() -> int:
                 f'{"":<34} {"ratio":>9}: {rate(ours) / rate(reference[k]):.1f}x nodes per second',
                 flush=True,
             )
+        if ompl_rows:
+            for edges, label in (('states', 'OMPL, states'), ('proposition2', 'OMPL, +Prop. 2')):
+                ompl = measure_ompl(cell, args.seeds, args.max_nodes, args.ompl_seconds, edges)
+                checks = sum(r['checks'] for r in ompl['runs'])
+                seconds = sum(r['seconds'] for r in ompl['runs'])
+                print(
+                    f'{"":<20} {label:>23}: {summary(ompl)}; {checks / seconds:.0f} checks/s',
+                    flush=True,
+                )
     return 0
 
 
