@@ -39,6 +39,7 @@ KERNEL_MODULES = (
     'herding_planner.planning.sheep_prediction',
     'herding_planner.planning.compiled_tree',
     'herding_planner.planning.compiled_extension',
+    'herding_planner.planning.compiled_shortcut',
     'herding_planner.planning.rrt_samplers',
     'herding_planner.planning.compiled_search',
 )

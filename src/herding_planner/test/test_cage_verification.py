@@ -3,6 +3,7 @@
 import math
 import pickle
 
+from herding_planner.caging import compiled_cage
 from herding_planner.caging.cage_comparison import differences
 from herding_planner.caging.cage_verification import (
     CageReport,
@@ -280,6 +281,20 @@ def test_a_report_reads_the_same_before_and_after_its_records_are_built(seed):
     assert (all_caged, min_margin) == (built.all_caged, built.min_margin)
     assert lazy == built == pickle.loads(pickle.dumps(lazy))
     assert not differences(lazy, verify_cage_reference(herders, sheep))
+
+
+def test_read_only_or_strided_points_use_the_kernel_already_compiled():
+    # Any other array type than a writeable float (k, 2) array in C order would make numba
+    # compile the kernel anew, for seconds, inside the caller's planning time.
+    herders, sheep = regular_polygon(6, 2.0), np.array([[0.1, 0.2]])
+    expected = verify_cage(herders, sheep)
+    compiled = len(compiled_cage.verify_packed.signatures)
+    read_only = herders.copy()
+    read_only.flags.writeable = False
+    strided = np.asfortranarray(herders)
+    for points in (read_only, strided, herders.tolist()):
+        assert verify_cage(points, sheep) == expected
+    assert len(compiled_cage.verify_packed.signatures) == compiled
 
 
 # --------------------------------------------------------------------------- potentials

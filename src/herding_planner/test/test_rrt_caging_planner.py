@@ -40,6 +40,22 @@ def test_guided_plans_on_the_lab_maps_are_valid_step_by_step(name):
     assert np.all(result.margins > 0)
 
 
+@pytest.mark.parametrize('name', ['lab_narrow_passage', 'lab_clutter'])
+def test_the_shortcut_path_keeps_every_check_and_the_goal(name):
+    herding_map, full = plan_on(name, shortcut=False)
+    _, short = plan_on(name, shortcut=True)
+    assert full.success and short.success, (full.reason, short.reason)
+    # One seed grows one tree: the shortcut path keeps nodes of the same branch, fewer of them.
+    assert 1 < short.steps < full.steps
+    assert np.array_equal(short.configurations[[0, -1]], full.configurations[[0, -1]])
+    kept = {tuple(c.ravel()) for c in full.configurations}
+    assert all(tuple(c.ravel()) in kept for c in short.configurations)
+    assert path_problems(herding_map, short.configurations, short.sheep, 0.2, 0.08) == []
+    assert herding_map.contains_goal(short.sheep[-1]).all()
+    # Each step beats Proposition 2 for the sheep predicted along the new path.
+    assert np.all(short.margins[:-1] > 2.4 * short.step_displacement)
+
+
 def test_the_team_deforms_to_pass_the_narrow_passage():
     herding_map, result = plan_on('lab_narrow_passage')
     assert result.success, result.reason

@@ -145,7 +145,8 @@ class _Sizer:
         self.orientations = (
             np.arange(int(problem.orientations)) * period / int(problem.orientations)
         )
-        self.herders = np.ascontiguousarray(problem.herders, dtype=float)
+        # A writeable copy in C order: another array type would compile the kernels anew.
+        self.herders = np.array(problem.herders, dtype=float, order='C')
 
     def times(self, r_sheep: float) -> tuple[np.ndarray, np.ndarray, float]:
         """Return vertices (K,k,2), arrivals (K,n,k; inf where forbidden) and t_sheep."""

@@ -180,10 +180,8 @@ def verify_cage(
     up to 16 herders and 10 sheep, through gudhi above or where the kernel defers.
     """
     # The planner's arrays skip as_points (the kernel checks finiteness itself).
-    herders = (
-        herders if _plain_points(herders) else np.ascontiguousarray(as_points(herders, 'herders'))
-    )
-    sheep = sheep if _plain_points(sheep) else np.ascontiguousarray(as_points(sheep, 'sheep'))
+    herders = herders if _plain_points(herders) else _kernel_points(herders, 'herders')
+    sheep = sheep if _plain_points(sheep) else _kernel_points(sheep, 'sheep')
     assert isinstance(herders, np.ndarray) and isinstance(sheep, np.ndarray)
     if 3 <= herders.shape[0] <= kernel.MAX_HERDERS and sheep.shape[0] <= kernel.MAX_SHEEP:
         try:
@@ -247,14 +245,21 @@ _NO_ROWS = np.zeros((0, kernel.CHAIN))
 
 
 def _plain_points(values) -> bool:
-    # C order too: another layout would make numba compile the kernel anew, for seconds.
+    # C order and writeable too: another array type would make numba compile the kernel
+    # anew, for seconds.
     return (
         type(values) is np.ndarray
         and values.dtype == _FLOAT
         and values.ndim == 2
         and values.shape[1] == 2
         and values.flags.c_contiguous
+        and values.flags.writeable
     )
+
+
+def _kernel_points(values, name: str) -> np.ndarray:
+    """Return a checked (k, 2) float array in C order that the kernels can write."""
+    return np.array(as_points(values, name), dtype=float, order='C')
 
 
 _TEXTS = {

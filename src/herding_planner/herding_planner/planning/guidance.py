@@ -13,6 +13,7 @@ still passes the caging and safety checks. Lengths in metres.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+import weakref
 
 from herding_planner.planning.workspace import Workspace
 import numpy as np
@@ -117,6 +118,22 @@ class GuidancePath:
             direction / norm if norm > 0 else np.array([1.0, 0.0]),
             float(min(self.clearance[k - 1], self.clearance[k])),
         )
+
+
+_GRIDS: weakref.WeakKeyDictionary[Workspace, ClearanceGrid] = weakref.WeakKeyDictionary()
+
+
+def clearance_grid(workspace: Workspace) -> ClearanceGrid:
+    """
+    Return the workspace's ClearanceGrid at the default resolution, made once per workspace.
+
+    A grid is read-only once made, and the same for equal workspaces: every planner of a map
+    (a campaign's runs, the planner node's attempts) shares one while the workspace lives.
+    """
+    grid = _GRIDS.get(workspace)
+    if grid is None:
+        grid = _GRIDS[workspace] = ClearanceGrid(workspace)
+    return grid
 
 
 def guidance_path(

@@ -58,10 +58,10 @@ from herding_planner.caging.points import as_points
 from herding_planner.caging.potential import DEFAULT_POTENTIAL, DistancePotential
 from herding_planner.caging.safe_moves import is_safe_step
 from herding_planner.caging.widening import widening_move
-from herding_planner.planning import compiled_extension
+from herding_planner.planning import compiled_extension, compiled_shortcut
 from herding_planner.planning import rrt_samplers as samplers
 from herding_planner.planning.compiled_search import grow, ITERATIONS
-from herding_planner.planning.guidance import ClearanceGrid, guidance_path
+from herding_planner.planning.guidance import clearance_grid, ClearanceGrid, guidance_path
 from herding_planner.planning.maps import HerdingMap
 from herding_planner.planning.planner_config import (
     GOAL_TESTS,
@@ -109,7 +109,7 @@ class CagingPlanner:
     @property
     def grid(self) -> ClearanceGrid:
         if self._grid is None:
-            self._grid = ClearanceGrid(self.workspace)
+            self._grid = clearance_grid(self.workspace)
         return self._grid
 
     # ------------------------------------------------------------------ the shared checks
@@ -214,9 +214,10 @@ class CagingPlanner:
         started = time.perf_counter()
         limit = cfg.time_limit if time_limit is None else time_limit
         out_of_time = Deadline(limit, cfg.time_clock, cfg.wall_time_cap)
-        # C order, as the compiled kernels were compiled for (another layout compiles anew).
-        herders = np.ascontiguousarray(as_points(herders, 'herders'))
-        sheep = np.ascontiguousarray(as_points(sheep, 'sheep'))
+        # Writeable copies in C order, as the compiled kernels were compiled for (another
+        # array type, a read-only one too, would compile them anew, for seconds).
+        herders = np.array(as_points(herders, 'herders'), dtype=float, order='C')
+        sheep = np.array(as_points(sheep, 'sheep'), dtype=float, order='C')
         self.fixed_herders = (
             np.zeros(len(herders), dtype=bool)
             if fixed is None
@@ -490,33 +491,23 @@ class CagingPlanner:
         Greedy shortcuts, every edge of the result re-checked like a tree edge.
 
         From each kept node, jump to the farthest of a few later nodes whose direct
-        edge passes the checks, with the sheep predicted along the new path. If even
-        the next node fails under the new predictions, or they leave the flock where
-        ``accept(configuration, sheep)`` fails at the end, the original path is kept.
+        edge passes the checks, with the sheep predicted along the new path
+        (compiled_shortcut.py). If even the next node fails under the new predictions, or
+        they leave the flock where ``accept(configuration, sheep)`` fails at the end, the
+        original path is kept.
         """
-        keep = [(configs[0], sheep[0], margins[0])]
-        i, last = 0, len(configs) - 1
-        while i < last:
-            c0, f0, m0 = keep[-1]
-            for jump in (32, 16, 8, 4, 2, 1):
-                j = i + jump
-                if j > last:
-                    continue
-                edge = self._edge(c0, f0, m0, configs[j])
-                if edge is not None:
-                    keep.append((configs[j], *edge))
-                    i = j
-                    break
-            else:
-                return configs, sheep, margins
-        if not accept(keep[-1][0], keep[-1][1]):
+        count, kept_configs, kept_sheep, kept_margins = compiled_shortcut.shortcut(
+            np.ascontiguousarray(configs),
+            np.ascontiguousarray(sheep),
+            np.ascontiguousarray(margins, dtype=float),
+            self.workspace.walls,
+            self.grid.safe_clearance,
+            self._kernel_params(),
+        )
+        if count == 0 or not accept(kept_configs[-1], kept_sheep[-1]):
             # The new predictions leave the flock short of the goal: keep the found path.
             return configs, sheep, margins
-        return (
-            np.array([k[0] for k in keep]),
-            np.array([k[1] for k in keep]),
-            np.array([k[2] for k in keep]),
-        )
+        return kept_configs, kept_sheep, kept_margins
 
     def _edge(self, c0, f0, margin0, c1, settle: bool = True):
         """(sheep, margin) at c1 if the edge c0 -> c1 passes AddVertex's checks, else None."""
