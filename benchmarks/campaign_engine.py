@@ -81,6 +81,22 @@ def _client(args):
     return Client(cluster), cluster
 
 
+def _load_kernels_in_workers(client) -> None:
+    """Load the planner's compiled kernels in every worker, joining now or later, up front."""
+    from distributed.diagnostics.plugin import WorkerPlugin
+
+    class PlannerKernels(WorkerPlugin):
+        # So that no mission's planning time holds the second or so of loading them.
+        name = 'herding-planner-kernels'
+
+        def setup(self, worker):
+            from herding_planner.jit import warm_up_kernels
+
+            warm_up_kernels()
+
+    client.register_plugin(PlannerKernels())
+
+
 def run_campaign(
     missions: list[tuple[Hashable, Callable, tuple]],
     results: pathlib.Path,
@@ -109,6 +125,7 @@ def run_campaign(
     from dask.distributed import as_completed
 
     client, cluster = _client(args)
+    _load_kernels_in_workers(client)
     started = time.monotonic()
     futures = [
         client.submit(function, *arguments, key=f'mission-{k}', pure=False)

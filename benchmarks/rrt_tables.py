@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 from collections import defaultdict
+import functools
 import json
 import pathlib
 import sys
@@ -99,6 +100,13 @@ def _map(env_file: str, goal: tuple):
     return _maps[env_file, goal]
 
 
+@functools.lru_cache(maxsize=64)
+def _start(env_file: str, goal: tuple, n: int, sheep_count: int, start_seed: int):
+    # A start is drawn anew from its seed for each of its runs; drawing one costs more than
+    # planning from it (the statistics mode tries many sheep spots), so a worker keeps them.
+    return random_start(_map(env_file, goal), n, sheep_count, np.random.default_rng(start_seed))
+
+
 def plan_run(
     cell: int,
     env_file: str,
@@ -114,7 +122,7 @@ def plan_run(
     """One planner run from one start (in a Dask worker) as a row."""
     table, label, _, goal, _ = CELLS[cell]
     herding_map = _map(env_file, goal)
-    herders, sheep = random_start(herding_map, n, sheep_count, np.random.default_rng(start_seed))
+    herders, sheep = (a.copy() for a in _start(env_file, goal, n, sheep_count, start_seed))
     nodes = max_nodes or UNBOUNDED_NODES
     row = {
         'table': table,
