@@ -37,6 +37,7 @@ KERNEL_MODULES = (
     'herding_planner.planning.compiled_motion',
     'herding_planner.caging.compiled_arrivals',
     'herding_planner.planning.sheep_prediction',
+    'herding_planner.planning.compiled_guidance',
     'herding_planner.planning.compiled_tree',
     'herding_planner.planning.compiled_extension',
     'herding_planner.planning.compiled_shortcut',

@@ -5,9 +5,13 @@ No free position is closer than the robot radius to an obstacle or to the bounds
 corners, where grown polygons round off.
 """
 
+from herding_planner.planning.compiled_guidance import grid_dijkstra
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.workspace import Workspace
 import numpy as np
+import pytest
+from scipy import sparse
+from scipy.sparse.csgraph import dijkstra
 import shapely
 from shapely.geometry import box, Polygon
 
@@ -107,3 +111,44 @@ def test_the_quick_accept_holds_on_a_benchmark_environment_with_coarse_cells():
     envs = pathlib.Path(__file__).resolve().parents[4] / 'shared' / 'envs'
     workspace = load_benchmark_environment(envs / 'random_polygons_really_planar.json').workspace
     assert _assert_quick_accept_is_free(workspace, 3000, seed=3) > 1000
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_the_compiled_grid_dijkstra_finds_scipys_shortest_costs(seed):
+    # The guidance path's search (compiled_guidance.grid_dijkstra) against scipy's Dijkstra
+    # on the same 8-connected graph of random usable cells and penalties.
+    rng = np.random.default_rng(seed)
+    nx, ny = 30, 23
+    usable = rng.random((nx, ny)) > 0.25
+    usable[0, 0] = True
+    penalty = rng.uniform(1.0, 5.0, (nx, ny))
+    index = -np.ones((nx, ny), dtype=np.int64)
+    index[usable] = np.arange(usable.sum())
+    rows, cols, weights = [], [], []
+    for i, j in np.argwhere(usable):
+        for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
+            a, b = i + di, j + dj
+            if 0 <= a < nx and 0 <= b < ny and usable[a, b]:
+                w = 0.1 * np.hypot(di, dj) * 0.5 * (penalty[i, j] + penalty[a, b])
+                rows += [index[i, j], index[a, b]]
+                cols += [index[a, b], index[i, j]]
+                weights += [w, w]
+    graph = sparse.csr_matrix((weights, (rows, cols)), shape=(usable.sum(),) * 2)
+    expected = dijkstra(graph, indices=0)
+    everywhere = np.zeros((nx, ny), dtype=bool)  # no early stop: every cell settles
+    cost, predecessor = grid_dijkstra(usable, penalty, 0.1, 0, 0, everywhere)
+    assert np.allclose(cost[usable], expected, rtol=1e-12, atol=0.0, equal_nan=False)
+    assert np.all(np.isinf(cost[~usable]))
+    # Every predecessor is a neighbour on a shortest path to the cell.
+    for cell in np.flatnonzero(np.isfinite(cost) & (predecessor >= 0)):
+        p = predecessor.flat[cell]
+        (i, j), (a, b) = divmod(cell, ny), divmod(p, ny)
+        assert max(abs(i - a), abs(j - b)) == 1
+        step = 0.1 * np.hypot(i - a, j - b) * 0.5 * (penalty[i, j] + penalty[a, b])
+        assert cost.flat[cell] == pytest.approx(cost.flat[p] + step, rel=1e-12)
+    # With goal cells the search may stop early, but their costs are final.
+    goal = np.zeros((nx, ny), dtype=bool)
+    goal[nx // 2:, ny // 2:] = True
+    early, _ = grid_dijkstra(usable, penalty, 0.1, 0, 0, goal)
+    reached = goal & usable & np.isfinite(cost)
+    assert np.allclose(early[reached], cost[reached], rtol=1e-12, atol=0.0)

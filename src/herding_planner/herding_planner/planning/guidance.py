@@ -15,11 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import weakref
 
+from herding_planner.planning.compiled_guidance import grid_dijkstra
 from herding_planner.planning.workspace import Workspace
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy import ndimage, sparse
-from scipy.sparse.csgraph import dijkstra
+from scipy import ndimage
 from scipy.spatial import cKDTree
 import shapely
 from shapely.geometry import Polygon
@@ -145,28 +145,11 @@ def guidance_path(
 ) -> GuidancePath | None:
     """Clearance-weighted shortest path from ``start`` to the goal, or None if there is none."""
     ok = grid.free & (grid.clearance >= min_clearance)
-    nx, ny = grid.shape
-    index = -np.ones(grid.shape, dtype=np.int64)
-    index[ok] = np.arange(int(ok.sum()))
-    if index.max() < 0:
+    if not ok.any():
         return None
     # Moving into a cell costs its distance times a penalty where it is narrow.
     penalty = preferred_clearance / np.clip(
         grid.clearance, max(min_clearance, 1e-3 * preferred_clearance), preferred_clearance
-    )
-    rows, cols, weights = [], [], []
-    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
-        ok_a, ok_b = _pair_views(ok, di, dj)
-        both = ok_a & ok_b
-        idx_a, idx_b = (v[both] for v in _pair_views(index, di, dj))
-        pen_a, pen_b = (v[both] for v in _pair_views(penalty, di, dj))
-        w = grid.resolution * np.hypot(di, dj) * 0.5 * (pen_a + pen_b)
-        rows += [idx_a, idx_b]
-        cols += [idx_b, idx_a]
-        weights += [w, w]
-    graph = sparse.csr_matrix(
-        (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
-        shape=(int(ok.sum()),) * 2,
     )
     si, sj = grid.cell(start)
     if not ok[si[0], sj[0]]:
@@ -174,32 +157,29 @@ def guidance_path(
         cand = np.argwhere(ok)
         nearest = cand[np.argmin(np.hypot(cand[:, 0] - si[0], cand[:, 1] - sj[0]))]
         si, sj = nearest[:1], nearest[1:]
-    source = int(index[si[0], sj[0]])
-    dist, pred = dijkstra(graph, indices=source, return_predecessors=True)
-    centres = grid.centre_of(*np.nonzero(ok))
-    in_goal = shapely.intersects_xy(goal, centres[:, 0], centres[:, 1])
-    reachable = in_goal & np.isfinite(dist)
+    in_goal = np.zeros(grid.shape, dtype=bool)
+    cells = np.argwhere(ok)
+    centres = grid.centre_of(cells[:, 0], cells[:, 1])
+    in_goal[ok] = shapely.intersects_xy(goal, centres[:, 0], centres[:, 1])
+    cost, predecessor = grid_dijkstra(
+        ok, penalty, float(grid.resolution), int(si[0]), int(sj[0]), in_goal
+    )
+    reachable = in_goal & np.isfinite(cost)
     if not reachable.any():
         return None
     # Aim deep into the goal: the reachable goal cell farthest from obstacles and from
     # the goal's own edge (capped at the preferred clearance), then the nearest.
-    goal_cells = np.flatnonzero(reachable)
-    clear = grid.clearance[np.nonzero(ok)][goal_cells]
-    inside = shapely.distance(goal.boundary, shapely.points(centres[goal_cells]))
-    depth = np.minimum(np.minimum(clear, inside), preferred_clearance)
-    target = int(goal_cells[np.lexsort((dist[goal_cells], -depth))[0]])
-    chain = [target]
-    while chain[-1] != source:
-        chain.append(int(pred[chain[-1]]))
+    gi, gj = np.nonzero(reachable)
+    goal_centres = grid.centre_of(gi, gj)
+    inside = shapely.distance(goal.boundary, shapely.points(goal_centres))
+    depth = np.minimum(np.minimum(grid.clearance[gi, gj], inside), preferred_clearance)
+    best = int(np.lexsort((cost[gi, gj], -depth))[0])
+    chain = [int(gi[best]) * grid.shape[1] + int(gj[best])]
+    while predecessor.flat[chain[-1]] >= 0:
+        chain.append(int(predecessor.flat[chain[-1]]))
     chain.reverse()
-    points = centres[chain]
+    chain_i, chain_j = np.divmod(np.array(chain), grid.shape[1])
+    points = grid.centre_of(chain_i, chain_j)
     points[0] = np.asarray(start, dtype=float).reshape(2)
     arclength = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
     return GuidancePath(points, arclength, grid.clearance_at(points))
-
-
-def _pair_views(array: np.ndarray, di: int, dj: int) -> tuple[np.ndarray, np.ndarray]:
-    """Return views A, B of ``array``, A[i, j] and B[i, j] neighbours at (di, dj), di >= 0."""
-    nx, ny = array.shape
-    ja, jb = (slice(0, ny - dj), slice(dj, ny)) if dj >= 0 else (slice(-dj, ny), slice(0, ny + dj))
-    return array[0: nx - di, ja], array[di:nx, jb]
