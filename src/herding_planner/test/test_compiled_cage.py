@@ -126,3 +126,24 @@ def test_the_kernels_margin_is_the_reports():
         assert caged == report.all_caged
         if caged:
             assert margin == pytest.approx(report.min_margin, abs=1e-12)
+
+
+def test_the_planners_margin_kernel_agrees_with_gudhi_beyond_verify_cages_limits():
+    # verify_cage hands teams above 16 herders or 10 sheep to gudhi, but the planner's
+    # compiled search asks the kernel at any size (treating a deferred case as no cage).
+    rng = np.random.default_rng(17)
+    decided = 0
+    for _ in range(400):
+        n, m = int(rng.integers(17, 25)), int(rng.integers(1, 17))
+        angles = (np.arange(n) + rng.uniform(-0.4, 0.4, n)) * 2 * np.pi / n
+        herders = rng.uniform(0.8, 1.2, (n, 1)) * np.c_[np.cos(angles), np.sin(angles)]
+        sheep = rng.uniform(-0.8, 0.8, (m, 2))
+        caged, margin = compiled_cage.min_cage_margin(herders, sheep)
+        if margin == -np.inf:
+            continue
+        decided += 1
+        report = verify_cage_reference(herders, sheep)
+        assert caged == report.all_caged
+        if caged:
+            assert margin == pytest.approx(report.min_margin, abs=1e-12)
+    assert decided > 350
