@@ -15,6 +15,7 @@ from herding_planner.caging.cage_acquisition import (
     acquire_smallest_cage,
     AcquisitionProblem,
 )
+from herding_planner.jit import warm_up_kernels
 from lab_field import FIELD, HERDER_SPEED, random_sheep, SAFETY_MARGIN, STANDBY_HERDERS
 import numpy as np
 
@@ -24,6 +25,7 @@ def main():
     parser.add_argument('--runs', type=int, default=20, help='sheep placements per cell')
     parser.add_argument('--seed', type=int, default=0)
     args = parser.parse_args()
+    warm_up_kernels()  # loaded before the first timed call, as the planner node does
     rng = np.random.default_rng(args.seed)
     print(
         f'cage acquisition, 8 herders, 64 orientations, {args.runs} placements per cell; ms per '

@@ -217,6 +217,9 @@ def main() -> int:
         print(json.dumps([measure(cell, args.seeds, args.max_nodes) for cell in chosen]))
         return 0
     print(f'planner throughput: node budget {args.max_nodes} per run, seeds {args.seeds}')
+    from herding_planner.jit import warm_up_kernels
+
+    warm_up_kernels()  # loaded before the first timed plan, as the planner node does
     import ompl_reference
 
     ompl_rows = args.ompl_seconds > 0 and ompl_reference.available()

@@ -32,6 +32,7 @@ from herding_planner.caging.cage_acquisition import (
     AcquisitionProblem,
 )
 from herding_planner.caging.cage_verification import verify_cage
+from herding_planner.jit import warm_up_kernels
 from herding_planner.planning.maps import load_benchmark_environment
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig
 from herding_planner.planning.statistics_mode import random_start
@@ -132,6 +133,7 @@ def main() -> int:
     )
     args = parser.parse_args()
     rng = np.random.default_rng(0)
+    warm_up_kernels()  # loaded before the first timed call, as the planner node does
 
     print('verification: median microseconds per verify_cage call')
     verification = verification_times(args.calls, rng)
