@@ -127,8 +127,8 @@ def clearance_grid(workspace: Workspace) -> ClearanceGrid:
     """
     Return the workspace's ClearanceGrid at the default resolution, made once per workspace.
 
-    A grid is read-only once made, and the same for equal workspaces: every planner of a map
-    (a campaign's runs, the planner node's attempts) shares one while the workspace lives.
+    Nothing changes a grid once made, and equal workspaces have equal grids: every planner of a
+    map (a campaign's runs, the planner node's attempts) shares one while the workspace lives.
     """
     grid = _GRIDS.get(workspace)
     if grid is None:
