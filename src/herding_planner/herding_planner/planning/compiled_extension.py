@@ -226,24 +226,45 @@ def admit(
         params[RESOLUTION],
         8,
     )  # LastBeforeCollision
-    eps_r = 0.0
-    for i in range(c0.shape[0]):
-        dx, dy = c1[i, 0] - c0[i, 0], c1[i, 1] - c0[i, 1]
-        eps_r = max(eps_r, np.sqrt(dx * dx + dy * dy))
+    eps_r = largest_displacement(c0, c1)
     if eps_r <= 0.0:
         return False, c1, f0, 0.0
-    # AreSafelyConnected: Proposition 2 at full herder speed, with the step slack (strict).
-    if not (margin0 - params[STEP_SLACK] > params[SPEED_RATIO] * eps_r + 2.0 * eps_r):
-        return False, c1, f0, 0.0
-    if not keeps_margin(c1, f0, margin0, eps_r, params):
-        return False, c1, f0, 0.0
-    f1 = _predict(f0, c0, c1, params[RELAXATION], params[SPACING], 6)
-    caged, margin = min_cage_margin(c1, f1)
-    if not caged or margin < params[FLOOR]:
+    ok, f1, margin = safe_caging_end(c0, f0, margin0, c1, eps_r, params)
+    if not ok:
         return False, c1, f1, 0.0
     if any_within(heads, following, bucket_shape, configs, c1, params[EPSILON]):
         return False, c1, f1, 0.0
     return True, c1, f1, margin
+
+
+@njit
+def largest_displacement(c0, c1):
+    """eps_r: the largest herder displacement of the move c0 -> c1 [m]."""
+    eps_r = 0.0
+    for i in range(c0.shape[0]):
+        dx, dy = c1[i, 0] - c0[i, 0], c1[i, 1] - c0[i, 1]
+        eps_r = max(eps_r, np.sqrt(dx * dx + dy * dy))
+    return eps_r
+
+
+@njit
+def safe_caging_end(c0, f0, margin0, c1, eps_r, params):
+    """
+    (ok, sheep at c1, margin at c1) of a collision-free move c0 -> c1 with eps_r > 0.
+
+    AreSafelyConnected (Proposition 2 at full herder speed, with the step slack, strict), the
+    wear floor, the sheep predicted at c1, and CageVerification of c1 with the margin floor (a
+    configuration the kernel leaves to gudhi, margin -inf, counts as no cage).
+    """
+    if not (margin0 - params[STEP_SLACK] > params[SPEED_RATIO] * eps_r + 2.0 * eps_r):
+        return False, f0, 0.0
+    if not keeps_margin(c1, f0, margin0, eps_r, params):
+        return False, f0, 0.0
+    f1 = _predict(f0, c0, c1, params[RELAXATION], params[SPACING], 6)
+    caged, margin = min_cage_margin(c1, f1)
+    if not caged or margin < params[FLOOR]:
+        return False, f1, 0.0
+    return True, f1, margin
 
 
 @njit
@@ -387,7 +408,7 @@ def extend(
     return size, -1
 
 
-KERNELS = (extend, admit, keeps_margin)
+KERNELS = (extend, admit, keeps_margin, safe_caging_end, largest_displacement)
 
 
 def warm_up() -> None:

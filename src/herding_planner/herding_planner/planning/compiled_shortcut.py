@@ -2,31 +2,25 @@
 Greedy shortcuts of a found path (the guided planner's last step), compiled with numba.
 
 From each kept node the path jumps to the farthest of the next 32, 16, 8, 4, 2 or 1 nodes whose
-direct edge passes AddVertex's checks (compiled_extension.admit) with the whole motion free:
-the team motion (compiled_motion.motion_free), Proposition 2 at full herder speed with the step
-slack, the wear floor, the sheep predicted along the new path, and the cage at the end with the
-margin floor (compiled_cage.min_cage_margin). A configuration the kernel leaves to gudhi (its
--inf margin) is refused: the original edges stand there. Metres throughout.
+direct edge passes AddVertex's checks with the whole motion free: the team motion
+(compiled_motion.motion_free), then compiled_extension.safe_caging_end, the tree's own test:
+Proposition 2 at full herder speed with the step slack, the wear floor, the sheep predicted along
+the new path, and the cage at the end with the margin floor. A configuration the cage kernel
+leaves to gudhi is refused: the original edges stand there. Metres throughout.
 """
 
 from __future__ import annotations
 
-from herding_planner.caging.compiled_cage import min_cage_margin
 from herding_planner.jit import njit
 from herding_planner.planning.compiled_extension import (
-    FLOOR,
-    keeps_margin,
+    largest_displacement,
     ORIGIN_X,
     ORIGIN_Y,
     RADIUS,
-    RELAXATION,
     RESOLUTION,
-    SPACING,
-    SPEED_RATIO,
-    STEP_SLACK,
+    safe_caging_end,
 )
 from herding_planner.planning.compiled_motion import motion_free
-from herding_planner.planning.sheep_prediction import _predict
 import numpy as np
 
 
@@ -38,21 +32,10 @@ def shortcut_edge(c0, f0, margin0, c1, walls, safe_grid, params):
         params[RESOLUTION],
     ):
         return False, f0, 0.0
-    eps_r = 0.0
-    for i in range(c0.shape[0]):
-        dx, dy = c1[i, 0] - c0[i, 0], c1[i, 1] - c0[i, 1]
-        eps_r = max(eps_r, np.sqrt(dx * dx + dy * dy))
+    eps_r = largest_displacement(c0, c1)
     if eps_r <= 0.0:
         return False, f0, 0.0
-    if not (margin0 - params[STEP_SLACK] > params[SPEED_RATIO] * eps_r + 2.0 * eps_r):
-        return False, f0, 0.0
-    if not keeps_margin(c1, f0, margin0, eps_r, params):
-        return False, f0, 0.0
-    f1 = _predict(f0, c0, c1, params[RELAXATION], params[SPACING], 6)
-    caged, margin = min_cage_margin(c1, f1)
-    if not caged or margin < params[FLOOR]:  # -inf (a case for gudhi) is refused too
-        return False, f1, 0.0
-    return True, f1, margin
+    return safe_caging_end(c0, f0, margin0, c1, eps_r, params)
 
 
 @njit
