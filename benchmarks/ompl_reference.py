@@ -30,6 +30,7 @@ import time
 
 from herding_planner.caging.cage_verification import cage_margin
 from herding_planner.planning import compiled_motion
+from herding_planner.planning.team_motion import robots_apart
 import numpy as np
 
 try:
@@ -86,9 +87,7 @@ class _TeamChecks:
         for x, y in c:
             if not compiled_motion.point_free(x, y, self.walls, self.region, self.radius):
                 return False
-        gaps = c[:, None, :] - c[None, :, :]
-        apart = np.einsum('ijk,ijk->ij', gaps, gaps) + np.eye(self.n) * 1e9
-        return bool(apart.min() >= 4.0 * self.radius**2) and self.margin(c) >= self.min_margin
+        return robots_apart(c, self.radius) and self.margin(c) >= self.min_margin
 
     def motion(self, c0: np.ndarray, c1: np.ndarray) -> bool:
         self.calls += 1
