@@ -29,7 +29,9 @@ from __future__ import annotations
 import time
 
 from herding_planner.caging.cage_verification import cage_margin
+from herding_planner.caging.safe_moves import is_safe_step
 from herding_planner.planning import compiled_motion
+from herding_planner.planning.compiled_extension import largest_displacement
 from herding_planner.planning.team_motion import robots_apart
 import numpy as np
 
@@ -91,8 +93,8 @@ class _TeamChecks:
 
     def motion(self, c0: np.ndarray, c1: np.ndarray) -> bool:
         self.calls += 1
-        eps_r = float(np.sqrt(((c1 - c0) ** 2).sum(axis=1)).max())
-        if not self.margin(c0) - self.slack > (self.speed_ratio + 2.0) * eps_r:
+        eps_r = largest_displacement(c0, c1)
+        if not is_safe_step(self.margin(c0) - self.slack, eps_r, self.speed_ratio * eps_r):
             return False
         if not self.valid(c1):
             return False
