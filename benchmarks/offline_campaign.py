@@ -4,8 +4,8 @@ The offline campaign: the no-escape campaign's cells as offline missions, many s
     scripts/run_benchmark.sh offline_campaign [--maps lab_small lab_empty lab_clutter]
         [--sheep 1 2 3] [--modes wander escape away_from_goal] [--ratios 1 2 4 8]
         [--seeds 0 1 2 3 4 5 6 7 8 9] [--herders 6] [--time-limit 900] [--max-nodes 20000]
-        [--output output/offline_campaign] [--resume] [--workers N | --scheduler ADDRESS]
-        [--report]
+        [--param NAME:=VALUE ...] [--output output/offline_campaign] [--resume]
+        [--workers N | --scheduler ADDRESS] [--report]
 
 Each mission is offline_mission.py's (the scheduler, the planner, the world and the sheep
 models in one process, no DDS) with a node budget per planning attempt, so a cell and seed
@@ -14,7 +14,8 @@ mission per core on a local cluster by default). Escapes are judged on the simul
 world's true positions at 20 Hz. Printed per cell: missions, completed, instants with a
 sheep outside every cage, re-plans (mean), simulated time (median), and the missions not
 completed with their reason. ``campaign.json`` holds every mission's row; ``--resume``
-runs only the missions it lacks. ``--time-limit`` scales with t_R/t_H as in the no-escape
+runs only the missions it lacks (with the same ``--param`` settings: they are not part of
+a row's key, so give other settings their own ``--output``). ``--time-limit`` scales with t_R/t_H as in the no-escape
 campaign.
 """
 
@@ -29,7 +30,7 @@ import sys
 from campaign_engine import add_cluster_arguments, guarded_row, outcome_text, run_campaign
 from node_budget import add_budget_argument
 import numpy as np
-from offline_mission import run_mission
+from offline_mission import add_param_argument, run_mission
 
 
 def parse_args(argv=None):
@@ -47,6 +48,7 @@ def parse_args(argv=None):
         help='simulated seconds per mission at t_R/t_H = 1 (scaled by (1 + ratio) / 2)',
     )
     add_budget_argument(parser)
+    add_param_argument(parser)
     parser.add_argument(
         '--output', type=pathlib.Path, default=pathlib.Path('output/offline_campaign')
     )
@@ -66,6 +68,7 @@ def mission(
     herders: int,
     time_limit: float,
     max_nodes: int,
+    parameters: dict | None = None,
 ) -> dict:
     """Run one offline mission, in a Dask worker, and return its campaign row."""
     row = {'map': herding_map, 'sheep': sheep, 'mode': mode, 'ratio': ratio, 'seed': seed}
@@ -80,6 +83,7 @@ def mission(
         seed=seed,
         time_limit=time_limit * (1.0 + ratio) / 2.0,
         max_nodes=max_nodes,
+        parameters=parameters,
         quiet=True,
     )
 
@@ -150,12 +154,15 @@ def main(argv=None) -> int:
             args.seeds, args.sheep, args.ratios, args.modes, args.maps
         )
     ]
+    parameters = dict(args.parameters)
     missions = [
-        (cell, mission, (*cell, args.herders, args.time_limit, args.max_nodes)) for cell in cells
+        (cell, mission, (*cell, args.herders, args.time_limit, args.max_nodes, parameters))
+        for cell in cells
     ]
+    settings = ''.join(f', {name}:={value}' for name, value in parameters.items())
     print(
-        f'offline campaign, {args.herders} herders, node budget {args.max_nodes}, output in '
-        f'{args.output}',
+        f'offline campaign, {args.herders} herders, node budget {args.max_nodes}{settings}, '
+        f'output in {args.output}',
         flush=True,
     )
     rows = run_campaign(missions, results, args, key_of=key_of, describe=describe)

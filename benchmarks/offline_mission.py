@@ -4,6 +4,7 @@ One mission in a single process, without ROS: for quick what-ifs on the mission 
     scripts/run_benchmark.sh offline_mission [--map lab_narrow_passage] [--herders 6]
         [--sheep 2] [--mode wander] [--seed 0] [--fail HERDER:TIME] [--time-limit 1500]
         [--max-nodes 20000] [--planning-log FILE] [--start-from LOG[:K]]
+        [--param NAME:=VALUE ...]
 
 The same modules the nodes run -- the phase scheduler, the RRT caging planner (in this
 process, one attempt at a time), the simulated world and the sheep models -- stepped
@@ -12,7 +13,8 @@ the bridge's controller (waypoint_control.py: proportional, capped at v_r, its a
 tolerance included), without its DDS round trip, mocap latency or clock.
 ``--fail k:t`` declares herder k failed at t seconds (it stops where it is);
 ``--start-from LOG:K`` begins where a logged planning attempt stood (a stalled mission's
-state, to replay on with other code or settings). Prints the mission's events and a
+state, to replay on with other code or settings); ``--param horizon_replans:=3`` sets a
+planner node parameter as ``ros2 run ... -p`` would. Prints the mission's events and a
 summary; much faster than the demo, but not a replacement for it: nothing here goes over
 DDS, and timing is ideal. Each planning attempt has a node budget
 (node_budget.py), so a seed gives the same mission on every run and machine.
@@ -37,6 +39,7 @@ from herding_sheep_sim.sheep_behaviours import Flock, FlockSettings
 from herding_sheep_sim.world import Body, HERDER, SHEEP, World
 from node_budget import add_budget_argument, DEFAULT_NODES, NO_TIME_LIMIT
 import numpy as np
+import yaml
 
 DT = 0.05  # [s]
 
@@ -70,14 +73,50 @@ def parse_args():
         "default the last) of the planning log LOG, e.g. a stalled mission's "
         '(--map, --herders and --sheep are then taken from it)',
     )
+    add_param_argument(parser)
     add_budget_argument(parser)
     return parser.parse_args()
+
+
+def add_param_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--param NAME:=VALUE``, a planner node parameter for every mission."""
+    parser.add_argument(
+        '--param',
+        dest='parameters',
+        action='append',
+        type=parameter_setting,
+        default=[],
+        metavar='NAME:=VALUE',
+        help="a planner node parameter (planner_params.py), e.g. horizon_replans:=3",
+    )
+
+
+def parameter_setting(text: str) -> tuple[str, object]:
+    """Parse ``NAME:=VALUE`` (VALUE in YAML, as ROS parses ``-p``) against the node's types."""
+    name, sep, value_text = text.partition(':=')
+    defaults = {param.name: param.default for param in PARAMETERS}
+    if not sep or name not in defaults:
+        raise argparse.ArgumentTypeError(
+            f'{text!r}: expected NAME:=VALUE with NAME one of {", ".join(sorted(defaults))}'
+        )
+    value = yaml.safe_load(value_text)
+    default = defaults[name]
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if type(value) is not type(default):
+        raise argparse.ArgumentTypeError(
+            f'{name}: {value_text!r} is not of type {type(default).__name__} '
+            f'(its default is {default!r})'
+        )
+    return name, value
 
 
 def main() -> int:
     args = parse_args()
     try:
-        result = run_mission(**vars(args))
+        options = vars(args)
+        options['parameters'] = dict(options['parameters'])
+        result = run_mission(**options)
     except ValueError as exc:  # a bad --start-from or --fail: the user's input, not a crash
         print(f'offline_mission: {exc}', file=sys.stderr)
         return 2
@@ -108,6 +147,7 @@ def run_mission(
     quiet=False,
     planner_seed=None,
     p_max_rate=0.0,
+    parameters=None,
 ) -> dict:
     """
     One offline mission; its result as plain values (the offline campaign's row).
@@ -119,7 +159,8 @@ def run_mission(
     missions of one planner seed and start plan the same first path, whatever the sheep do
     later (the paper's "the same path, repeated"). ``p_max_rate`` > 0 [Hz] samples the
     paper's P_max of the true flock into ``p_max`` at times ``p_max_t``, and the team's
-    width (``formation_width``) into ``team_width``.
+    width (``formation_width``) into ``team_width``. ``parameters`` sets planner node
+    parameters by name (``{'horizon_replans': 3}``) over the defaults.
     """
     if start_from:
         herding_map, herders0, sheep0 = logged_start(start_from)
@@ -135,6 +176,7 @@ def run_mission(
         seed if planner_seed is None else planner_seed,
         min_cage_margin,
         max_nodes,
+        parameters,
     )
     config = params.mission_config()
     world = World(
@@ -244,13 +286,19 @@ def formation_width(points: np.ndarray) -> float:
 
 
 def node_parameters(
-    herder_names, sheep_names, ratio: float, seed: int, min_cage_margin: float, max_nodes: int
+    herder_names,
+    sheep_names,
+    ratio: float,
+    seed: int,
+    min_cage_margin: float,
+    max_nodes: int,
+    parameters=None,
 ) -> PlannerParams:
     """
     Return the planner node's parameters at their defaults, as the simulation sets them.
 
     The planning attempts are the running system's, on a node budget with no wall-clock cap
-    (``max_nodes`` 0: the node's own CPU time limit).
+    (``max_nodes`` 0: the node's own CPU time limit); ``parameters`` by name on top.
     """
     values = {param.name: param.default for param in PARAMETERS}
     values.update(
@@ -263,6 +311,7 @@ def node_parameters(
     )
     if max_nodes > 0:
         values['planning_wall_limit'] = NO_TIME_LIMIT
+    values.update(parameters or {})
     return PlannerParams.from_values(values)
 
 

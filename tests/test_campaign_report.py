@@ -13,12 +13,15 @@ import pathlib
 import sys
 import types
 
+from herding_planner.planning.planning_log import read
 import numpy as np
+import pytest
 
 BENCHMARKS = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks'
 sys.path.insert(0, str(BENCHMARKS))  # the campaigns import their siblings, as when run from there
 import no_escape_campaign as campaign  # noqa: E402, I100
 import offline_campaign  # noqa: E402
+import offline_mission  # noqa: E402
 
 RING = [
     [1.5 + 0.6 * np.cos(a), 1.5 + 0.6 * np.sin(a)]
@@ -171,3 +174,26 @@ def test_the_offline_campaign_runs_on_a_local_cluster_and_resumes_where_it_stopp
         first_row['simulated'],
         first_row['replans'],
     )
+
+
+def test_a_planner_parameter_given_as_name_value_reaches_every_planning_attempt(tmp_path, capsys):
+    args = offline_campaign.parse_args(['--param', 'sheep_spacing:=0.4', '--param', 'seed:=3'])
+    assert args.parameters == [('sheep_spacing', 0.4), ('seed', 3)]
+    for bad in ('no_such_parameter:=1', 'sheep_spacing=0.4', 'horizon_replans:=two'):
+        with pytest.raises(SystemExit):
+            offline_campaign.parse_args(['--param', bad])
+        err = capsys.readouterr().err
+        assert 'NAME:=VALUE' in err or 'is not of type int' in err, err
+    log = tmp_path / 'planning.jsonl'
+    offline_mission.run_mission(
+        map_spec='lab_small',
+        herders=4,
+        sheep=1,
+        time_limit=20.0,
+        max_nodes=20000,
+        planning_log=str(log),
+        parameters=dict(args.parameters),
+        quiet=True,
+    )
+    attempts = read(str(log))
+    assert attempts and all(a.config.sheep_spacing == 0.4 for a in attempts)
