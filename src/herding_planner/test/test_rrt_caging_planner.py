@@ -10,6 +10,7 @@ from herding_planner.planning.rrt_caging_planner import (
     fixed_herders_released,
     PlannerConfig,
 )
+from herding_planner.planning.rrt_samplers import smallest_cage_radius
 from herding_planner.planning.rrt_tree import Deadline
 from herding_planner.planning.sheep_prediction import predict_sheep
 import numpy as np
@@ -168,6 +169,24 @@ def test_sheep_prediction_follows_the_cage_and_settles_away_from_herders():
     settled = predict_sheep(start, c0, c0, relaxation=0.3)
     distance = lambda p: np.min(np.linalg.norm(c0 - p, axis=1))  # noqa: E731
     assert distance(settled[0]) > distance(start[0])
+
+
+def test_the_smallest_ring_the_sampler_draws_keeps_the_margin_floor():
+    # In a gap narrower than the widest ring the sampler draws its smallest one; a ring
+    # below the search's floor would be refused at once, so the gap could not be crossed.
+    rng = np.random.default_rng(3)
+    for n in range(4, 10):
+        for floor in (0.0, 0.05, 0.12):
+            sheep = rng.normal(scale=0.12, size=(int(rng.integers(1, 4)), 2)) + [2.0, 1.0]
+            radius = smallest_cage_radius(sheep, n, 1.5, 0.1, floor)
+            angles = 2 * np.pi * np.arange(n) / n + rng.uniform(0, 2 * np.pi)
+            ring = sheep.mean(axis=0) + radius * np.c_[np.cos(angles), np.sin(angles)]
+            report = verify_cage(ring, sheep)
+            assert report.all_caged and report.min_margin >= floor + 0.02 * 1.5 - 1e-9, (
+                n,
+                floor,
+                report.min_margin,
+            )
 
 
 def test_every_planned_step_beats_proposition_2_by_the_step_slack():

@@ -586,6 +586,7 @@ class _Search:
         sampling[samplers.ROBOT_RADIUS] = planner.workspace.robot_radius
         sampling[samplers.ORIGIN_X], sampling[samplers.ORIGIN_Y] = grid.origin
         sampling[samplers.RESOLUTION] = grid.resolution
+        sampling[samplers.MARGIN_FLOOR] = planner._floor
         self.sampling = sampling
         self.state = np.zeros(3)  # compiled_search: iterations, best progress, improved at
         self.draws = samplers.draws_per_sample(tree.n)

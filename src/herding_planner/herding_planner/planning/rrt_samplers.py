@@ -22,10 +22,19 @@ from herding_planner.jit import njit
 import numpy as np
 
 # Settings of the samplers, indices into ``sampling``.
-DIAMETER, TRANSLATION, BAND, GUIDANCE, RELEASING, ROBOT_RADIUS, ORIGIN_X, ORIGIN_Y, RESOLUTION = (
-    range(9)
-)
-SETTINGS = 9
+(
+    DIAMETER,
+    TRANSLATION,
+    BAND,
+    GUIDANCE,
+    RELEASING,
+    ROBOT_RADIUS,
+    ORIGIN_X,
+    ORIGIN_Y,
+    RESOLUTION,
+    MARGIN_FLOOR,
+) = range(10)
+SETTINGS = 10
 _GUIDED_DRAWS = 6  # uniforms the guided choice uses before the paper's
 
 
@@ -81,11 +90,14 @@ def path_point(path_points, path_arclength, s):
 
 
 @njit
-def _smallest_cage_radius(sheep, n, diameter, robot_radius):
+def smallest_cage_radius(sheep, n, diameter, robot_radius, floor):
     """
     Return the smallest regular n-gon about the flock worth sampling.
 
-    A little margin left, and neighbouring herders at least two robot radii apart.
+    Its margin at least the search's ``floor`` and a little more (a sheep ``spread`` off
+    the centre keeps R (1 - sin(pi / n)) - spread), and neighbouring herders at least two
+    robot radii apart: a smaller ring fails the floor, and in a gap narrower than it every
+    ring drawn would.
     """
     m = sheep.shape[0]
     mx, my = 0.0, 0.0
@@ -97,7 +109,7 @@ def _smallest_cage_radius(sheep, n, diameter, robot_radius):
     for s in range(m):
         spread = max(spread, np.sqrt((sheep[s, 0] - mx) ** 2 + (sheep[s, 1] - my) ** 2))
     return max(
-        (spread + 0.02 * diameter) / (1.0 - np.sin(np.pi / n)),
+        (spread + floor + 0.02 * diameter) / (1.0 - np.sin(np.pi / n)),
         1.05 * robot_radius / np.sin(np.pi / n),
     )
 
@@ -172,7 +184,9 @@ def cage_ahead(
             sx += np.cos(angles[i] - slots[i])
             sy += np.sin(angles[i] - slots[i])
         phase = np.arctan2(sy / n, sx / n) + 0.15 * z
-        smallest = _smallest_cage_radius(sheep[k], n, diameter, sampling[ROBOT_RADIUS])
+        smallest = smallest_cage_radius(
+            sheep[k], n, diameter, sampling[ROBOT_RADIUS], sampling[MARGIN_FLOOR]
+        )
         room = 0.9 * _clearance_at(clearance, sampling, centre_x, centre_y)
         for i in range(n_all):
             if fixed[i]:
