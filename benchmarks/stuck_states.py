@@ -3,6 +3,7 @@ Replay the states where missions stalled, to see whether today's code gets out o
 
     scripts/run_benchmark.sh stuck_states [--states NAME ...] [--seeds 0 1 2]
         [--max-nodes 100000] [--time-limit 900] [--workers N] [--scheduler ADDRESS]
+    scripts/run_benchmark.sh stuck_states --record [--states NAME ...]
 
 Each stuck state (``tests/fixtures/stuck_states/index.yaml``) is a one-line planning log
 (planning_log.py): the planning attempt a stalled mission made there, with its map, the
@@ -12,17 +13,21 @@ for each sheep seed, whether an offline mission (offline_mission.py) begun there
 state's sheep behaviour reaches the goal, and with how many re-plans. Missions run through
 the Dask engine (campaign_engine.py), one per core; every attempt has a node budget, so a
 row repeats. To add a state: run the stalled mission with ``--planning-log FILE``, keep the
-line of an attempt it made in the stall, and describe it in the index.
+line of an attempt it made in the stall, and describe it in the index. A change of the
+planner that changes its decisions (the tests replay each state to its logged one) is
+followed by ``--record``: each state's attempt is run with today's code and its decision
+written into the state's log, the state itself (map, herders, sheep, configuration) kept.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import pathlib
 import sys
 
 from campaign_engine import add_cluster_arguments, guarded_row, outcome_text, run_campaign
-from herding_planner.planning.planning_log import read, same_decision
+from herding_planner.planning.planning_log import append, read, result_summary, same_decision
 from node_budget import add_budget_argument
 from offline_mission import run_mission
 import yaml
@@ -53,7 +58,28 @@ def parse_args(argv=None):
     parser.add_argument('--output', type=pathlib.Path, default=pathlib.Path('output/stuck_states'))
     add_budget_argument(parser, default=SIMULATION_NODES)
     add_cluster_arguments(parser, cores_per_mission=1)
+    parser.add_argument(
+        '--record',
+        action='store_true',
+        help="run nothing else: write today's decision of each state's attempt into its log",
+    )
     return parser.parse_args(argv)
+
+
+def record(state: dict) -> str:
+    """Run the state's attempt with today's code and log its decision; what changed."""
+    (attempt,) = read(state['path'])
+    result = attempt.run()
+    if same_decision(attempt.result, result):
+        return 'as logged'
+    state['path'].unlink()
+    append(state['path'], dataclasses.replace(attempt, result=result_summary(result)))
+    was, now = attempt.result, result_summary(result)
+    return (
+        f'recorded: {"path" if now["success"] else "no path"} of {now["steps"]} steps, tree '
+        f'{now["tree_size"]} (was {"path" if was["success"] else "no path"} of {was["steps"]} '
+        f'steps, tree {was["tree_size"]})'
+    )
 
 
 def mission(
@@ -76,6 +102,10 @@ def mission(
 def main(argv=None) -> int:
     args = parse_args(argv)
     states = [s for s in load_states() if args.states is None or s['name'] in args.states]
+    if args.record:
+        for state in states:
+            print(f'{state["name"]}: {record(state)}')
+        return 0
     print(f'{"state":<36} {"logged attempt":<24} {"replayed as logged":<24}')
     for state in states:
         (attempt,) = read(state['path'])
