@@ -15,8 +15,8 @@ world's true positions at 20 Hz. Printed per cell: missions, completed, instants
 sheep outside every cage, re-plans (mean), simulated time (median), and the missions not
 completed with their reason. ``campaign.json`` holds every mission's row; ``--resume``
 runs only the missions it lacks (with the same ``--param`` settings: they are not part of
-a row's key, so give other settings their own ``--output``). ``--time-limit`` scales with t_R/t_H as in the no-escape
-campaign.
+a row's key, so give other settings their own ``--output``). ``--time-limit`` scales with
+t_R/t_H as in the no-escape campaign.
 """
 
 from __future__ import annotations

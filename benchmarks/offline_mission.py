@@ -87,7 +87,7 @@ def add_param_argument(parser: argparse.ArgumentParser) -> None:
         type=parameter_setting,
         default=[],
         metavar='NAME:=VALUE',
-        help="a planner node parameter (planner_params.py), e.g. horizon_replans:=3",
+        help='a planner node parameter (planner_params.py), e.g. horizon_replans:=3',
     )
 
 
