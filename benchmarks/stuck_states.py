@@ -72,8 +72,10 @@ def record(state: dict) -> str:
     result = attempt.run()
     if same_decision(attempt.result, result):
         return 'as logged'
-    state['path'].unlink()
-    append(state['path'], dataclasses.replace(attempt, result=result_summary(result)))
+    fresh = state['path'].with_suffix('.recording')
+    fresh.unlink(missing_ok=True)
+    append(fresh, dataclasses.replace(attempt, result=result_summary(result)))
+    fresh.replace(state['path'])  # the old log stays whole until the new one is
     was, now = attempt.result, result_summary(result)
     return (
         f'recorded: {"path" if now["success"] else "no path"} of {now["steps"]} steps, tree '
