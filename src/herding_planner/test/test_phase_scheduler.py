@@ -9,8 +9,6 @@ import dataclasses
 import re
 
 from herding_common.phase import Phase
-from herding_planner.caging.cage_verification import verify_cage
-from herding_planner.mission.margin_recovery import WIDENING_PATIENCE
 from herding_planner.mission.phase_scheduler import EventKind, MissionConfig, MissionScheduler
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.rrt_caging_planner import CagingPlanner, PlannerConfig, PlanResult
@@ -311,48 +309,6 @@ def test_a_thin_cage_is_widened_in_safe_moves_before_planning():
     plain.update(0.05, herders, sheep)
     members, _, _ = plain.take_plan_request()
     assert np.allclose(members, herders)
-
-
-def _pressed_back(herders, sheep, margin):
-    """Move the sheep straight at its nearest herder until the cage's margin is ``margin``."""
-    toward = herders[np.argmin(np.hypot(*(herders - sheep[0]).T))] - sheep[0]
-    toward /= np.hypot(*toward)
-    low, high = 0.0, 0.2
-    for _ in range(40):
-        mid = 0.5 * (low + high)
-        report = verify_cage(herders, sheep + mid * toward)
-        low, high = (mid, high) if report.all_caged and report.min_margin > margin else (low, mid)
-    return sheep + low * toward
-
-
-def test_widening_stops_once_its_moves_no_longer_widen_the_measured_cage():
-    # A flock that takes back after every move what the move gained, and 1 mm more: the
-    # moves would only wear the cage, so the mission plans from it after a few of them.
-    herders, sheep = _ring_off_centre(0.25)
-    config = MissionConfig(safety_margin=0.01, recovery_margin=0.1)
-    scheduler = MissionScheduler(MAP, len(herders), config)
-    start = scheduler.monitor(herders, sheep).min_margin
-    assert config.path_slack + 0.01 < start < config.recovery_margin
-    scheduler.start()
-    t, moves, margin = 0.0, 0, start
-    for _ in range(4 * config.max_recovery_steps):
-        scheduler.update(t, herders, sheep)
-        if scheduler.take_plan_request() is not None:
-            break
-        s = scheduler.state
-        if s.phase == Phase.HERDING:
-            assert 'widening the cage' in s.reason
-            herders = s.targets.copy()
-            margin -= 0.001
-            sheep = _pressed_back(herders, sheep, margin)
-            moves += 1
-        t += max(s.phase_duration, 0.05)
-    else:
-        raise AssertionError('no plan request')
-    assert moves == WIDENING_PATIENCE < config.max_recovery_steps
-    widened = [e.text for e in scheduler.state.events if e.kind == EventKind.CAGE_WIDENED]
-    assert widened and 'stopped widening it' in widened[-1]
-    assert scheduler.plan_slack == config.path_slack  # the reserve kept
 
 
 def _ring_off_centre(offset):

@@ -6,10 +6,7 @@ step is bounded by the margin, Proposition 2), so the running system first resha
 with widening moves (caging/widening.py), each checked against the measured sheep with
 Proposition 2 like a path step (and, with a wear floor, cut so that it gains more than
 the flock can take back in its phase); a cage too thin for any such move is held for the
-flock to settle. Widening stops once its moves no longer widen the measured cage
-(WideningProgress): a flock pressing at the cage takes back in each herding phase what
-the move gained, and the moves after the best margin wear it down again. Metres, seconds;
-arrays (n, 2) of herders, (m, 2) of sheep.
+flock to settle. Metres, seconds; arrays (n, 2) of herders, (m, 2) of sheep.
 """
 
 from __future__ import annotations
@@ -28,33 +25,6 @@ from herding_planner.mission.mission_state import (
 from herding_planner.mission.step_timing import herding_duration, wear_limited_duration
 from herding_planner.planning.workspace import Workspace
 import numpy as np
-
-# Widening moves in a row that leave the measured cage no wider than its best so far (by
-# MIN_GAIN) before the widening stops and the mission plans from the cage as it is.
-WIDENING_PATIENCE = 5
-
-
-class WideningProgress:
-    """Whether a streak of widening moves still widens the measured cage."""
-
-    def __init__(self):
-        self.best = -np.inf  # the widest measured margin of the streak [m]
-        self._moves_without_gain = 0
-
-    def start(self, margin: float) -> None:
-        """Begin a streak at the measured ``margin`` [m]."""
-        self.best, self._moves_without_gain = margin, 0
-
-    def measured(self, margin: float, after_move: bool) -> None:
-        """Count the ``margin`` [m] measured after a widening move (or a hold)."""
-        if margin > self.best + MIN_GAIN:
-            self.best, self._moves_without_gain = margin, 0
-        elif after_move:
-            self._moves_without_gain += 1
-
-    @property
-    def stopped_gaining(self) -> bool:
-        return self._moves_without_gain >= WIDENING_PATIENCE
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from herding_common.phase import Phase
 from herding_planner.caging.cage_verification import CageReport, verify_cage
 from herding_planner.mission.acquisition_choice import choose_acquisition
 from herding_planner.mission.cage_monitor import CageMonitor, reindexed
-from herding_planner.mission.margin_recovery import next_widening, WideningProgress
+from herding_planner.mission.margin_recovery import next_widening
 from herding_planner.mission.mission_state import (
     EventKind,
     MIN_PROGRESS,
@@ -62,7 +62,6 @@ class MissionScheduler:
         self._reforming = False  # after a failure: keep any cage that still holds
         self._sheep_age = 0.0  # [s] of the sheep poses of the last update
         self._widening_held = False  # the last widening action was a hold, not a move
-        self._widening = WideningProgress()
         self._partial_steps = PartialStepWatch(config.max_holds)
         # One handler per stage that acts on measurements (update); the others wait.
         self._handlers = {
@@ -309,16 +308,10 @@ class MissionScheduler:
             return
         margin = report.min_margin
         if s.widenings:
-            widest = max(self._widening.best, margin)
             self._event(
                 now,
                 EventKind.CAGE_WIDENED,
-                f'cage widened in {s.widenings} moves and holds to margin {margin:.3f} m'
-                + (
-                    f' (the moves stopped widening it; widest {widest:.3f} m)'
-                    if self._widening.stopped_gaining
-                    else ''
-                ),
+                f'cage widened in {s.widenings} moves and holds to margin {margin:.3f} m',
             )
         # Keep the reserve if there is room above it; if not, no move could widen the
         # cage into it (or the widening ran out of moves) and it would only block the path.
@@ -408,17 +401,6 @@ class MissionScheduler:
         s, cfg = self.state, self.config
         if s.widenings >= cfg.max_recovery_steps:
             return False
-        if s.widenings == 0:
-            self._widening.start(report.min_margin)
-        else:
-            self._widening.measured(report.min_margin, after_move=not self._widening_held)
-            # Moves that no longer widen it only wear it: plan from here while there is room
-            # above the reserve (below it a plan could not keep the reserve).
-            if (
-                self._widening.stopped_gaining
-                and report.min_margin > cfg.path_slack + PLANNING_ROOM
-            ):
-                return False
         action = next_widening(
             herders[members],
             sheep,
