@@ -8,6 +8,7 @@ from the mission log with the caging core, independently of what the planner rep
 import json
 import os
 import pathlib
+import re
 import signal
 import subprocess
 import time
@@ -93,8 +94,14 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
     )
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     planner = (out / 'logs' / 'planner.log').read_text()
-    assert 'holding: no fresh pose of sheep_0' in planner
-    assert 'holding: no fresh pose of herder_1' in planner
+    # A hold names every subject without a fresh pose at that instant (a dropped pose of
+    # another may be among them).
+    held = {
+        name
+        for names in re.findall(r'holding: no fresh pose of ([\w, ]+)', planner)
+        for name in names.split(', ')
+    }
+    assert {'sheep_0', 'herder_1'} <= held, held
     assert (
         'pose of herder_2 ignored: pose jumped' in planner
         and 'no fresh pose of herder_2' in planner
