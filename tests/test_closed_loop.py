@@ -65,16 +65,21 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
 
 
 def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_path):
-    # While herding, herder_2 is reported 1 m off for 0.5 s (a jump: 50 poses in a row, a
+    # While herding, herder_2 is reported 1 m off for 1 s (a jump: 100 poses in a row, a
     # glitch however many agree), the sheep is occluded for 2.5 s (reported at the origin),
-    # later a herder's pose turns NaN for 1.5 s; throughout, 10 % of the poses are lost and
-    # every pose is 20 ms late. The team holds through each and herds on with its cage.
+    # later a herder's pose turns NaN for 2.5 s (the planner steers by a pose up to its
+    # pose_timeout of 1 s old, so it holds for the last 1.5 s); throughout, 10 % of the poses
+    # are lost and every pose is 20 ms late. The team holds through each and herds on with
+    # its cage. In real time: at the demo's factor 2 a loaded 2-core machine's planner can
+    # tick too seldom to see a fault that lasts a few hundred milliseconds of wall time.
     out = tmp_path / 'mission'
     run = subprocess.run(
         [
             *demo_command(*SMALL_MISSION),
+            '--real-time-factor',
+            '1',
             '--time-limit',
-            '240',
+            '200',
             '--output',
             str(out),
             '--mocap-dropout',
@@ -82,11 +87,11 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
             '--mocap-latency',
             '0.02',
             '--mocap-fault',
-            'herder_2:jump:25:25.5',
+            'herder_2:jump:25:26',
             '--mocap-fault',
             'sheep_0:origin:20:22.5',
             '--mocap-fault',
-            'herder_1:nan:30:31.5',
+            'herder_1:nan:30:32.5',
         ],
         capture_output=True,
         text=True,
