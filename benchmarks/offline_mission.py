@@ -4,7 +4,7 @@ One mission in a single process, without ROS: for quick what-ifs on the mission 
     scripts/run_benchmark.sh offline_mission [--map lab_narrow_passage] [--herders 6]
         [--sheep 2] [--mode wander] [--seed 0] [--fail HERDER:TIME] [--time-limit 1500]
         [--max-nodes 20000] [--planning-log FILE] [--start-from LOG[:K]]
-        [--param NAME:=VALUE ...]
+        [--param NAME:=VALUE ...] [--phase-log FILE]
 
 The same modules the nodes run -- the phase scheduler, the RRT caging planner (in this
 process, one attempt at a time), the simulated world and the sheep models -- stepped
@@ -14,15 +14,18 @@ tolerance included), without its DDS round trip, mocap latency or clock.
 ``--fail k:t`` declares herder k failed at t seconds (it stops where it is);
 ``--start-from LOG:K`` begins where a logged planning attempt stood (a stalled mission's
 state, to replay on with other code or settings); ``--param horizon_replans:=3`` sets a
-planner node parameter as ``ros2 run ... -p`` would. Prints the mission's events and a
-summary; much faster than the demo, but not a replacement for it: nothing here goes over
-DDS, and timing is ideal. Each planning attempt has a node budget
-(node_budget.py), so a seed gives the same mission on every run and machine.
+planner node parameter as ``ros2 run ... -p`` would; ``--phase-log FILE`` writes one JSON
+line per phase (see ``PhaseLog``: the measured cage beside the plan's, to see where a cage
+wears). Prints the mission's events and a summary; much faster than the demo, but not a
+replacement for it: nothing here goes over DDS, and timing is ideal. Each planning attempt
+has a node budget (node_budget.py), so a seed gives the same mission on every run and
+machine.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -72,6 +75,13 @@ def parse_args():
         help='begin on the map and from the herders and sheep of planning attempt K (from 0; '
         "default the last) of the planning log LOG, e.g. a stalled mission's "
         '(--map, --herders and --sheep are then taken from it)',
+    )
+    parser.add_argument(
+        '--phase-log',
+        default='',
+        metavar='FILE',
+        help="write one JSON line per phase to FILE: the measured cage's margin beside the "
+        "plan's, and how far the sheep are from the plan's prediction",
     )
     add_param_argument(parser)
     add_budget_argument(parser)
@@ -148,6 +158,7 @@ def run_mission(
     planner_seed=None,
     p_max_rate=0.0,
     parameters=None,
+    phase_log='',
 ) -> dict:
     """
     One offline mission; its result as plain values (the offline campaign's row).
@@ -160,7 +171,8 @@ def run_mission(
     later (the paper's "the same path, repeated"). ``p_max_rate`` > 0 [Hz] samples the
     paper's P_max of the true flock into ``p_max`` at times ``p_max_t``, and the team's
     width (``formation_width``) into ``team_width``. ``parameters`` sets planner node
-    parameters by name (``{'horizon_replans': 3}``) over the defaults.
+    parameters by name (``{'horizon_replans': 3}``) over the defaults; ``phase_log`` names
+    a file for ``PhaseLog``'s lines.
     """
     if start_from:
         herding_map, herders0, sheep0 = logged_start(start_from)
@@ -196,6 +208,7 @@ def run_mission(
         (int(fail.split(':')[0]), float(fail.split(':')[1])) if fail else (-1, 0)
     )
     log = PlanningLogWriter(planning_log)
+    phases = PhaseLog(phase_log)
     scheduler.start()
     t, shown, smallest, uncaged, tick = 0.0, 0, math.inf, 0, 0
     sample_every = max(1, round(1.0 / (p_max_rate * DT))) if p_max_rate > 0 else 0
@@ -215,7 +228,9 @@ def run_mission(
             uncaged += 1
         if fail_herder >= 0 and t >= fail_time and fail_herder not in scheduler.failed:
             scheduler.declare_failed(fail_herder, t, '--fail', positions[fail_herder])
+        reached = scheduler.state.path_index
         scheduler.update(t, positions, flock_now)
+        phases.record(t, scheduler, report, positions, flock_now, reached)
         request = scheduler.take_plan_request()
         if request is not None:
             planner_config = params.planner_config(
@@ -247,6 +262,7 @@ def run_mission(
             world.command(name, v[0], v[1], 0.0, 'world')
         world.step(DT)
         t += DT
+    phases.close()
     s = scheduler.state
     return {
         'success': bool(s.success),
@@ -263,6 +279,63 @@ def run_mission(
         'flock_end': world.positions(sheep_names).mean(axis=0).tolist(),
         **({'p_max': p_max, 'p_max_t': p_max_t, 'team_width': team_width} if sample_every else {}),
     }
+
+
+class PhaseLog:
+    """
+    One JSON line per phase of an offline mission, in ``path`` ('' writes nothing).
+
+    Each: ``t`` [s] when it began, ``phase``, ``reason``; ``measured_margin`` [m] of the
+    true flock in the herders' cage as it began (null if a sheep was not caged); and of the
+    plan (``steps`` long) the state ``reached`` as it began (the herders stand there, or
+    part of the way to the next after partial moves), with ``planned_margin`` [m] there for
+    the plan's predicted sheep and ``prediction_error`` [m], the largest distance of a true
+    sheep from where the plan predicted it there; ``herders``, ``sheep`` and ``predicted``
+    (the plan's sheep there), positions [m] to the millimetre.
+    """
+
+    def __init__(self, path: str):
+        self._file = open(path, 'w') if path else None
+        self._sequence = None
+
+    def record(
+        self,
+        t: float,
+        scheduler: MissionScheduler,
+        report,
+        herders: np.ndarray,
+        sheep: np.ndarray,
+        reached: int,
+    ) -> None:
+        s = scheduler.state
+        if self._file is None or s.sequence == self._sequence:
+            return
+        self._sequence = s.sequence
+        line = {
+            't': round(t, 2),
+            'phase': Phase(s.phase).name,
+            'reason': s.reason,
+            'measured_margin': round(float(report.min_margin), 4) if report.all_caged else None,
+            'herders': np.round(herders, 3).tolist(),
+            'sheep': np.round(sheep, 3).tolist(),
+        }
+        plan = scheduler.plan
+        if plan is not None and plan.steps > 0:
+            k = min(reached, plan.steps)
+            line.update(
+                reached=k,
+                steps=plan.steps,
+                planned_margin=round(float(plan.margins[k]), 4),
+                prediction_error=round(
+                    float(np.max(np.linalg.norm(sheep - plan.sheep[k], axis=1))), 4
+                ),
+                predicted=np.round(plan.sheep[k], 3).tolist(),
+            )
+        self._file.write(json.dumps(line) + '\n')
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
 
 
 def formation_width(points: np.ndarray) -> float:

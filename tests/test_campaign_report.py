@@ -197,3 +197,26 @@ def test_a_planner_parameter_given_as_name_value_reaches_every_planning_attempt(
     )
     attempts = read(str(log))
     assert attempts and all(a.config.sheep_spacing == 0.4 for a in attempts)
+
+
+def test_the_phase_log_sets_the_measured_cage_beside_the_plan(tmp_path):
+    log = tmp_path / 'phases.jsonl'
+    result = offline_mission.run_mission(
+        map_spec='lab_small',
+        herders=4,
+        sheep=1,
+        time_limit=20.0,
+        max_nodes=20000,
+        phase_log=str(log),
+        quiet=True,
+    )
+    lines = [json.loads(line) for line in log.read_text().splitlines()]
+    herding = [line for line in lines if line['phase'] == 'HERDING']
+    assert len(herding) == result['steps'] > 0
+    assert [line['t'] for line in lines] == sorted(line['t'] for line in lines)
+    first = herding[0]
+    # The first step starts from the plan's start: the flock the plan was made for.
+    assert first['reached'] == 0 and first['prediction_error'] == 0.0
+    assert first['planned_margin'] == pytest.approx(first['measured_margin'], abs=1e-3)
+    assert all(0 <= line['reached'] <= line['steps'] for line in herding)
+    assert all(line['measured_margin'] > 0 for line in herding)

@@ -93,6 +93,11 @@ class MissionScheduler:
             self._finish(now, False, reason)
 
     @property
+    def plan(self) -> PlanResult | None:
+        """Get the caging path being followed (or last followed), or None before the first."""
+        return self._plan
+
+    @property
     def awaiting_plan(self) -> bool:
         """Get whether a plan has been asked for and not yet accepted."""
         return self._stage == Stage.PLANNING or self._plan_request is not None
