@@ -84,8 +84,6 @@ SHEEP_WALL_TOLERANCE = 0.005
 # An edge of the start's widening chain must raise the predicted flock's margin by this
 # much [m]: steps from a thin cage are a few millimetres, and gain a fraction of that.
 _WIDENING_GAIN = 1e-4
-# Iterations an attempt may take per node of its budget (max_nodes).
-ITERATIONS_PER_NODE = 10  # attempts take 0.2-2
 
 __all__ = [
     'GOAL_TESTS',
@@ -292,22 +290,6 @@ class CagingPlanner:
         self._relaxation = (
             cfg.sheep_relaxation if cfg.sheep_relaxation is not None else 0.1 * self.diameter
         )
-        # Nor above the start's margin once its flock has settled as predicted: a flock
-        # that has not yet settled (say centred, where one sheep will take the middle)
-        # would otherwise leave every edge below a floor the start only seems to have.
-        caged, settled = cage_margin(
-            herders,
-            predict_sheep(sheep, herders, herders, self._relaxation, cfg.sheep_spacing),
-        )
-        if not caged or settled <= cfg.step_slack:
-            # No edge could keep it: say so rather than spend the budget on refusals.
-            return self._failure(
-                f"the start's flock, settled as predicted, leaves the cage a margin of "
-                f'{settled if caged else 0.0:.3f} m, no step above the step slack '
-                f'{cfg.step_slack} m',
-                started,
-            )
-        self._floor = min(self._floor, settled)
 
         path = None
         if cfg.variant == 'guided':
@@ -347,14 +329,7 @@ class CagingPlanner:
 
         connect = cfg.connect_steps if cfg.variant == 'guided' else 1
         search = _Search(self, tree, path, progress_kind, connect)
-        # A tree that can hardly grow (nearly every edge refused) would never spend a node
-        # budget: bound the iterations too, so that a budgeted attempt always ends.
-        max_iterations = ITERATIONS_PER_NODE * cfg.max_nodes
-        while (
-            not out_of_time()
-            and tree.size < cfg.max_nodes
-            and search.iterations < max_iterations
-        ):
+        while not out_of_time() and tree.size < cfg.max_nodes:
             goal = search.batch(rng)
             if goal >= 0 and self._in_goal(tree.configs[goal], tree.sheep[goal]):
                 return self._result(tree, goal, started, search.iterations)
@@ -363,11 +338,6 @@ class CagingPlanner:
             reason = (
                 f'node budget spent: {tree.size} nodes in {out_of_time.spent()} '
                 f'({iterations} iterations)'
-            )
-        elif iterations >= max_iterations:
-            reason = (
-                f'{iterations} iterations ({ITERATIONS_PER_NODE} per node of the budget) '
-                f'grew {tree.size} nodes in {out_of_time.spent()}'
             )
         else:
             reason = (
