@@ -185,31 +185,14 @@ def test_a_planner_parameter_given_as_name_value_reaches_every_planning_attempt(
         err = capsys.readouterr().err
         assert 'NAME:=VALUE' in err or 'is not of type int' in err, err
     log = tmp_path / 'planning.jsonl'
-    offline_mission.run_mission(
-        map_spec='lab_small',
-        herders=4,
-        sheep=1,
-        time_limit=20.0,
-        max_nodes=20000,
-        planning_log=str(log),
-        parameters=dict(args.parameters),
-        quiet=True,
-    )
+    short_offline_mission(planning_log=str(log), parameters=dict(args.parameters))
     attempts = read(str(log))
     assert attempts and all(a.config.sheep_spacing == 0.4 for a in attempts)
 
 
 def test_the_phase_log_sets_the_measured_cage_beside_the_plan(tmp_path):
     log = tmp_path / 'phases.jsonl'
-    result = offline_mission.run_mission(
-        map_spec='lab_small',
-        herders=4,
-        sheep=1,
-        time_limit=20.0,
-        max_nodes=20000,
-        phase_log=str(log),
-        quiet=True,
-    )
+    result = short_offline_mission(phase_log=str(log))
     lines = [json.loads(line) for line in log.read_text().splitlines()]
     herding = [line for line in lines if line['phase'] == 'HERDING']
     assert len(herding) == result['steps'] > 0
@@ -220,3 +203,16 @@ def test_the_phase_log_sets_the_measured_cage_beside_the_plan(tmp_path):
     assert first['planned_margin'] == pytest.approx(first['measured_margin'], abs=1e-3)
     assert all(0 <= line['reached'] <= line['steps'] for line in herding)
     assert all(line['measured_margin'] > 0 for line in herding)
+
+
+def short_offline_mission(**options) -> dict:
+    """Run 20 simulated seconds of an offline mission, 4 herders and a sheep on lab_small."""
+    return offline_mission.run_mission(
+        map_spec='lab_small',
+        herders=4,
+        sheep=1,
+        time_limit=20.0,
+        max_nodes=20000,
+        quiet=True,
+        **options,
+    )
