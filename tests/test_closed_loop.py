@@ -65,13 +65,13 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
 
 
 def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_path):
-    # While herding, herder_2 is reported 1 m off for 1 s (a jump: 100 poses in a row, a
-    # glitch however many agree), the sheep is occluded for 2.5 s (reported at the origin),
-    # later a herder's pose turns NaN for 2.5 s (the planner steers by a pose up to its
-    # pose_timeout of 1 s old, so it holds for the last 1.5 s); throughout, 10 % of the poses
-    # are lost and every pose is 20 ms late. The team holds through each and herds on with
-    # its cage. In real time: at the demo's factor 2 a loaded 2-core machine's planner can
-    # tick too seldom to see a fault that lasts a few hundred milliseconds of wall time.
+    # While herding, the sheep is occluded for 3.5 s (reported at the origin), herder_2 is
+    # reported 1 m off for 1.5 s (a jump: 150 poses in a row, a glitch however many agree),
+    # later a herder's pose turns NaN for 3.5 s; throughout, 10 % of the poses are lost and
+    # every pose is 20 ms late. The team holds through each and herds on with its cage. The
+    # planner steers by a pose up to its pose_timeout of 1 s old, so it holds for the last
+    # 2.5 s of an occlusion; in real time, and that long, because on a loaded 2-core machine
+    # the planner node has gone more than a second without a tick.
     out = tmp_path / 'mission'
     run = subprocess.run(
         [
@@ -87,11 +87,11 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
             '--mocap-latency',
             '0.02',
             '--mocap-fault',
-            'herder_2:jump:25:26',
+            'herder_2:jump:25:26.5',
             '--mocap-fault',
-            'sheep_0:origin:20:22.5',
+            'sheep_0:origin:20:23.5',
             '--mocap-fault',
-            'herder_1:nan:30:32.5',
+            'herder_1:nan:30:33.5',
         ],
         capture_output=True,
         text=True,
@@ -106,11 +106,8 @@ def test_mocap_faults_hold_the_mission_which_then_goes_on_without_an_escape(tmp_
         for names in re.findall(r'holding: no fresh pose of ([\w, ]+)', planner)
         for name in names.split(', ')
     }
-    assert {'sheep_0', 'herder_1'} <= held, held
-    assert (
-        'pose of herder_2 ignored: pose jumped' in planner
-        and 'no fresh pose of herder_2' in planner
-    )
+    assert {'sheep_0', 'herder_1', 'herder_2'} <= held, held
+    assert 'pose of herder_2 ignored: pose jumped' in planner
     assert 're-acquiring' not in planner and 'herder herder_2 failed' not in planner, planner[
         -3000:
     ]

@@ -91,7 +91,8 @@ def test_failures_say_why():
     planner = CagingPlanner(herding_map, PlannerConfig(**LAB))
     result = planner.plan(herding_map.start_herders, [[5.0, 4.0]])
     assert not result.success and result.reason.startswith('no initial cage')
-    result = planner.plan(herding_map.start_herders, herding_map.start_sheep, time_limit=0.01)
+    # A limit spent before the search starts (0.01 s was enough for a path here at times).
+    result = planner.plan(herding_map.start_herders, herding_map.start_sheep, time_limit=1e-6)
     assert not result.success and result.reason.startswith('time out')
     # ... and how far the flock got: the guidance path runs from the flock to the goal.
     assert result.path_length > 4.0
