@@ -438,6 +438,31 @@ def test_a_sheep_touching_a_wall_is_a_start_and_one_inside_it_is_not(sheep_x, re
     assert ('inside an obstacle' in result.reason) == refused, result.reason
 
 
+def test_an_attempt_ends_at_its_iteration_bound_even_with_nodes_left():
+    # A tree whose edges are nearly all refused spends no node budget; without the bound
+    # an attempt with no time limit (offline missions) would never end. Here a gap the
+    # flock fits through and a cage cannot: no attempt reaches the goal.
+    herding_map = build_map(
+        {
+            'bounds': [0, 0, 6, 3],
+            'obstacles': [[3.0, 0.0, 3.2, 1.3], [3.0, 1.7, 3.2, 3.0]],
+            'goal': [5, 1, 6, 2],
+        },
+        'gap',
+    )
+    sheep = np.array([[1.2, 1.5]])
+    a = 2 * np.pi * np.arange(6) / 6
+    herders = sheep[0] + 0.6 * np.c_[np.cos(a), np.sin(a)]
+    config = PlannerConfig(
+        **{**LAB, 'time_limit': 600.0, 'max_nodes': 100_000, 'max_iterations_per_node': 1e-3}
+    )
+    result = CagingPlanner(herding_map, config).plan(herders, sheep)
+    assert not result.success
+    assert 'iteration bound reached' in result.reason, result.reason
+    assert 100 <= result.iterations < 100 + 32  # stopped at the first batch past the bound
+    assert result.tree_size < config.max_nodes
+
+
 def test_a_start_margin_below_the_step_slack_fails_at_once_and_says_why():
     herding_map = shipped_map('lab_small')
     herders = herding_map.start_herders

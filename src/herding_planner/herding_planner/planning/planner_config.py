@@ -55,6 +55,10 @@ class PlannerConfig:
     wear_floor: float = 0.0
     potential: DistancePotential = DEFAULT_POTENTIAL
     max_nodes: int = 500_000
+    # An attempt ends after this many iterations per node of max_nodes, too: a tree whose
+    # edges are nearly all refused would otherwise never spend a node budget, and an
+    # attempt with no time limit (offline missions) would never end. Attempts take 0.2-2.
+    max_iterations_per_node: float = 10.0
     # guided: a search that ends without reaching the goal returns the path to the node
     # that took the flock farthest along its guidance path, if that is at least
     # min_partial_progress [m] beyond the start (PlanResult.partial): a receding-horizon
@@ -76,6 +80,7 @@ class PlannerConfig:
         if self.start_widening < 0:
             raise ValueError(f'start_widening must be >= 0, got {self.start_widening}')
         non_negative(self.wear_floor, 'wear_floor')
+        positive(self.max_iterations_per_node, 'max_iterations_per_node')
         positive(self.time_limit, 'time_limit')
         if self.time_clock not in TIME_CLOCKS:
             raise ValueError(f'time_clock must be one of {TIME_CLOCKS}, got {self.time_clock!r}')

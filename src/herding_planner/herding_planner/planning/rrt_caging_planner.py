@@ -329,7 +329,12 @@ class CagingPlanner:
 
         connect = cfg.connect_steps if cfg.variant == 'guided' else 1
         search = _Search(self, tree, path, progress_kind, connect)
-        while not out_of_time() and tree.size < cfg.max_nodes:
+        max_iterations = cfg.max_iterations_per_node * cfg.max_nodes
+        while (
+            not out_of_time()
+            and tree.size < cfg.max_nodes
+            and search.iterations < max_iterations
+        ):
             goal = search.batch(rng)
             if goal >= 0 and self._in_goal(tree.configs[goal], tree.sheep[goal]):
                 return self._result(tree, goal, started, search.iterations)
@@ -338,6 +343,12 @@ class CagingPlanner:
             reason = (
                 f'node budget spent: {tree.size} nodes in {out_of_time.spent()} '
                 f'({iterations} iterations)'
+            )
+        elif iterations >= max_iterations:
+            reason = (
+                f'iteration bound reached: {iterations} iterations '
+                f'({cfg.max_iterations_per_node:g} per node of the budget) grew only '
+                f'{tree.size} nodes in {out_of_time.spent()}'
             )
         else:
             reason = (
