@@ -1,6 +1,7 @@
 """The sheep node over DDS: repulsion (eq. 6) with the herders still, escape while they move."""
 
 import math
+import time
 
 from geometry_msgs.msg import TwistStamped
 from herding_common.qos import PLAN_QOS
@@ -109,3 +110,50 @@ def test_a_restarted_sheep_node_rejoins_by_itself(ros, launch):
     n = len(cmds.messages)
     launch(argv, name='sheep_restarted')
     cmds.wait_for(moving, timeout=30, since=n)
+
+
+def test_a_herder_pose_that_jumps_stills_the_sheep_until_it_is_back(ros, launch):
+    # A mocap glitch moves a herder's pose faster than a herder moves, for 1.5 s: the sheep
+    # stand still rather than flee a herder that is not there (they would leave the real
+    # cage), and flee the real one again once its pose is back. (A pose that stays where it
+    # jumped is taken after herder_jump_confirm poses: test_subject_poses.py.)
+    launch(
+        node_command(
+            'herding_sheep_sim',
+            'sheep',
+            map='lab_empty',
+            sheep_names=['s0'],
+            herder_names=list(HERDERS),
+        )
+    )
+    node = ros.node('sheep_jump_test')
+    poses = dict(HERDERS, s0=SHEEP)
+    stream_poses(node, poses)
+    Streamer(node, Phase, '/herding/phase', 10.0, lambda: phase_msg(node, REPULSION), PLAN_QOS)
+    cmds = ros.collect(node, TwistStamped, '/s0/cmd_vel')
+    y = np.array(SHEEP)
+
+    def away_from(place):
+        u = (y - np.array(place)) / np.hypot(*(y - np.array(place)))
+
+        def fits(m):
+            v = np.array([m.twist.linear.x, m.twist.linear.y])
+            return np.hypot(*v) > 0.1 and np.allclose(v / np.hypot(*v), u)
+
+        return fits
+
+    def still(m):
+        return m.twist.linear.x == 0.0 and m.twist.linear.y == 0.0
+
+    cmds.wait_for(away_from(HERDERS['h3']), timeout=30)
+    n = len(cmds.messages)
+    phantom = (2.2, 2.8)  # above the sheep, nearer it than any real herder
+    poses['h3'] = phantom
+    cmds.wait_for(still, timeout=10, since=n)
+    time.sleep(1.5)
+    poses['h3'] = HERDERS['h3']
+    back = len(cmds.received())
+    cmds.wait_for(away_from(HERDERS['h3']), timeout=10, since=back)
+    glitch = cmds.messages[n:back]
+    assert sum(map(still, glitch)) >= 20  # 20 Hz commands
+    assert not any(map(away_from(phantom), glitch))

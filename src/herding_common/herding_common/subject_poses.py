@@ -13,7 +13,9 @@ planner must not re-plan the cage around a glitch). The ``robots`` (the herders,
 hold while one of them is unseen) are stricter: no number of poses confirms a jump
 faster than ``robot_max_speed``; the robot is unseen until its pose is plausible again
 from its last kept one (over at most ``timeout`` s of motion), and a pose that stays
-where it jumped leaves it unseen (the planner fails it after ``herder_lost_timeout``).
+where it jumped leaves it unseen (the planner fails it after ``herder_lost_timeout``), or,
+with ``robot_confirm`` set, is taken after that many poses in a row agree with it (the
+simulated sheep: a herder really carried away is seen there in the end).
 While a jump is unconfirmed, and
 once the latest kept pose is older than ``timeout`` s, the subject counts as missing. With
 ``frame_id`` set, a message in another frame is refused like a NaN pose. A pose older than the
@@ -42,6 +44,7 @@ class SubjectPoses:
         frame_id: str | None = None,
         robots=(),
         robot_max_speed: float = 0.5,
+        robot_confirm: int | None = None,
     ):
         if len(set(names)) != len(names):
             raise ValueError(f'subject names must be unique, got {names}')
@@ -60,7 +63,10 @@ class SubjectPoses:
         self._watchdogs = {
             name: (
                 PoseWatchdog(
-                    pose_timeout=timeout, max_speed=robot_max_speed, confirm=None, max_gap=timeout
+                    pose_timeout=timeout,
+                    max_speed=robot_max_speed,
+                    confirm=robot_confirm,
+                    max_gap=timeout,
                 )
                 if name in robots
                 else PoseWatchdog(pose_timeout=timeout, max_speed=max_speed, confirm=confirm)

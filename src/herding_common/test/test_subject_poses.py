@@ -92,3 +92,12 @@ def test_duplicate_names_or_a_bad_timeout_are_refused():
         SubjectPoses(['a', 'a'], timeout=1.0)
     with pytest.raises(ValueError, match='timeout'):
         SubjectPoses(['a'], timeout=0.0)
+
+
+def test_a_robot_jump_is_taken_after_robot_confirm_poses_if_that_is_set():
+    # The simulated sheep's rule: a herder really carried away is seen there in the end.
+    poses = SubjectPoses(['h'], timeout=1.0, robots=['h'], robot_max_speed=0.5, robot_confirm=5)
+    poses.offer('h', 1.0, 1.0, 0.0, IDENTITY, 0.0)
+    kept = [poses.offer('h', 2.0, 1.0, 0.0, IDENTITY, 0.01 * k) == '' for k in range(1, 7)]
+    assert kept == [False, False, False, False, True, True]
+    assert poses.positions(['h'], 0.06)[0][0].tolist() == [2.0, 1.0]

@@ -12,4 +12,6 @@
     robot_radius: 0.12       # [m]
     control_rate: 20.0       # [Hz]
     pose_timeout: 0.5        # [s]
+    herder_max_plausible_speed: 0.5  # faster herder poses are mocap glitches [m/s]
+    herder_jump_confirm: 500 # poses that confirm a herder's jump (5 s at 100 Hz)
     seed: 0

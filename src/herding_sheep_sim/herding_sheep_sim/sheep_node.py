@@ -9,7 +9,9 @@ publishes   <sheep>/cmd_vel        geometry_msgs/TwistStamped, frame ``world``
 The models are in sheep_behaviours.py. The flock acts on the phase the herders show: a
 HERDING phase that has run its duration without a new phase counts as REPULSION
 (herding_common.phase_expiry, as the bridges do). A sheep whose own pose is missing or invalid, or
-that cannot see every herder, is commanded to stand still (and the reason logged).
+that cannot see every herder, is commanded to stand still (and the reason logged); a herder
+whose pose jumps faster than ``herder_max_plausible_speed`` is unseen until its pose is
+plausible again, or until ``herder_jump_confirm`` poses in a row have agreed with the jump.
 Run it with ``use_sim_time: true`` against the simulated world; on real sheep robots
 their own bridge would execute the commands.
 """
@@ -57,6 +59,22 @@ PARAMETERS = (
     Param('robot_radius', 0.12, 'sheep disc radius [m]', 0.0, 10.0),
     Param('control_rate', 20.0, 'commands per second of (simulated) time [Hz]', 0.1, 1000.0),
     Param('pose_timeout', 0.5, 'older poses are not used [s]', 1e-3, 60.0),
+    Param(
+        'herder_max_plausible_speed',
+        0.5,
+        "a herder's pose moving faster than this is a mocap glitch: the sheep stand still "
+        'until it is plausible again, rather than flee a herder that is not there [m/s]',
+        1e-3,
+        100.0,
+    ),
+    Param(
+        'herder_jump_confirm',
+        500,
+        "poses in a row that confirm a herder's jump (the herder was really carried "
+        "there): 5 s at the lab's 100 Hz, the planner's herder_lost_timeout",
+        1,
+        1_000_000,
+    ),
     Param('seed', 0, 'seed of the random behaviours', 0, 2**31 - 1),
 )
 
@@ -77,8 +95,15 @@ class SheepNode(Node):
             ),
             p['seed'],
         )
+        # A herder's pose that jumps is a glitch until it has stayed for herder_jump_confirm
+        # poses: a sheep that fled the phantom herder would leave the real cage.
         self.poses = SubjectPoses(
-            self.herder_names + self.sheep_names, p['pose_timeout'], frame_id=p['frame_id']
+            self.herder_names + self.sheep_names,
+            p['pose_timeout'],
+            frame_id=p['frame_id'],
+            robots=self.herder_names,
+            robot_max_speed=p['herder_max_plausible_speed'],
+            robot_confirm=p['herder_jump_confirm'],
         )
         self.frame_id = p['frame_id']
         for name in self.herder_names + self.sheep_names:
