@@ -82,6 +82,31 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
     assert scheduler.state.steps >= plan.steps
 
 
+def test_a_herding_phase_ends_once_the_herders_are_at_their_waypoints():
+    herders, sheep = MAP.start_herders, MAP.start_sheep
+    config = MissionConfig(repulsion_ratio=2.0)
+    scheduler = MissionScheduler(MAP, len(herders), config)
+    scheduler.start()
+    scheduler.update(0.0, herders, sheep)
+    scheduler.update(0.05, herders, sheep)
+    planner_config = PlannerConfig(sheep_spacing=0.3, min_margin=0.1, step_slack=config.path_slack)
+    plan = CagingPlanner(MAP, planner_config).plan(*scheduler.take_plan_request())
+    scheduler.accept_plan(plan, 0.1)
+    scheduler.update(0.15, herders, sheep)
+    s = scheduler.state
+    assert s.phase == Phase.HERDING and s.phase_duration > 0.2
+    targets, started = s.targets.copy(), s.phase_start
+    # On the way (3 mm short of the waypoints): the phase runs on.
+    scheduler.update(started + 0.05, targets + [0.003, 0.0], sheep)
+    assert s.phase == Phase.HERDING
+    # Within step_arrival_tolerance of every waypoint, long before the phase's end: the sheep
+    # would only run for the rest of it. The repulsion is ratio x the herding time taken.
+    there = targets + 0.001
+    scheduler.update(started + 0.1, there, sheep)
+    assert s.phase == Phase.REPULSION and s.phase_start == pytest.approx(started + 0.1)
+    assert s.phase_duration == pytest.approx(2.0 * 0.1)
+
+
 def test_a_partial_plan_is_followed_to_its_end_and_the_mission_plans_on_from_there():
     herders, sheep = MAP.start_herders, MAP.start_sheep
     config = MissionConfig()

@@ -34,6 +34,9 @@ class MissionConfig:
     acquisition: str = 'smallest_cage'
     settle_time: float = 0.3  # herding time beyond eps_r / v_r, for the controllers to arrive [s]
     arrival_tolerance: float = 0.03  # acquisition ends when every herder is this close [m]
+    # A herding phase ends once every herder is this close to its waypoint [m] (the bridges'
+    # controllers stop at 1 mm): the rest of settle_time would only let the sheep run.
+    step_arrival_tolerance: float = 0.002
     max_holds: int = 2  # holds in a row before re-planning
     # Re-plans and failed planning attempts in a row, with no full path step in between,
     # before the mission gives up (a mission that keeps advancing may re-plan more often).
@@ -93,6 +96,7 @@ class MissionConfig:
         non_negative(self.widening_reserve, 'widening_reserve')
         non_negative(self.wear_floor, 'wear_floor')
         positive(self.arrival_tolerance, 'arrival_tolerance')
+        positive(self.step_arrival_tolerance, 'step_arrival_tolerance')
         if self.acquisition not in ACQUISITION_MODES:
             raise ValueError(
                 f'acquisition must be one of {ACQUISITION_MODES}, got {self.acquisition!r}'

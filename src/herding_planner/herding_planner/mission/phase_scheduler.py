@@ -288,6 +288,15 @@ class MissionScheduler:
         early = s.phase == Phase.ACQUIRING and arrived(
             s.targets, herders, self.config.arrival_tolerance
         )
+        if (
+            s.phase == Phase.HERDING
+            and now > s.phase_start
+            and arrived(s.targets, herders, self.config.step_arrival_tolerance)
+        ):
+            # The herders are there: the rest of the phase would only let the sheep run
+            # (an escaping flock, at the fence). The repulsion lasts ratio x what it took.
+            early = True
+            s.herding_duration = min(s.herding_duration, max(0.0, now - s.phase_start))
         if (s.phase_duration > 0 and now < s.phase_start + s.phase_duration and not early) or (
             s.phase_duration == 0 and s.phase not in (Phase.HOLDING, Phase.REPULSION)
         ):
