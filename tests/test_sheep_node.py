@@ -17,19 +17,22 @@ HERDERS = {'h0': (3.0, 2.5), 'h1': (2.0, 3.2), 'h2': (1.0, 2.5), 'h3': (2.0, 1.6
 SHEEP = (2.2, 2.3)
 
 
+def _one_sheep(**params):
+    """Return the sheep node's command line for the sheep s0 among HERDERS on lab_empty."""
+    return node_command(
+        'herding_sheep_sim',
+        'sheep',
+        map='lab_empty',
+        sheep_names=['s0'],
+        herder_names=list(HERDERS),
+        **params,
+    )
+
+
 def test_sheep_flee_the_nearest_herder_when_still_and_head_for_the_weakest_point_when_herded(
     ros, launch
 ):
-    launch(
-        node_command(
-            'herding_sheep_sim',
-            'sheep',
-            map='lab_empty',
-            sheep_names=['s0'],
-            herder_names=list(HERDERS),
-            modes=['escape'],
-        )
-    )
+    launch(_one_sheep(modes=['escape']))
     node = ros.node('sheep_test')
     state = {'phase': REPULSION, 'step': 0, 'duration': 0.0}
     stream_poses(node, dict(HERDERS, s0=SHEEP))
@@ -92,13 +95,7 @@ def test_an_unknown_behaviour_is_refused_with_its_name(launch):
 
 def test_a_restarted_sheep_node_rejoins_by_itself(ros, launch):
     # The phase flag is sent once, before the restart: transient-local, the new node gets it.
-    argv = node_command(
-        'herding_sheep_sim',
-        'sheep',
-        map='lab_empty',
-        sheep_names=['s0'],
-        herder_names=list(HERDERS),
-    )
+    argv = _one_sheep()
     node = ros.node('sheep_restart_test')
     stream_poses(node, dict(HERDERS, s0=SHEEP))
     node.create_publisher(Phase, '/herding/phase', PLAN_QOS).publish(phase_msg(node, REPULSION))
@@ -117,15 +114,7 @@ def test_a_herder_pose_that_jumps_stills_the_sheep_until_it_is_back(ros, launch)
     # stand still rather than flee a herder that is not there (they would leave the real
     # cage), and flee the real one again once its pose is back. (A pose that stays where it
     # jumped is taken after herder_jump_confirm poses: test_subject_poses.py.)
-    launch(
-        node_command(
-            'herding_sheep_sim',
-            'sheep',
-            map='lab_empty',
-            sheep_names=['s0'],
-            herder_names=list(HERDERS),
-        )
-    )
+    launch(_one_sheep())
     node = ros.node('sheep_jump_test')
     poses = dict(HERDERS, s0=SHEEP)
     stream_poses(node, poses)
