@@ -84,17 +84,9 @@ def test_steps_alternate_herding_and_repulsion_and_the_mission_ends_in_the_goal(
 
 def test_a_herding_phase_ends_once_the_herders_are_at_their_waypoints():
     herders, sheep = MAP.start_herders, MAP.start_sheep
-    config = MissionConfig(repulsion_ratio=2.0)
-    scheduler = MissionScheduler(MAP, len(herders), config)
-    scheduler.start()
-    scheduler.update(0.0, herders, sheep)
-    scheduler.update(0.05, herders, sheep)
-    planner_config = PlannerConfig(sheep_spacing=0.3, min_margin=0.1, step_slack=config.path_slack)
-    plan = CagingPlanner(MAP, planner_config).plan(*scheduler.take_plan_request())
-    scheduler.accept_plan(plan, 0.1)
-    scheduler.update(0.15, herders, sheep)
+    scheduler = _herding_with(herders, sheep, MissionConfig(repulsion_ratio=2.0))
     s = scheduler.state
-    assert s.phase == Phase.HERDING and s.phase_duration > 0.2
+    assert s.phase_duration > 0.2
     targets, started = s.targets.copy(), s.phase_start
     # On the way (3 mm short of the waypoints): the phase runs on.
     scheduler.update(started + 0.05, targets + [0.003, 0.0], sheep)
