@@ -120,12 +120,14 @@ def test_a_pi_cut_off_mid_mission_stops_and_the_others_re_form_the_cage(tmp_path
         run_output = []
         cut_at = None
         deadline = time.monotonic() + 400
-        for line in run.stdout:  # progress lines: "[t=  8.1 s] HERDING ..."
+        # Progress lines ("[t=  8.1 s] HERDING ...") sample the phase once a second, and
+        # herding phases end on arrival: a cut mid-mission is one in a path's steps.
+        for line in run.stdout:
             run_output.append(line)
             if (
                 cut_at is None
                 and line.startswith('[t=')
-                and 'HERDING' in line
+                and re.search(r's\] (HERDING|REPULSION) ', line)
                 and float(line[3: line.index('s]')]) >= 8.0
             ):
                 lab.cut('pi2')

@@ -101,6 +101,7 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
     assert repulsion.step == herding.step + 1
     assert repulsion.duration == pytest.approx(2.0 * herding.duration)
     wp = waypoints.wait_for(lambda w: w.step == herding.step)
+    planned = len(diagnostics.received())  # reports from here on follow a planning attempt
     assert list(wp.herder_names) == list(HERDERS)
     assert wp.herding_duration == pytest.approx(herding.duration)
     assert wp.max_speed == pytest.approx(0.2)
@@ -130,7 +131,9 @@ def test_phase_sequence_waypoints_and_refused_requests(ros, launch, tmp_path):
             and float(e['motion capture']['h0 [Hz]']) > 10
         )
 
-    report = entries(diagnostics.wait_for(caged_and_seen, timeout=10))  # poses streamed at 50 Hz
+    report = entries(  # poses streamed at 50 Hz
+        diagnostics.wait_for(caged_and_seen, timeout=10, since=planned)
+    )
     assert int(report['mission']['planning attempts']) >= 1
     assert float(report['cage']['min margin [m]']) > 0
     _wait(ros, ros.in_executor(handle.cancel_goal_async))
