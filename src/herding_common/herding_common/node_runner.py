@@ -91,15 +91,22 @@ def stop_executor(executor, timeout_sec: float) -> None:
     executor.shutdown(timeout_sec=timeout_sec)
 
 
-def run_node(factory, label: str, args=None, executor_factory=None, refused=(ValueError,)) -> int:
+def run_node(
+    factory,
+    label: str,
+    args=None,
+    executor_factory=None,
+    refused=(ValueError,),
+    spin=spin_until_stopped,
+) -> int:
     """
     Run the node ``factory()`` makes until it is stopped; return the exit status.
 
-    It spins on ``executor_factory()`` (default: :func:`lightest_executor`). The status is
-    0, or 2 if ``factory`` raised one of ``refused`` (bad parameters or an unusable map
-    file: the message names the problem).
+    It spins on ``executor_factory()`` (default: :func:`lightest_executor`) with ``spin``
+    (as :func:`run_nodes`). The status is 0, or 2 if ``factory`` raised one of ``refused``
+    (bad parameters or an unusable map file: the message names the problem).
     """
-    return run_nodes(lambda: [factory()], label, args, executor_factory, refused)
+    return run_nodes(lambda: [factory()], label, args, executor_factory, refused, spin)
 
 
 def run_nodes(

@@ -2,22 +2,23 @@
 The planner's herding action, herding/herd (herding_msgs/action/Herd).
 
 A mission to a goal region, with feedback until it ends. One mission at a time: a request while one
-runs is refused. The wait loop runs in the executor's pool; ``idle`` is set while none runs.
+runs is refused. The goal's execute callback is a coroutine that waits for the mission's end
+without holding a thread: a feedback timer publishes the feedback and, once the mission has ended,
+sets the goal's final state and wakes it. So the node runs on a single-threaded executor.
 """
 
 from __future__ import annotations
 
 import math
-import threading
-import time
 
 from herding_common import topics
 from herding_msgs.action import Herd
 from herding_planner.planning.maps import MapError, with_goal
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.clock import Clock, ClockType
+from rclpy.task import Future
 
-FEEDBACK_PERIOD = 0.1  # [s]
+FEEDBACK_PERIOD = 0.1  # [s] of wall time
 
 
 class HerdAction:
@@ -25,8 +26,8 @@ class HerdAction:
 
     def __init__(self, node):
         self.node = node
-        self.idle = threading.Event()  # no action is in its wait loop
-        self.idle.set()
+        self._goal = None  # the goal handle of the running mission, if an action started it
+        self._done: Future | None = None  # its result, once the mission has ended
         self.server = ActionServer(
             node,
             Herd,
@@ -34,18 +35,21 @@ class HerdAction:
             self._execute,
             goal_callback=self._on_goal,
             cancel_callback=lambda _: CancelResponse.ACCEPT,
-            callback_group=ReentrantCallbackGroup(),
+        )
+        # Wall time: feedback keeps coming however slowly simulated time runs.
+        node.create_timer(
+            FEEDBACK_PERIOD, self._feedback_tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
         )
 
     def _on_goal(self, goal_request) -> GoalResponse:
         node = self.node
         with node.lock:
-            if node.scheduler.active:
+            if node.scheduler.active or self._goal is not None:
                 node.get_logger().error('herding request refused: a mission is running')
                 return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
-    def _execute(self, goal_handle):
+    async def _execute(self, goal_handle):
         node = self.node
         request = goal_handle.request
         result = Herd.Result()
@@ -68,51 +72,58 @@ class HerdAction:
                 node.planning_time_limit = float(request.planning_time_limit)
             node.autostart, node._resume = False, None
             node._begin(node._now(), herding_map)
-            self.idle.clear()
-        try:
-            return self._wait_for_mission(goal_handle, result)
-        finally:
-            self.idle.set()
+            self._goal, self._done = goal_handle, Future()
+        return await self._done
 
-    def _wait_for_mission(self, goal_handle, result):
+    def stop(self) -> None:
+        """Abort the running goal, if any: the node shuts down."""
+        with self.node.lock:
+            if self._goal is not None:
+                result = Herd.Result(success=False, reason='the planner shut down')
+                self._end(self._goal.abort, result)
+
+    def _end(self, set_state, result) -> None:
+        set_state()
+        done = self._done
+        self._goal, self._done = None, None
+        done.set_result(result)
+
+    def _feedback_tick(self) -> None:
         node = self.node
-        """The action's wait loop: feedback until the mission ends, then its result."""
-        while True:
-            time.sleep(FEEDBACK_PERIOD)
-            if node._shutting_down:
-                result.success, result.reason = False, 'the planner shut down'
-                goal_handle.abort()
-                return result
-            with node.lock:
-                s = node.scheduler.state
-                monitor = node.scheduler.monitor_
-                if goal_handle.is_cancel_requested:
-                    node.scheduler.stop(node._now(), 'cancelled by the client')
-                    node._log_events()
-                if s.finished:
-                    result.success, result.reason = s.success, '' if s.success else s.reason
-                    result.steps, result.replans = s.steps, s.replans
-                    result.unsafe_steps = s.unsafe_steps
-                    result.min_margin = (
-                        float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
-                    )
-                    result.p_max = float(monitor.max_p)
-                    result.elapsed = node._mission_time(node._now())
-                    if goal_handle.is_cancel_requested:
-                        goal_handle.canceled()
-                    elif s.success:
-                        goal_handle.succeed()
-                    else:
-                        goal_handle.abort()
-                    return result
-                fb = Herd.Feedback()
-                fb.phase, fb.step, fb.total_steps = s.phase, s.path_index, s.path_length
-                fb.progress = float(s.path_index / s.path_length) if s.path_length else 0.0
-                last = monitor.last
-                fb.cage_margin = (
-                    float(last.min_margin)
-                    if last is not None and math.isfinite(last.min_margin)
-                    else 0.0
+        goal_handle = self._goal
+        if goal_handle is None:
+            return
+        with node.lock:
+            s = node.scheduler.state
+            monitor = node.scheduler.monitor_
+            if goal_handle.is_cancel_requested and not s.finished:
+                node.scheduler.stop(node._now(), 'cancelled by the client')
+                node._log_events()
+            if s.finished:
+                result = Herd.Result()
+                result.success, result.reason = s.success, '' if s.success else s.reason
+                result.steps, result.replans = s.steps, s.replans
+                result.unsafe_steps = s.unsafe_steps
+                result.min_margin = (
+                    float(monitor.min_margin) if math.isfinite(monitor.min_margin) else 0.0
                 )
-                fb.p_max = float(last.p_max) if last is not None else 0.0
-            goal_handle.publish_feedback(fb)
+                result.p_max = float(monitor.max_p)
+                result.elapsed = node._mission_time(node._now())
+                if goal_handle.is_cancel_requested:
+                    self._end(goal_handle.canceled, result)
+                elif s.success:
+                    self._end(goal_handle.succeed, result)
+                else:
+                    self._end(goal_handle.abort, result)
+                return
+            fb = Herd.Feedback()
+            fb.phase, fb.step, fb.total_steps = s.phase, s.path_index, s.path_length
+            fb.progress = float(s.path_index / s.path_length) if s.path_length else 0.0
+            last = monitor.last
+            fb.cage_margin = (
+                float(last.min_margin)
+                if last is not None and math.isfinite(last.min_margin)
+                else 0.0
+            )
+            fb.p_max = float(last.p_max) if last is not None else 0.0
+        goal_handle.publish_feedback(fb)

@@ -42,7 +42,7 @@ from geometry_msgs.msg import PoseStamped
 from herding_common import topics
 from herding_common.diagnostics import PERIOD as DIAGNOSTICS_PERIOD
 from herding_common.diagnostics import RateCounter
-from herding_common.node_runner import run_node
+from herding_common.node_runner import run_node, spin_in_executor_loop
 from herding_common.phase import MOVING_PHASES, phase_name
 from herding_common.qos import NO_EVENTS_PUB, NO_EVENTS_SUB, PLAN_QOS
 from herding_common.subject_poses import SubjectPoses
@@ -60,10 +60,8 @@ from herding_planner.node.planner_params import NODE_NAME, PlannerParams
 from herding_planner.planning.background_planning import BackgroundPlanner
 from herding_planner.planning.maps import with_goal
 from herding_planner.planning.planning_log import PlanningAttempt, PlanningLogWriter
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from std_msgs.msg import Header
@@ -118,10 +116,6 @@ class PlannerNode(Node):
         self.planning = BackgroundPlanner()
         self.planning_log = PlanningLogWriter(p.planning_log, self.get_logger().error)
         self._published_sequence = -1
-        self._phase_msg: Phase | None = None  # the last phase flag sent
-        self._phase_send_lock = (
-            threading.Lock()
-        )  # keeps flags in order: a re-send never follows a newer flag
         # On the node's clock; None while it has no time yet (use_sim_time before the first
         # /clock reads 0), so that a mission begun then does not look seconds old at once.
         self._mission_started_at: float | None = None
@@ -136,17 +130,16 @@ class PlannerNode(Node):
         self.pose_rates = RateCounter(names, self._steady_now())
         self.planning_attempts = 0
 
-        control = MutuallyExclusiveCallbackGroup()
-        # Poses in a group of their own: a long control tick (an acquisition, a cage
-        # check) must not leave them queued until they look stale.
-        poses = MutuallyExclusiveCallbackGroup()
+        # One thread runs every callback (the EventsExecutor of node_runner.py: the Python
+        # executors' own overhead for eight 100 Hz pose streams was most of a core). Each
+        # callback is short: planning runs in a process of its own, the action waits as a
+        # coroutine, and a control tick takes milliseconds.
         for name in names:
             self.create_subscription(
                 PoseStamped,
                 topics.mocap_pose(name, p.pose_topic),
                 lambda m, n=name: self._on_pose(n, m),
                 qos_profile_sensor_data,
-                callback_group=poses,
                 **NO_EVENTS_SUB,
             )
         if self.bridge_timeout > 0:
@@ -156,14 +149,12 @@ class PlannerNode(Node):
                     topics.bridge_status(name),
                     lambda _m, n=name: self._on_bridge(n),
                     10,
-                    callback_group=control,
                     **NO_EVENTS_SUB,
                 )
         self.create_service(
             DeclareHerderFailed,
             topics.DECLARE_HERDER_FAILED,
             self._on_declare_failed,
-            callback_group=control,
         )
         self.phase_pub = self.create_publisher(Phase, topics.PHASE, PLAN_QOS)
         self.waypoint_pub = self.create_publisher(TeamWaypoints, topics.WAYPOINTS, PLAN_QOS)
@@ -172,24 +163,12 @@ class PlannerNode(Node):
         )
         self.marker_pub = self.create_publisher(MarkerArray, topics.MARKERS, 10, **NO_EVENTS_PUB)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
-        self.create_timer(
-            DIAGNOSTICS_PERIOD,
-            self._publish_diagnostics,
-            callback_group=control,
-            clock=self.steady,
-        )
-        self.create_timer(1.0 / p.control_rate, self._control_tick, callback_group=control)
-        self.create_timer(1.0 / p.monitor_rate, self._monitor_tick, callback_group=control)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._publish_diagnostics, clock=self.steady)
+        self.create_timer(1.0 / p.control_rate, self._control_tick)
+        self.create_timer(1.0 / p.monitor_rate, self._monitor_tick)
         # The phase flag is the bridges' sign of a live link: sent on wall time, so it keeps
-        # coming however slowly simulated time runs, and in a group of its own, without the
-        # scheduler's lock, so that a long control tick (an acquisition) does not hold it
-        # back past the bridges' link_timeout (0.2 s) and stop every herder.
-        self.create_timer(
-            1.0 / p.heartbeat_rate,
-            self._heartbeat,
-            callback_group=MutuallyExclusiveCallbackGroup(),
-            clock=Clock(clock_type=ClockType.STEADY_TIME),
-        )
+        # coming however slowly simulated time runs.
+        self.create_timer(1.0 / p.heartbeat_rate, self._publish_phase, clock=self.steady)
         self.herd_action = HerdAction(self)
         self.get_logger().info(
             f"map '{self.map.name}', herders {self.herder_names}, sheep {self.sheep_names}, "
@@ -391,14 +370,12 @@ class PlannerNode(Node):
         self.planning_attempts += 1
 
     def request_stop(self):
-        """End a running action's wait loop (node_runner.run_node calls this first)."""
+        """Abort a running action's goal (node_runner.run_node calls this first)."""
         self._shutting_down = True
+        self.herd_action.stop()
 
     def destroy_node(self):
         self.request_stop()
-        # The loop runs in the executor's pool: let it end (and abort its goal) before the
-        # action server goes.
-        self.herd_action.idle.wait(1.0)
         self.planning.stop()
         if self.context.ok():
             # The bridges stop at once, not a plan_timeout later.
@@ -454,33 +431,7 @@ class PlannerNode(Node):
                 self.get_logger().info(
                     f'[{s.sequence}] {phase_name(s.phase)} {s.phase_duration:.2f} s: {s.reason}'
                 )
-            with self._phase_send_lock:
-                self._phase_msg = msg
-                self.phase_pub.publish(msg)
-
-    def _heartbeat(self):
-        """
-        Send the current phase flag.
-
-        While the control tick holds the scheduler, the last one again, freshly stamped
-        (the bridges' expiry clock starts only with a new step, so a re-sent flag does not
-        lengthen a herding phase).
-        """
-        if self.lock.acquire(blocking=False):
-            try:
-                self._publish_phase()
-            finally:
-                self.lock.release()
-            return
-        with self._phase_send_lock:
-            last = self._phase_msg
-            if last is not None:
-                beat = Phase(
-                    phase=last.phase, step=last.step, duration=last.duration, reason=last.reason
-                )
-                beat.header.frame_id = last.header.frame_id
-                beat.header.stamp = self.get_clock().now().to_msg()
-                self.phase_pub.publish(beat)
+            self.phase_pub.publish(msg)
 
     def _monitor_tick(self):
         with self.lock:
@@ -516,12 +467,8 @@ class PlannerNode(Node):
 
 
 def main(args=None):
-    return run_node(
-        PlannerNode,
-        'herding_planner',
-        args,
-        executor_factory=lambda: MultiThreadedExecutor(num_threads=3),
-    )
+    # Eight 100 Hz pose streams: the executor's own loop, not a spin_once per event.
+    return run_node(PlannerNode, 'herding_planner', args, spin=spin_in_executor_loop)
 
 
 if __name__ == '__main__':
