@@ -17,7 +17,7 @@
     planning_wall_limit: 60.0        # [s] wall-clock cap per attempt
     seed: 0
     autostart: true
-    control_rate: 20.0               # [Hz]
+    control_rate: 100.0              # [Hz]: a phase ends at a tick
     monitor_rate: 5.0                # [Hz]
     heartbeat_rate: 10.0             # [Hz]
     pose_timeout: 1.0                # [s]

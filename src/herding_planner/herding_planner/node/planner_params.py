@@ -102,7 +102,7 @@ PARAMETERS = (
     ),
     Param('seed', 0, 'seed of the RRT caging planner', 0, 2**31 - 1),
     Param('autostart', True, 'start a mission to the goal as soon as every subject is seen'),
-    Param('control_rate', 20.0, 'scheduler rate [Hz]', 0.1, 1000.0),
+    Param('control_rate', 100.0, 'scheduler rate [Hz]: a phase ends at a tick', 0.1, 1000.0),
     Param('monitor_rate', 5.0, 'live cage monitor rate [Hz]', 0.1, 1000.0),
     Param('heartbeat_rate', 10.0, 'phase flag rate [Hz]', 0.1, 1000.0),
     Param('pose_timeout', 1.0, 'a subject whose pose is older is missing [s]', 1e-3, 60.0),
