@@ -91,22 +91,13 @@ def stop_executor(executor, timeout_sec: float) -> None:
     executor.shutdown(timeout_sec=timeout_sec)
 
 
-def run_node(
-    factory,
-    label: str,
-    args=None,
-    executor_factory=None,
-    refused=(ValueError,),
-    spin=spin_until_stopped,
-) -> int:
+def run_node(factory, label: str, args=None, **options) -> int:
     """
     Run the node ``factory()`` makes until it is stopped; return the exit status.
 
-    It spins on ``executor_factory()`` (default: :func:`lightest_executor`) with ``spin``
-    (as :func:`run_nodes`). The status is 0, or 2 if ``factory`` raised one of ``refused``
-    (bad parameters or an unusable map file: the message names the problem).
+    ``options`` are :func:`run_nodes`'s (the executor, how it spins, the refused errors).
     """
-    return run_nodes(lambda: [factory()], label, args, executor_factory, refused, spin)
+    return run_nodes(lambda: [factory()], label, args, **options)
 
 
 def run_nodes(
@@ -118,10 +109,12 @@ def run_nodes(
     spin=spin_until_stopped,
 ) -> int:
     """
-    Run the nodes ``factory()`` returns on one executor, as :func:`run_node` does one.
+    Run the nodes ``factory()`` returns on one executor until stopped; return the exit status.
 
-    The executor is spun by ``spin(executor, stop_requested)``; the nodes are added in the
-    order given and destroyed in reverse.
+    The executor is ``executor_factory()`` (default: :func:`lightest_executor`), spun by
+    ``spin(executor, stop_requested)``; the nodes are added in the order given and destroyed
+    in reverse. The status is 0, or 2 if ``factory`` raised one of ``refused`` (bad parameters
+    or an unusable map file: the message names the problem).
     """
     stop_requested = catch_stop_signals()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
