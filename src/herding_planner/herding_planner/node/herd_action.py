@@ -15,7 +15,6 @@ from herding_common import topics
 from herding_msgs.action import Herd
 from herding_planner.planning.maps import MapError, with_goal
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.clock import Clock, ClockType
 from rclpy.task import Future
 
 FEEDBACK_PERIOD = 0.1  # [s] of wall time
@@ -37,9 +36,7 @@ class HerdAction:
             cancel_callback=lambda _: CancelResponse.ACCEPT,
         )
         # Wall time: feedback keeps coming however slowly simulated time runs.
-        node.create_timer(
-            FEEDBACK_PERIOD, self._feedback_tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
-        )
+        node.create_timer(FEEDBACK_PERIOD, self._feedback_tick, clock=node.steady)
 
     def _on_goal(self, goal_request) -> GoalResponse:
         node = self.node
