@@ -52,13 +52,15 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     # one, and only a re-plan leaves one unsaid.
     said = sum('unsafe for the measured sheep' in p['reason'] for p in log.phases)
     assert said <= summary['unsafe_steps'] <= said + summary['replans']
-    # When the planner says DONE the sheep is truly in the goal region (2.7..3.8 x 0.9..2.1),
-    # up to the 1 cm it walks (0.08 m/s) between the pose the planner decided on and the
-    # log's record. The log goes on for a while after it, and a sheep still caged but free
-    # to wander may step back over the goal's edge then.
-    done_at = next(p['t'] for p in log.phases if p['phase'] == Phase.DONE)
-    x, y = log.true_sheep[np.searchsorted(log.times, done_at, side='right') - 1, 0]
-    assert 2.69 <= x <= 3.81 and 0.89 <= y <= 2.11, (x, y)
+    # The planner said DONE on a pose of the sheep truly in the goal region (2.7..3.8 x
+    # 0.9..2.1): one of the poses (not noisy here) of the second before its decision, as
+    # old as its pose_timeout lets a pose be. Not the log's last pose: the log goes on after
+    # DONE, and the sheep, caged but repelled at up to 0.2 m/s, may cross the goal's edge
+    # again then.
+    decided = next(p['stamp'] for p in log.phases if p['phase'] == Phase.DONE)
+    before = (log.times > decided - 1.0) & (log.times <= decided)
+    x, y = log.true_sheep[before, 0].T
+    assert ((2.7 <= x) & (x <= 3.8) & (0.9 <= y) & (y <= 2.1)).any(), (x, y)
     for name in ('trajectories.png', 'p_max.png'):
         assert (out / name).stat().st_size > 10_000
     # The planner logged its attempts (on the simulation's node budget): the first replays

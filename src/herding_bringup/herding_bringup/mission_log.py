@@ -8,8 +8,8 @@ One JSON object per line, each with ``"type"`` and ``"t"`` (simulated time [s]):
     {"type": "poses", "t": 12.3,
      "herders": [[x, y], ...], "sheep": [[x, y], ...],                # measured [m], world frame
      "true_herders": [[x, y], ...], "true_sheep": [[x, y], ...]}      # the simulation's truth
-    {"type": "phase", "t": 12.3, "phase": 2, "name": "HERDING", "step": 41, "duration": 0.6,
-     "reason": "..."}
+    {"type": "phase", "t": 12.3, "stamp": 12.29, "phase": 2, "name": "HERDING", "step": 41,
+     "duration": 0.6, "reason": "..."}           # t: received; stamp: the planner's, sent
     {"type": "waypoints", "t": 12.3, "step": 41, "targets": [[x, y], ...]}
     {"type": "cage", "t": 12.4, "all_caged": true, "min_margin": 0.21, "p_max": 0.08,
      "sheep": [{"name": ..., "caged": true, "chain": [names], "margin": 0.21}]}

@@ -72,6 +72,7 @@ class MissionRecorder:
                 {
                     'type': 'phase',
                     't': self.now(),
+                    'stamp': stamp_seconds(msg.header.stamp),  # the planner's decision
                     'phase': msg.phase,
                     'name': phase_name(msg.phase),
                     'step': msg.step,
