@@ -16,10 +16,12 @@ import time
 from herding_bringup.mission_check import check_escapes
 from herding_bringup.mission_log import read_mission_log
 from herding_msgs.msg import Phase
+from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.planning_log import read as read_planning_log
 from herding_planner.planning.planning_log import same_decision
 import numpy as np
 from ros_harness import demo_command, SMALL_MISSION
+import shapely
 
 
 def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
@@ -52,15 +54,17 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     # one, and only a re-plan leaves one unsaid.
     said = sum('unsafe for the measured sheep' in p['reason'] for p in log.phases)
     assert said <= summary['unsafe_steps'] <= said + summary['replans']
-    # The planner said DONE on a pose of the sheep truly in the goal region (2.7..3.8 x
-    # 0.9..2.1): one of the poses (not noisy here) of the second before its decision, as
-    # old as its pose_timeout lets a pose be. Not the log's last pose: the log goes on after
-    # DONE, and the sheep, caged but repelled at up to 0.2 m/s, may cross the goal's edge
-    # again then.
+    # The planner said DONE when the sheep was truly in the goal region. Its pose then (not
+    # noisy here, up to 50 ms old) need not be in the log, which keeps fewer poses when the
+    # machine is loaded: the sheep's true place at the log's last pose before the decision
+    # is at most as far outside as a sheep moves (< 0.2 m/s, repelled) in between. Not the
+    # log's last pose: the log goes on after DONE, and the sheep may step out again then.
     decided = next(p['stamp'] for p in log.phases if p['phase'] == Phase.DONE)
-    before = (log.times > decided - 1.0) & (log.times <= decided)
-    x, y = log.true_sheep[before, 0].T
-    assert ((2.7 <= x) & (x <= 3.8) & (0.9 <= y) & (y <= 2.1)).any(), (x, y)
+    last = np.searchsorted(log.times, decided, side='right') - 1
+    outside = shapely.distance(
+        shipped_map(log.meta['map']).goal, shapely.points(log.true_sheep[last])
+    ).max()
+    assert outside <= 0.2 * (decided - log.times[last] + 0.05), (outside, log.true_sheep[last])
     for name in ('trajectories.png', 'p_max.png'):
         assert (out / name).stat().st_size > 10_000
     # The planner logged its attempts (on the simulation's node budget): the first replays
