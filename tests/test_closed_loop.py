@@ -19,6 +19,7 @@ from herding_msgs.msg import Phase
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.planning_log import read as read_planning_log
 from herding_planner.planning.planning_log import same_decision
+from herding_sheep_sim.sheep_behaviours import FlockSettings
 import numpy as np
 from ros_harness import demo_command, SMALL_MISSION
 import shapely
@@ -57,14 +58,17 @@ def test_demo_herds_the_flock_into_the_goal_without_an_escape(tmp_path):
     # The planner said DONE when the sheep was truly in the goal region. Its pose then (not
     # noisy here, up to 50 ms old) need not be in the log, which keeps fewer poses when the
     # machine is loaded: the sheep's true place at the log's last pose before the decision
-    # is at most as far outside as a sheep moves (< 0.2 m/s, repelled) in between. Not the
-    # log's last pose: the log goes on after DONE, and the sheep may step out again then.
+    # is at most as far outside as a sheep moves (herded or repelled, the faster) in between.
+    # Not the log's last pose: the log goes on after DONE, and the sheep may step out again.
     decided = next(p['stamp'] for p in log.phases if p['phase'] == Phase.DONE)
     last = np.searchsorted(log.times, decided, side='right') - 1
     outside = shapely.distance(
         shipped_map(log.meta['map']).goal, shapely.points(log.true_sheep[last])
     ).max()
-    assert outside <= 0.2 * (decided - log.times[last] + 0.05), (outside, log.true_sheep[last])
+    flock = FlockSettings()
+    fastest = max(flock.herding_speed, flock.repulsion_speed)  # the demo's sheep [m/s]
+    reach = fastest * (decided - log.times[last] + 0.05)
+    assert outside <= reach, (outside, log.true_sheep[last])
     for name in ('trajectories.png', 'p_max.png'):
         assert (out / name).stat().st_size > 10_000
     # The planner logged its attempts (on the simulation's node budget): the first replays
