@@ -35,6 +35,8 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 
+_FLOCK = FlockSettings()  # the sheep model's defaults, one place for both
+
 PARAMETERS = (
     Param(
         'map', 'lab_narrow_passage', 'shipped map name or YAML file (obstacles the sheep avoid)'
@@ -53,10 +55,16 @@ PARAMETERS = (
         ['wander'],
         'per sheep (or one for all): wander | escape | away_from_goal | module:Class',
     ),
-    Param('herding_speed', 0.08, 'v_s^H: sheep speed while the herders move [m/s]', 0.0, 10.0),
-    Param('repulsion_speed', 0.2, 'v_R of eq. (6) [m/s]', 0.0, 10.0),
-    Param('spacing', 0.3, 'sheep keep this far apart [m]', 0.0, 100.0),
-    Param('robot_radius', 0.12, 'sheep disc radius [m]', 0.0, 10.0),
+    Param(
+        'herding_speed',
+        _FLOCK.herding_speed,
+        'v_s^H: sheep speed while the herders move [m/s]',
+        0.0,
+        10.0,
+    ),
+    Param('repulsion_speed', _FLOCK.repulsion_speed, 'v_R of eq. (6) [m/s]', 0.0, 10.0),
+    Param('spacing', _FLOCK.spacing, 'sheep keep this far apart [m]', 0.0, 100.0),
+    Param('robot_radius', _FLOCK.robot_radius, 'sheep disc radius [m]', 0.0, 10.0),
     Param('control_rate', 20.0, 'commands per second of (simulated) time [Hz]', 0.1, 1000.0),
     Param('pose_timeout', 0.5, 'older poses are not used [s]', 1e-3, 60.0),
     Param(
