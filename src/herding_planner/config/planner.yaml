@@ -11,6 +11,7 @@
     repulsion_ratio: 1.0             # t_R / t_H
     safety_margin: 0.15              # d_CSM [m]
     sheep_spacing: 0.3               # [m]
+    sheep_prediction: carried        # or repulsion (docs/results/repulsion_prediction.md)
     min_cage_margin: 0.12            # [m]
     acquisition_mode: smallest_cage  # or fewest_herders
     planning_time_limit: 10.0        # [s] of CPU per attempt (the planning process's own)

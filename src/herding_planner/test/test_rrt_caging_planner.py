@@ -12,7 +12,7 @@ from herding_planner.planning.rrt_caging_planner import (
 )
 from herding_planner.planning.rrt_samplers import smallest_cage_radius
 from herding_planner.planning.rrt_tree import Deadline
-from herding_planner.planning.sheep_prediction import predict_sheep
+from herding_planner.planning.sheep_prediction import predict_repelled, predict_sheep
 import numpy as np
 import pytest
 from shapely.geometry import box
@@ -170,6 +170,45 @@ def test_sheep_prediction_follows_the_cage_and_settles_away_from_herders():
     settled = predict_sheep(start, c0, c0, relaxation=0.3)
     distance = lambda p: np.min(np.linalg.norm(c0 - p, axis=1))  # noqa: E731
     assert distance(settled[0]) > distance(start[0])
+
+
+def test_the_repulsion_prediction_stands_while_the_herders_move_then_repels():
+    c0 = np.array([[0, 0], [2, 0], [2, 2], [0, 2]], float)
+    c1 = c0 + [0.4, 0.0]  # the largest move: 0.4 m
+    centre = np.array([[1.0, 1.0]])
+    # No repulsion time: the sheep stand where they were, not carried with the cage.
+    assert np.allclose(predict_repelled(centre, c0, c1, 0.0, 0.2), centre)
+    # 2.5 s/m x 0.4 m = 1 s of repulsion at eq. (6)'s speed, away from the two herders
+    # now nearest (on the left), never nearer to them.
+    moved = predict_repelled(centre, c0, c1, 2.5, 0.2)[0]
+    distance = lambda p: np.min(np.linalg.norm(c1 - p, axis=1))  # noqa: E731
+    assert moved[0] > 1.1 and abs(moved[1] - 1.0) < 1e-9
+    assert distance(moved) > distance(centre[0])
+    assert np.linalg.norm(moved - centre[0]) <= 0.2 + 1e-9
+    # Two sheep pushed together keep their spacing.
+    pair = np.array([[0.7, 1.0], [1.0, 1.0]])
+    after = predict_repelled(pair, c0, c1, 2.5, 0.2, spacing=0.3)
+    assert np.linalg.norm(after[0] - after[1]) >= 0.3 - 1e-9
+    assert after[0, 0] > pair[0, 0]
+
+
+def test_plans_with_the_repulsion_prediction_are_valid_step_by_step():
+    herding_map, result = plan_on(
+        'lab_small', repulsion_ratio=2.0, sheep_spacing=0.3, min_margin=0.08, max_nodes=20_000
+    )
+    assert result.success, result.reason
+    assert path_problems(herding_map, result.configurations, result.sheep, 0.2, 0.08) == []
+    # Its sheep are the repulsion rule's, step by step.
+    for k in range(1, len(result.configurations)):
+        expected = predict_repelled(
+            result.sheep[k - 1],
+            result.configurations[k - 1],
+            result.configurations[k],
+            2.0 / 0.2,
+            0.2,
+            0.3,
+        )
+        assert np.allclose(result.sheep[k], expected)
 
 
 def test_the_smallest_ring_the_sampler_draws_keeps_the_margin_floor():

@@ -133,3 +133,28 @@ def test_a_sheep_pressed_against_another_slides_around_it():
     after = sheep[0] + 0.05 * v[0]
     assert np.hypot(*(after - sheep[1])) >= np.hypot(*(sheep[0] - sheep[1])) - 1e-12
     assert np.hypot(*(herders - after).T).min() >= np.hypot(*(herders - sheep[0]).T).min()
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_the_planners_repulsion_prediction_moves_a_flock_as_the_simulated_one(seed):
+    # The planner's 'repulsion' prediction (sheep_prediction.predict_repelled) is this
+    # module's repulsion phase: the same eq. (6), the same spacing and slides. Three sheep in
+    # a still hexagon, off its centre, repelled for 1.2 s at the world's 50 ms tick.
+    from herding_planner.planning.sheep_prediction import predict_repelled
+
+    rng = np.random.default_rng(seed)
+    angles = 2 * np.pi * np.arange(6) / 6 + rng.uniform(0, np.pi)
+    herders = np.array([4.0, 2.5]) + 0.7 * np.c_[np.cos(angles), np.sin(angles)]
+    triangle = [[0.0, 0.0], [0.3, 0.0], [0.0, 0.3]]
+    sheep = np.array([4.0, 2.5]) + rng.uniform(-0.1, 0.1, 2) + triangle
+    flock = Flock(['a', 'b', 'c'], ['wander'], MAP)
+    simulated = sheep.copy()
+    for _ in range(24):
+        velocities = flock.velocities(Phase.REPULSION, simulated, herders, 0.0, 0.05)
+        simulated = simulated + 0.05 * velocities
+    # A move whose largest herder displacement is 0.1 m, at 12 s of repulsion per metre.
+    before = herders.copy()
+    before[0] += [0.1, 0.0]
+    predicted = predict_repelled(sheep, before, herders, 12.0, 0.2, 0.3)
+    assert np.abs(predicted - sheep).max() > 0.02  # the flock did move
+    np.testing.assert_allclose(predicted, simulated, atol=1e-9)

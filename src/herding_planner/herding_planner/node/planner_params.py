@@ -13,7 +13,7 @@ from herding_common import topics
 from herding_common.parameters import declare_parameters, Param
 from herding_planner.mission.mission_state import ACQUISITION_MODES, MissionConfig
 from herding_planner.planning.maps import HerdingMap, map_from_spec, MapError, with_goal
-from herding_planner.planning.planner_config import PlannerConfig
+from herding_planner.planning.planner_config import PlannerConfig, SHEEP_PREDICTIONS
 
 NODE_NAME = 'herding_planner'
 
@@ -68,6 +68,25 @@ PARAMETERS = (
         "how far apart the sheep keep (the planner's sheep prediction uses it) [m]",
         0.0,
         100.0,
+    ),
+    Param(
+        'sheep_prediction',
+        'carried',
+        "how the planner predicts the flock: 'carried' (the sheep move with the cage, "
+        "then settle away from the nearest herder) or 'repulsion' (they stand while the "
+        'herders move, then follow the repulsion rule of eq. (6) for t_R = repulsion_ratio '
+        'x the herding time, as the simulated sheep do: wider cages and fewer steps with '
+        'long repulsion phases, longer missions with short ones; '
+        'docs/results/repulsion_prediction.md)',
+        choices=SHEEP_PREDICTIONS,
+    ),
+    Param(
+        'sheep_repulsion_speed',
+        0.2,
+        "v_R of eq. (6): the sheep's top speed away from a still herder, for the "
+        "'repulsion' prediction [m/s]",
+        0.0,
+        10.0,
     ),
     Param(
         'acquisition_mode',
@@ -230,6 +249,8 @@ class PlannerParams:
     safety_margin: float
     min_cage_margin: float
     sheep_spacing: float
+    sheep_prediction: str
+    sheep_repulsion_speed: float
     acquisition_mode: str
     planning_time_limit: float
     planning_wall_limit: float
@@ -302,6 +323,8 @@ class PlannerParams:
             **limits,
             seed=self.seed + attempt,
             sheep_spacing=self.sheep_spacing,
+            repulsion_ratio=self.repulsion_ratio if self.sheep_prediction == 'repulsion' else 0.0,
+            sheep_repulsion_speed=self.sheep_repulsion_speed,
             min_margin=self.min_cage_margin,
             step_slack=step_slack,
             partial_paths=self.partial_plans,

@@ -27,7 +27,7 @@ from herding_planner.caging.compiled_cage import (
 from herding_planner.jit import njit
 from herding_planner.planning.compiled_motion import last_free
 from herding_planner.planning.compiled_tree import any_within, bucket_insert
-from herding_planner.planning.sheep_prediction import _predict
+from herding_planner.planning.sheep_prediction import _predict, _repelled
 import numpy as np
 
 # Indices into the ``params`` array of extend().
@@ -48,8 +48,10 @@ import numpy as np
     RESOLUTION,
     SLIDE,
     WEAR_FLOOR,
-) = range(16)
-PARAMS = 16
+    REPULSION_TIME,
+    REPULSION_SPEED,
+) = range(18)
+PARAMS = 18
 # Progress measures (what the tree's ``progress`` holds) and goal tests.
 NO_PROGRESS, PATH_PROGRESS, RELEASE_PROGRESS = 0, 1, 2
 GOAL_SHEEP, GOAL_ALL, GOAL_RELEASE = 0, 1, 2
@@ -260,7 +262,12 @@ def safe_caging_end(c0, f0, margin0, c1, eps_r, params):
         return False, f0, 0.0
     if not keeps_margin(c1, f0, margin0, eps_r, params):
         return False, f0, 0.0
-    f1 = _predict(f0, c0, c1, params[RELAXATION], params[SPACING], 6)
+    if params[REPULSION_TIME] > 0.0:
+        f1 = _repelled(
+            f0, c0, c1, params[REPULSION_TIME], params[REPULSION_SPEED], params[SPACING]
+        )
+    else:
+        f1 = _predict(f0, c0, c1, params[RELAXATION], params[SPACING], 6)
     caged, margin = min_cage_margin(c1, f1)
     if not caged or margin < params[FLOOR]:
         return False, f1, 0.0

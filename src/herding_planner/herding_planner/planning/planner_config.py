@@ -16,6 +16,8 @@ import numpy as np
 VARIANTS = ('paper', 'guided')
 GOAL_TESTS = ('sheep', 'sheep_and_herders')
 TIME_CLOCKS = ('wall', 'cpu')
+# The running system's sheep predictions (planner node parameter sheep_prediction).
+SHEEP_PREDICTIONS = ('repulsion', 'carried')
 
 
 @dataclass(frozen=True)
@@ -43,6 +45,12 @@ class PlannerConfig:
         None  # repulsion travel of the prediction [m]; default 10 % of the diameter
     )
     sheep_spacing: float = 0.0  # predicted sheep keep this far apart [m]
+    # t_R / t_H of the mission: > 0 predicts the sheep by the paper's repulsion rule, standing
+    # while the herders move and repelled for this times the step's herding time
+    # (sheep_prediction.predict_repelled); 0: carried with the cage, then settled by
+    # sheep_relaxation (sheep_prediction.predict_sheep), for planners without a mission.
+    repulsion_ratio: float = 0.0
+    sheep_repulsion_speed: float = 0.2  # v_R of eq. (6) for that prediction [m/s]
     # Cages of the path keep this margin [m], or the start's margin if that is lower
     # (a start near the fence).
     min_margin: float = 0.0
@@ -80,6 +88,8 @@ class PlannerConfig:
         if self.start_widening < 0:
             raise ValueError(f'start_widening must be >= 0, got {self.start_widening}')
         non_negative(self.wear_floor, 'wear_floor')
+        non_negative(self.repulsion_ratio, 'repulsion_ratio')
+        non_negative(self.sheep_repulsion_speed, 'sheep_repulsion_speed')
         positive(self.max_iterations_per_node, 'max_iterations_per_node')
         positive(self.time_limit, 'time_limit')
         if self.time_clock not in TIME_CLOCKS:

@@ -38,10 +38,11 @@ With ``partial_paths`` (the running system's receding horizon) a guided search t
 without reaching the goal returns the path to the node that took the flock farthest along
 its guidance path, if that is far enough to count; the mission executes it and plans on.
 
-Sheep prediction: sheep_prediction.py (the sheep move with the cage, then settle away
-from the nearest herder). It is only used to *plan*: safety never rests on it, as
-each step is checked against the sheep's worst case (Proposition 2) and the running
-system re-verifies with measured positions.
+Sheep prediction: sheep_prediction.py (with the mission's t_R/t_H, the paper's repulsion
+rule: the sheep stand while the herders move, then are repelled; without, they move with
+the cage and settle away from the nearest herder). It is only used to *plan*: safety
+never rests on it, as each step is checked against the sheep's worst case (Proposition 2)
+and the running system re-verifies with measured positions.
 
 Units: metres, seconds, metres per second; the benchmark environments use their own
 world units with v_s = v_r (the authors' 3 * eps_r rule).
@@ -71,7 +72,7 @@ from herding_planner.planning.planner_config import (
     VARIANTS,
 )
 from herding_planner.planning.rrt_tree import Deadline, SearchTree
-from herding_planner.planning.sheep_prediction import predict_sheep
+from herding_planner.planning.sheep_prediction import predict_repelled, predict_sheep
 from herding_planner.planning.team_motion import closest_approach, motion_is_free
 from herding_planner.planning.workspace import line_edges
 import numpy as np
@@ -139,13 +140,25 @@ class CagingPlanner:
             return None
         if not compiled_extension.keeps_margin(c1, f0, margin0, eps_r, self._kernel_params()):
             return None
-        f1 = predict_sheep(
-            f0, c0, c1, self._relaxation if settle else 0.0, self.config.sheep_spacing
-        )
+        f1 = self._predict(f0, c0, c1) if settle else predict_sheep(f0, c0, c1, 0.0)
         caged, margin = cage_margin(c1, f1)
         if not caged or margin < self._floor:
             return None
         return f1, margin
+
+    def _predict(self, f0, c0, c1):
+        """Return the sheep predicted after c0 -> c1, as the kernel predicts them at an edge."""
+        cfg = self.config
+        if cfg.repulsion_ratio > 0:
+            return predict_repelled(
+                f0,
+                c0,
+                c1,
+                cfg.repulsion_ratio / cfg.herder_speed,
+                cfg.sheep_repulsion_speed,
+                cfg.sheep_spacing,
+            )
+        return predict_sheep(f0, c0, c1, self._relaxation, cfg.sheep_spacing)
 
     # ------------------------------------------------------------------ actions
 
@@ -186,6 +199,8 @@ class CagingPlanner:
         )
         params[x.SLIDE] = 1.0 if cfg.variant == 'guided' else 0.0
         params[x.WEAR_FLOOR] = cfg.wear_floor
+        params[x.REPULSION_TIME] = cfg.repulsion_ratio / cfg.herder_speed
+        params[x.REPULSION_SPEED] = cfg.sheep_repulsion_speed
         return params
 
     # ------------------------------------------------------------------ planning

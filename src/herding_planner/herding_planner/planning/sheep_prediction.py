@@ -1,7 +1,22 @@
 """
 How the planner predicts where the sheep are after one step (herding + repulsion).
 
-The paper leaves the prediction open (its authors' code ignored the sheep). Ours:
+The paper leaves the prediction open (its authors' code ignored the sheep). Two models:
+
+*Repulsion* (``predict_repelled``; the running system's, which knows the mission's t_R/t_H):
+
+1. herding phase: the sheep stand where they are. Their herding behaviour is not known
+   (wandering, escaping, ...); Proposition 2 bounds its worst case, and a flock that is
+   not driven by the herders does not follow them;
+2. repulsion phase, t_R = (t_R / t_H) x eps_r / v_r: the paper's repulsion rule, eq. (6),
+   every sheep at once, as the simulated world moves them (sheep_behaviours.py): away
+   from the herders about as near as its nearest at v_R / (1 + exp(-1/d)), d the distance
+   to the nearest, never nearer to it, sliding around a sheep closer than ``spacing``
+   rather than stopping at it. So a flock of several sheep settles as it does: the first
+   to reach the middle of the cage keeps it and the others stay a spacing away, behind
+   a cage that has moved on (docs/results/repulsion_prediction.md).
+
+*Carried* (``predict_sheep``; the benchmarks' planner, which has no repulsion phase length):
 
 1. herding phase: every sheep moves with the cage, by the displacement of the
    herders' centroid;
@@ -11,11 +26,9 @@ The paper leaves the prediction open (its authors' code ignored the sheep). Ours
    come closer than ``spacing`` to another sheep. Where two herders are about equally
    near it moves away from both (along their bisector).
 
-Step 2 is what makes a flock settle in the middle of its cage, which is what lets the
-planner reshape the cage around it. Predictions only steer the search: every step is
-checked against the sheep's worst case (Proposition 2), and the running system
-re-verifies with measured positions. Compiled with numba: the planner predicts at
-every tree edge.
+Predictions only steer the search: every step is checked against the sheep's worst case
+(Proposition 2), and the running system re-verifies with measured positions. Compiled with
+numba: the planner predicts at every tree edge.
 """
 
 from __future__ import annotations
@@ -103,10 +116,149 @@ def _predict(sheep, c0, c1, relaxation, spacing, iterations):
     return out
 
 
-KERNELS = (_predict,)
+def predict_repelled(
+    sheep: np.ndarray,
+    c0: np.ndarray,
+    c1: np.ndarray,
+    repulsion_time: float,
+    repulsion_speed: float,
+    spacing: float = 0.0,
+) -> np.ndarray:
+    """
+    Predicted sheep positions (m, 2) after the herders move c0 -> c1 and hold still.
+
+    ``repulsion_time``: seconds of repulsion per metre of the largest herder move, (t_R / t_H)
+    / v_r [s/m]; ``repulsion_speed``: eq. (6)'s v_R [m/s].
+    """
+    return _repelled(
+        np.ascontiguousarray(sheep, dtype=float),
+        np.ascontiguousarray(c0, dtype=float),
+        np.ascontiguousarray(c1, dtype=float),
+        float(repulsion_time),
+        float(repulsion_speed),
+        float(spacing),
+    )
+
+
+_TICK = 0.05  # [s] of the repulsion phase per update, as the simulated sheep's
+_MAX_TICKS = 40  # a longer phase is updated in as many, longer ticks
+
+
+@njit
+def _repelled(sheep, c0, c1, repulsion_time, repulsion_speed, spacing):
+    n, m = c1.shape[0], sheep.shape[0]
+    largest = 0.0
+    for h in range(n):
+        largest = max(largest, np.sqrt((c1[h, 0] - c0[h, 0]) ** 2 + (c1[h, 1] - c0[h, 1]) ** 2))
+    out = sheep.copy()
+    duration = repulsion_time * largest
+    if duration <= 0.0 or m == 0:
+        return out
+    ticks = min(_MAX_TICKS, max(1, int(np.ceil(duration / _TICK - 1e-9))))
+    dt = duration / ticks
+    now = sheep.copy()
+    for _ in range(ticks):
+        moved = False
+        for i in range(m):
+            x, y = now[i, 0], now[i, 1]
+            if _repel_one(now, i, c1, repulsion_speed * dt, spacing, out):
+                moved = True
+            else:
+                out[i, 0], out[i, 1] = x, y
+        if not moved:
+            break
+        for i in range(m):
+            now[i, 0], now[i, 1] = out[i, 0], out[i, 1]
+    return out
+
+
+@njit
+def _repel_one(now, i, c1, top_step, spacing, out):
+    """Move sheep i of ``now`` by one repulsion tick into ``out``; False if it cannot move."""
+    n = c1.shape[0]
+    x, y = now[i, 0], now[i, 1]
+    near, nearest = np.inf, 0
+    for h in range(n):
+        d = np.sqrt((x - c1[h, 0]) ** 2 + (y - c1[h, 1]) ** 2)
+        if d < near:
+            near, nearest = d, h
+    if near < 1e-9:
+        return False
+    step = top_step / (1.0 + np.exp(-1.0 / near))  # eq. (6)
+    # Away from every herder about as near as the nearest, else from the nearest alone.
+    for candidate in range(2):
+        ux, uy = x - c1[nearest, 0], y - c1[nearest, 1]
+        if candidate == 0:
+            ux, uy = 0.0, 0.0
+            for h in range(n):
+                d = np.sqrt((x - c1[h, 0]) ** 2 + (y - c1[h, 1]) ** 2)
+                if d <= near + 2.0 * step:
+                    ux += (x - c1[h, 0]) / d
+                    uy += (y - c1[h, 1]) / d
+        norm = np.sqrt(ux * ux + uy * uy)
+        if norm < 1e-9:
+            continue
+        if _try_move(now, i, c1, near, step * ux / norm, step * uy / norm, spacing, out):
+            return True
+    return False
+
+
+@njit
+def _try_move(now, i, c1, near, vx, vy, spacing, out):
+    """
+    Move sheep i by (vx, vy), or its slide around the others, or along one axis, into ``out``.
+
+    The first that keeps ``spacing`` from the others (or does not shrink it further) and comes
+    no nearer to the nearest herder (at ``near``); False if none does.
+    """
+    n, m = c1.shape[0], now.shape[0]
+    x, y = now[i, 0], now[i, 1]
+    # The move without its parts towards the sheep it would come too near.
+    sx, sy = vx, vy
+    for j in range(m):
+        if j == i:
+            continue
+        tx, ty = now[j, 0] - x, now[j, 1] - y
+        distance = np.sqrt(tx * tx + ty * ty)
+        if distance > 1e-9 and np.sqrt((tx - vx) ** 2 + (ty - vy) ** 2) < spacing:
+            toward = max((sx * tx + sy * ty) / distance, 0.0)
+            sx, sy = sx - toward * tx / distance, sy - toward * ty / distance
+    for trial in range(4):
+        if trial == 0:
+            ax, ay = vx, vy
+        elif trial == 1:
+            ax, ay = sx, sy
+        elif trial == 2:
+            ax, ay = vx, 0.0
+        else:
+            ax, ay = 0.0, vy
+        if ax == 0.0 and ay == 0.0:
+            continue
+        nx, ny = x + ax, y + ay
+        ok = True
+        for j in range(m):
+            if j != i:
+                before = np.sqrt((now[j, 0] - x) ** 2 + (now[j, 1] - y) ** 2)
+                after = np.sqrt((now[j, 0] - nx) ** 2 + (now[j, 1] - ny) ** 2)
+                if after < spacing and after < before:
+                    ok = False
+                    break
+        if ok:
+            for h in range(n):
+                if np.sqrt((nx - c1[h, 0]) ** 2 + (ny - c1[h, 1]) ** 2) < near - 1e-12:
+                    ok = False
+                    break
+        if ok:
+            out[i, 0], out[i, 1] = nx, ny
+            return True
+    return False
+
+
+KERNELS = (_predict, _repelled, _repel_one, _try_move)
 
 
 def warm_up() -> None:
     """Compile (or load from numba's cache) this module's kernel."""
     c0 = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     predict_sheep(np.array([[0.3, 0.3]]), c0, c0 + 0.1, 0.1, 0.3)
+    predict_repelled(np.array([[0.3, 0.3], [0.6, 0.6]]), c0, c0 + 0.1, 5.0, 0.2, 0.3)
