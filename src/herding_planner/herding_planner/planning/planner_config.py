@@ -17,7 +17,7 @@ VARIANTS = ('paper', 'guided')
 GOAL_TESTS = ('sheep', 'sheep_and_herders')
 TIME_CLOCKS = ('wall', 'cpu')
 # The running system's sheep predictions (planner node parameter sheep_prediction).
-SHEEP_PREDICTIONS = ('repulsion', 'carried')
+SHEEP_PREDICTIONS = ('carried', 'repulsion')
 
 
 @dataclass(frozen=True)

@@ -47,13 +47,12 @@ def predict_sheep(
 ) -> np.ndarray:
     """Predicted sheep positions (m, 2) after the herders move c0 -> c1 and hold still."""
     return _predict(
-        np.ascontiguousarray(sheep, dtype=float),
-        np.ascontiguousarray(c0, dtype=float),
-        np.ascontiguousarray(c1, dtype=float),
-        float(relaxation),
-        float(spacing),
-        int(iterations),
+        *_kernel_arrays(sheep, c0, c1), float(relaxation), float(spacing), int(iterations)
     )
+
+
+def _kernel_arrays(*arrays) -> tuple[np.ndarray, ...]:
+    return tuple(np.ascontiguousarray(a, dtype=float) for a in arrays)
 
 
 @njit
@@ -131,9 +130,7 @@ def predict_repelled(
     / v_r [s/m]; ``repulsion_speed``: eq. (6)'s v_R [m/s].
     """
     return _repelled(
-        np.ascontiguousarray(sheep, dtype=float),
-        np.ascontiguousarray(c0, dtype=float),
-        np.ascontiguousarray(c1, dtype=float),
+        *_kernel_arrays(sheep, c0, c1),
         float(repulsion_time),
         float(repulsion_speed),
         float(spacing),
