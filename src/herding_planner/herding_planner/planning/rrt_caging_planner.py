@@ -146,17 +146,17 @@ class CagingPlanner:
             return None
         return f1, margin
 
+    @property
+    def _repulsion_time(self) -> float:
+        """Seconds of repulsion per metre of a step's largest herder move; 0: carried sheep."""
+        return self.config.repulsion_ratio / self.config.herder_speed
+
     def _predict(self, f0, c0, c1):
         """Return the sheep predicted after c0 -> c1, as the kernel predicts them at an edge."""
         cfg = self.config
-        if cfg.repulsion_ratio > 0:
+        if self._repulsion_time > 0:
             return predict_repelled(
-                f0,
-                c0,
-                c1,
-                cfg.repulsion_ratio / cfg.herder_speed,
-                cfg.sheep_repulsion_speed,
-                cfg.sheep_spacing,
+                f0, c0, c1, self._repulsion_time, cfg.sheep_repulsion_speed, cfg.sheep_spacing
             )
         return predict_sheep(f0, c0, c1, self._relaxation, cfg.sheep_spacing)
 
@@ -199,7 +199,7 @@ class CagingPlanner:
         )
         params[x.SLIDE] = 1.0 if cfg.variant == 'guided' else 0.0
         params[x.WEAR_FLOOR] = cfg.wear_floor
-        params[x.REPULSION_TIME] = cfg.repulsion_ratio / cfg.herder_speed
+        params[x.REPULSION_TIME] = self._repulsion_time
         params[x.REPULSION_SPEED] = cfg.sheep_repulsion_speed
         return params
 

@@ -3,11 +3,12 @@ How the planner predicts where the sheep are after one step (herding + repulsion
 
 The paper leaves the prediction open (its authors' code ignored the sheep). Two models:
 
-*Repulsion* (``predict_repelled``; the running system's, which knows the mission's t_R/t_H):
+*Repulsion* (``predict_repelled``; the planner node's ``sheep_prediction:=repulsion``, which
+needs the mission's t_R/t_H):
 
 1. herding phase: the sheep stand where they are. Their herding behaviour is not known
    (wandering, escaping, ...); Proposition 2 bounds its worst case, and a flock that is
-   not driven by the herders does not follow them;
+   not driven by the herders does not follow them by itself;
 2. repulsion phase, t_R = (t_R / t_H) x eps_r / v_r: the paper's repulsion rule, eq. (6),
    every sheep at once, as the simulated world moves them (sheep_behaviours.py): away
    from the herders about as near as its nearest at v_R / (1 + exp(-1/d)), d the distance
@@ -16,7 +17,8 @@ The paper leaves the prediction open (its authors' code ignored the sheep). Two 
    to reach the middle of the cage keeps it and the others stay a spacing away, behind
    a cage that has moved on (docs/results/repulsion_prediction.md).
 
-*Carried* (``predict_sheep``; the benchmarks' planner, which has no repulsion phase length):
+*Carried* (``predict_sheep``; the planner node's default, and the benchmarks' planner, which
+has no repulsion phase length):
 
 1. herding phase: every sheep moves with the cage, by the displacement of the
    herders' centroid;
@@ -25,6 +27,9 @@ The paper leaves the prediction open (its authors' code ignored the sheep). Two 
    this phase), for at most ``relaxation`` metres in total, and stops where it would
    come closer than ``spacing`` to another sheep. Where two herders are about equally
    near it moves away from both (along their bisector).
+
+   Step 2 keeps the flock in the middle of its cage, which lets the planner reshape the
+   cage around it.
 
 Predictions only steer the search: every step is checked against the sheep's worst case
 (Proposition 2), and the running system re-verifies with measured positions. Compiled with
