@@ -206,11 +206,12 @@ def test_ctrl_c_stops_the_demo_with_its_log_figures_and_summary(tmp_path):
     run = _start_demo(out)
     lines = []
     try:
-        for line in run.stdout:  # progress lines: "[t=  8.1 s] HERDING step 9/36 ..."
+        for line in run.stdout:  # progress lines: "[t=  8.1 s] HERDING   step 9/36 ..."
             lines.append(line)
             # Any phase of a step: the progress lines come every few seconds and may
-            # all fall in repulsion phases.
-            if re.match(r'\[t=[ \d.]+ s\] \w+ step \d+/', line):
+            # all fall in repulsion phases, or all in herding ones; the phase's name is
+            # padded to a column.
+            if re.match(r'\[t=[ \d.]+ s\] +\w+ +step \d+/', line):
                 run.send_signal(signal.SIGINT)
                 break
         output = ''.join(lines) + run.communicate(timeout=60)[0]
