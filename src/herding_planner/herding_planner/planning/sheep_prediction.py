@@ -161,12 +161,9 @@ def _repelled(sheep, c0, c1, repulsion_time, repulsion_speed, spacing):
     now = sheep.copy()
     for _ in range(ticks):
         moved = False
-        for i in range(m):
-            x, y = now[i, 0], now[i, 1]
+        for i in range(m):  # a sheep that cannot move keeps its place in ``out``
             if _repel_one(now, i, c1, repulsion_speed * dt, spacing, out):
                 moved = True
-            else:
-                out[i, 0], out[i, 1] = x, y
         if not moved:
             break
         for i in range(m):
@@ -189,7 +186,6 @@ def _repel_one(now, i, c1, top_step, spacing, out):
     step = top_step / (1.0 + np.exp(-1.0 / near))  # eq. (6)
     # Away from every herder about as near as the nearest, else from the nearest alone.
     for candidate in range(2):
-        ux, uy = x - c1[nearest, 0], y - c1[nearest, 1]
         if candidate == 0:
             ux, uy = 0.0, 0.0
             for h in range(n):
@@ -197,6 +193,8 @@ def _repel_one(now, i, c1, top_step, spacing, out):
                 if d <= near + 2.0 * step:
                     ux += (x - c1[h, 0]) / d
                     uy += (y - c1[h, 1]) / d
+        else:
+            ux, uy = x - c1[nearest, 0], y - c1[nearest, 1]
         norm = np.sqrt(ux * ux + uy * uy)
         if norm < 1e-9:
             continue
