@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import NamedTuple
 
 from herding_planner.caging.cage_verification import cage_margin
 from herding_planner.mission.phase_scheduler import MissionConfig, MissionScheduler
@@ -72,7 +73,8 @@ class CageSearch:
         shapely.prepare(free)
 
     def split(self, x):
-        return x[: 2 * self.n].reshape(self.n, 2), x[2 * self.n :].reshape(self.m, 2)
+        cut = 2 * self.n
+        return x[:cut].reshape(self.n, 2), x[cut:].reshape(self.m, 2)
 
     def penalty(self, herders, sheep) -> float:
         blocked = ~shapely.contains_xy(self.free, herders[:, 0], herders[:, 1])
@@ -144,8 +146,16 @@ class CageSearch:
         return -best[0], herders, sheep
 
 
-def main(argv=None) -> int:
-    args = parse_args(argv)
+class PassageCages(NamedTuple):
+    centre: np.ndarray  # [m]
+    clearance: float  # [m] of herder centres at the centre
+    inside: tuple[float, np.ndarray, np.ndarray]  # margin [m], herders, sheep
+    widest: tuple[float, np.ndarray, np.ndarray]
+    penalty: float  # of the widest cage's broken limits; 0 when it keeps them all
+    free: shapely.Geometry  # where herder centres may stand
+
+
+def measure(args) -> PassageCages:
     herding_map = map_from_spec(args.map)
     planning_map = MissionScheduler(herding_map, args.herders, MissionConfig()).planning_map
     workspace = planning_map.workspace
@@ -156,20 +166,28 @@ def main(argv=None) -> int:
     else:
         centre, clearance = tightest_point(planning_map, workspace, herders, sheep)
     search = CageSearch(workspace.free, centre, args.herders, args.sheep, workspace.robot_radius)
-    print(
-        f'{args.map}: {args.herders} herders, {args.sheep} sheep {SHEEP_SPACING} m apart, at '
-        f'({centre[0]:.2f}, {centre[1]:.2f}) m, clearance {clearance:.3f} m'
-    )
     inside = search.widest_ring_inside(clearance)
     widest = search.widest_cage(args.starts, np.random.default_rng(args.seed))
-    penalty = search.penalty(widest[1], widest[2])
-    print(f'  widest regular ring inside the passage: margin {inside[0]:.3f} m')
-    print(
-        f'  widest cage found ({args.starts} starts): margin {widest[0]:.3f} m'
-        + ('' if penalty == 0 else f' (limits broken, penalty {penalty:.3f})')
+    return PassageCages(
+        centre, clearance, inside, widest, search.penalty(widest[1], widest[2]), workspace.free
     )
-    print(f'    herders {np.round(widest[1], 3).tolist()}')
-    print(f'    sheep   {np.round(widest[2], 3).tolist()}')
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    found = measure(args)
+    centre = found.centre
+    print(
+        f'{args.map}: {args.herders} herders, {args.sheep} sheep {SHEEP_SPACING} m apart, at '
+        f'({centre[0]:.2f}, {centre[1]:.2f}) m, clearance {found.clearance:.3f} m'
+    )
+    print(f'  widest regular ring inside the passage: margin {found.inside[0]:.3f} m')
+    print(
+        f'  widest cage found ({args.starts} starts): margin {found.widest[0]:.3f} m'
+        + ('' if found.penalty == 0 else f' (limits broken, penalty {found.penalty:.3f})')
+    )
+    print(f'    herders {np.round(found.widest[1], 3).tolist()}')
+    print(f'    sheep   {np.round(found.widest[2], 3).tolist()}')
     return 0
 
 
