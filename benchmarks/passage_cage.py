@@ -35,11 +35,12 @@ from herding_planner.mission.phase_scheduler import MissionConfig, MissionSchedu
 from herding_planner.planning.guidance import clearance_grid, guidance_path
 from herding_planner.planning.maps import map_from_spec
 from herding_sheep_sim.scenario import default_start
+from herding_sheep_sim.sheep_behaviours import FlockSettings
 import numpy as np
 from scipy.optimize import minimize
 import shapely
 
-SHEEP_SPACING = 0.3  # [m], the planner node's sheep_spacing
+SHEEP_SPACING = FlockSettings().spacing  # [m], the simulated sheep's, as the planner's
 
 
 def parse_args(argv=None):
