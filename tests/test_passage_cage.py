@@ -10,6 +10,8 @@ import pathlib
 import sys
 
 from herding_planner.caging.cage_verification import verify_cage_reference
+from herding_planner.planning.maps import map_from_spec
+from herding_planner.planning.team_motion import robots_apart
 import numpy as np
 import pytest
 import shapely
@@ -29,7 +31,6 @@ def test_a_cage_straddling_lab_clutters_gap_is_wider_than_any_ring_inside_it():
     assert margin > 0.12 > found.inside[0]
     assert found.clearance < 0.5  # the place is the gap, not open floor
     assert shapely.contains_xy(found.free, herders[:, 0], herders[:, 1]).all()
-    gaps = np.linalg.norm(herders[:, None] - herders[None], axis=-1)[np.triu_indices(6, 1)]
-    assert gaps.min() >= 0.24
+    assert robots_apart(herders, map_from_spec('lab_clutter').workspace.robot_radius)
     assert np.linalg.norm(sheep[0] - sheep[1]) >= passage_cage.SHEEP_SPACING
     assert np.linalg.norm(sheep.mean(axis=0) - found.centre) < 0.05
