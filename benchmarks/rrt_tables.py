@@ -268,8 +268,8 @@ def parse_args(argv=None):
         '--timeout',
         type=float,
         default=None,
-        help='wall seconds per run: the limit with --max-nodes 0 (default 30), else a cap far '
-        "above the budget's need (default 600)",
+        help='wall seconds per run: the limit with --max-nodes 0 (default 30), else only a cap '
+        "against a runaway, far above the budget's need even on a shared machine (default 3600)",
     )
     add_budget_argument(parser, default=200_000, seconds=30.0)
     parser.add_argument(
@@ -290,7 +290,7 @@ def parse_args(argv=None):
         '--report', action='store_true', help='run nothing: print the tables of --output'
     )
     args = parser.parse_args(argv)
-    args.timeout = args.timeout or (600.0 if args.max_nodes else 30.0)
+    args.timeout = args.timeout or (3600.0 if args.max_nodes else 30.0)
     if args.full:
         args.starts, args.runs, args.baseline_starts = 20, 50, 20
     return args
