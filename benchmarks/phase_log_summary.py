@@ -1,0 +1,94 @@
+"""
+Where a mission's cage wore: a phase log (offline_mission.py --phase-log) sampled in time.
+
+    scripts/run_benchmark.sh phase_log_summary FILE [--every 10]
+
+One line per ``--every`` seconds of simulated time: the measured cage margin beside the
+plan's, the flock's centre, the area of the herders' convex hull (how large the cage is:
+a regular hexagon of side R has 2.6 R^2, and with 6 herders the ring arithmetic of
+rrt_samplers.smallest_cage_radius keeps R / 2 - spread for a flock of that spread about
+its centre), and the scheduler's reason. Then the hull area each kind of phase added in
+total, to see what shrank the cage (path steps, widening moves). Metres, seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import defaultdict
+import json
+import pathlib
+import sys
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.strip().split('\n\n')[0])
+    parser.add_argument('phase_log', type=pathlib.Path)
+    parser.add_argument('--every', type=float, default=10.0, help='simulated seconds per line')
+    return parser.parse_args(argv)
+
+
+def hull_area(herders) -> float:
+    """Area of the herders' convex hull [m^2]; 0 for fewer than three or collinear herders."""
+    points = np.asarray(herders, dtype=float)
+    if len(points) < 3:
+        return 0.0
+    try:
+        return float(ConvexHull(points).volume)  # in the plane, .volume is the area
+    except QhullError:  # collinear herders
+        return 0.0
+
+
+def phase_kind(reason: str) -> str:
+    if reason.startswith('step'):
+        return 'path steps'
+    if 'widening' in reason:
+        return 'widening moves'
+    if 'acqui' in reason:
+        return 'acquisition'
+    return 'other'
+
+
+def summarise(rows: list[dict], every: float) -> list[str]:
+    rows = [r for r in rows if 'herders' in r and 'sheep' in r]
+    lines = [
+        '| t [s] | margin [m] | plan [m] | flock | hull [m^2] | reason |',
+        '|---:|---:|---:|---|---:|---|',
+    ]
+    last = -np.inf
+    for row in rows:
+        if row['t'] - last < every:
+            continue
+        last = row['t']
+        flock = np.mean(row['sheep'], axis=0)
+        lines.append(
+            f'| {row["t"]:.1f} | {row.get("measured_margin", float("nan")):.3f} | '
+            f'{row.get("planned_margin", float("nan")):.3f} | ({flock[0]:.2f}, {flock[1]:.2f}) | '
+            f'{hull_area(row["herders"]):.2f} | {row["reason"][:70]} |'
+        )
+    added = defaultdict(float)
+    for before, after in zip(rows, rows[1:]):
+        if len(before['herders']) == len(after['herders']):
+            added[phase_kind(before['reason'])] += hull_area(after['herders']) - hull_area(
+                before['herders']
+            )
+    lines += ['', 'hull area added, by the phase that moved the herders:']
+    lines += [f'- {kind}: {area:+.3f} m^2' for kind, area in sorted(added.items())]
+    return lines
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    with args.phase_log.open() as log:
+        rows = [json.loads(line) for line in log if line.strip()]
+    if not rows:
+        print(f'{args.phase_log}: no phases', file=sys.stderr)
+        return 1
+    print('\n'.join(summarise(rows, args.every)))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

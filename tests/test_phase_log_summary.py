@@ -1,0 +1,45 @@
+"""benchmarks/phase_log_summary.py: hull areas of a phase log, and what changed them."""
+
+import json
+import math
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+BENCHMARKS = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks'
+sys.path.insert(0, str(BENCHMARKS))
+import phase_log_summary  # noqa: E402, I100
+
+
+def hexagon(side: float, centre=(0.0, 0.0)) -> list:
+    angles = np.arange(6) * math.pi / 3
+    return (np.asarray(centre) + side * np.c_[np.cos(angles), np.sin(angles)]).tolist()
+
+
+def test_a_regular_hexagon_has_its_area_and_collinear_herders_none():
+    assert phase_log_summary.hull_area(hexagon(0.5)) == pytest.approx(1.5 * math.sqrt(3) * 0.25)
+    assert phase_log_summary.hull_area([[0, 0], [1, 0], [2, 0]]) == 0.0
+
+
+def test_the_area_each_kind_of_phase_added_is_summed(tmp_path, capsys):
+    sheep = [[0.0, 0.1], [0.0, -0.1]]
+    rows = [
+        {'t': 0.0, 'reason': 'step 1/3', 'herders': hexagon(0.75), 'sheep': sheep},
+        {'t': 0.5, 'reason': 'widening the cage (margin 0.04 m)', 'herders': hexagon(0.6),
+         'sheep': sheep},
+        {'t': 1.0, 'reason': 'step 2/3', 'herders': hexagon(0.55), 'sheep': sheep},
+        {'t': 1.5, 'reason': 'repulsion', 'herders': hexagon(0.5), 'sheep': sheep},
+    ]
+    log = tmp_path / 'phases.jsonl'
+    log.write_text(''.join(json.dumps(r) + '\n' for r in rows))
+    assert phase_log_summary.main([str(log), '--every', '1']) == 0
+    out = capsys.readouterr().out
+    area = phase_log_summary.hull_area
+    steps = area(hexagon(0.6)) - area(hexagon(0.75)) + area(hexagon(0.5)) - area(hexagon(0.55))
+    widening = area(hexagon(0.55)) - area(hexagon(0.6))
+    assert f'- path steps: {steps:+.3f} m^2' in out
+    assert f'- widening moves: {widening:+.3f} m^2' in out
+    times = [line.split(' | ')[0] for line in out.splitlines() if line.startswith('| ')]
+    assert times == ['| t [s]', '| 0.0', '| 1.0']
