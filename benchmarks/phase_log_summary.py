@@ -53,12 +53,13 @@ def phase_kind(reason: str) -> str:
 
 def summarise(rows: list[dict], every: float) -> list[str]:
     rows = [r for r in rows if 'herders' in r and 'sheep' in r]
+    areas = [hull_area(r['herders']) for r in rows]
     lines = [
         '| t [s] | margin [m] | plan [m] | flock | hull [m^2] | reason |',
         '|---:|---:|---:|---|---:|---|',
     ]
     last = -np.inf
-    for row in rows:
+    for row, area in zip(rows, areas):
         if row['t'] - last < every:
             continue
         last = row['t']
@@ -66,14 +67,12 @@ def summarise(rows: list[dict], every: float) -> list[str]:
         lines.append(
             f'| {row["t"]:.1f} | {row.get("measured_margin", float("nan")):.3f} | '
             f'{row.get("planned_margin", float("nan")):.3f} | ({flock[0]:.2f}, {flock[1]:.2f}) | '
-            f'{hull_area(row["herders"]):.2f} | {row["reason"][:70]} |'
+            f'{area:.2f} | {row["reason"][:70]} |'
         )
     added = defaultdict(float)
-    for before, after in zip(rows, rows[1:]):
-        if len(before['herders']) == len(after['herders']):
-            added[phase_kind(before['reason'])] += hull_area(after['herders']) - hull_area(
-                before['herders']
-            )
+    for k in range(len(rows) - 1):
+        if len(rows[k]['herders']) == len(rows[k + 1]['herders']):
+            added[phase_kind(rows[k]['reason'])] += areas[k + 1] - areas[k]
     lines += ['', 'hull area added, by the phase that moved the herders:']
     lines += [f'- {kind}: {area:+.3f} m^2' for kind, area in sorted(added.items())]
     return lines
