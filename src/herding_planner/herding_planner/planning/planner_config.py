@@ -35,7 +35,10 @@ class PlannerConfig:
     rho: float = 0.05  # probability of a random action (Proposition 3)
     directions: int = 16  # action directions: delta_phi = 2 pi / directions
     magnitudes: int = 4  # action lengths m * delta_d, m = 0..magnitudes
-    step_fraction: float = 0.9  # share of the safe displacement bound one step may use
+    # The tree's longest action as a share of Proposition 2's safe displacement bound. The
+    # shortcut's edges are held to the bound itself with the step slack, as the running
+    # system holds every step (docs/results/lagging_flock_and_step_room.md).
+    step_fraction: float = 0.9
     min_node_distance: float | None = None  # epsilon; default 0.1 % of the formation's diameter
     translation_range: float | None = None  # random translations up to this; default the diameter
     guidance: float = 0.7  # guided: probability of a guided sample
