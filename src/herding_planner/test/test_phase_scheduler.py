@@ -388,6 +388,11 @@ def test_a_flock_that_does_not_settle_is_planned_for_after_max_recovery_steps_ho
     assert holds == config.max_recovery_steps
     # The streak of holds is one event in the mission log, not one per hold.
     assert sum(e.kind == EventKind.SETTLING for e in scheduler.state.events) == 1
+    # Nothing moved: the log says so rather than that the cage was widened.
+    kinds = [e.kind for e in scheduler.state.events]
+    assert EventKind.CAGE_WIDENED not in kinds and EventKind.NOT_WIDENED in kinds
+    (ended,) = [e for e in scheduler.state.events if e.kind == EventKind.NOT_WIDENED]
+    assert f'no widening move in {config.max_recovery_steps} holds' in ended.text
 
 
 def _shift_path(herders, sheep, step):

@@ -133,6 +133,7 @@ class MissionState:
     acquisitions: int = 0
     holds: int = 0
     widenings: int = 0  # widening moves and holds before this planning attempt
+    widening_moves: int = 0  # of those, the moves
     steps: int = 0  # herding phases executed (path steps and widening moves)
     # Path steps found unsafe in full for the measured flock (Proposition 2 with the step
     # slack): each was then held, taken in part or re-planned from.
@@ -170,6 +171,7 @@ class EventKind(enum.Enum):
     CAGE_LOST = 'cage lost'
     WIDENING = 'widening'
     CAGE_WIDENED = 'cage widened'
+    NOT_WIDENED = 'no widening move'
     SETTLING = 'holding for the flock to settle'
     SLACK_ONLY = 'planning with step_slack alone'
     HERDER_FAILED = 'herder failed'

@@ -114,7 +114,7 @@ class MissionScheduler:
     def accept_plan(self, result: PlanResult, now: float) -> None:
         if self._stage != Stage.PLANNING:
             return
-        self.state.widenings = 0
+        self.state.widenings = self.state.widening_moves = 0
         if result.success:  # no step may be needed: in the goal, or a release already done
             self._plan = result
             self.state.path_index, self.state.path_length = 0, result.steps
@@ -321,11 +321,18 @@ class MissionScheduler:
         if self._widen(now, herders, sheep, members, fixed, report):
             return
         margin = report.min_margin
-        if s.widenings:
+        if s.widening_moves:
             self._event(
                 now,
                 EventKind.CAGE_WIDENED,
-                f'cage widened in {s.widenings} moves and holds to margin {margin:.3f} m',
+                f'cage widened in {s.widening_moves} moves and '
+                f'{s.widenings - s.widening_moves} holds to margin {margin:.3f} m',
+            )
+        elif s.widenings:  # every try was a hold: say so rather than "widened"
+            self._event(
+                now,
+                EventKind.NOT_WIDENED,
+                f'no widening move in {s.widenings} holds: planning from margin {margin:.3f} m',
             )
         # Keep the reserve if there is room above it; if not, no move could widen the
         # cage into it (or the widening ran out of moves) and it would only block the path.
@@ -398,7 +405,7 @@ class MissionScheduler:
     def _plan_from_this_cage(self, now, kind: EventKind, event: str, reason: str):
         """Keep the measured cage: the available herders plan from where they stand."""
         self.state.team = tuple(self.available)
-        self.state.widenings = 0
+        self.state.widenings = self.state.widening_moves = 0
         self._reforming = False
         self._event(now, kind, event)
         self._stage = Stage.PLAN
@@ -437,6 +444,7 @@ class MissionScheduler:
             self._set(Phase.REPULSION, cfg.hold_time, f'{action.why}: holding', now)
             return True
         s.steps += 1
+        s.widening_moves += 1
         targets = herders.copy()
         targets[members] = action.configuration
         self._set(
@@ -455,7 +463,7 @@ class MissionScheduler:
             self._event(
                 now, EventKind.CAGE_ACQUIRED, f'cage acquired (margin {report.min_margin:.3f} m)'
             )
-            self.state.widenings = 0
+            self.state.widenings = self.state.widening_moves = 0
             self._stage = Stage.PLAN
         else:
             self._event(
@@ -576,7 +584,7 @@ class MissionScheduler:
         self._plan_again(now, f're-planning: {why}')
 
     def _plan_again(self, now, reason: str):
-        self.state.holds = self.state.widenings = 0
+        self.state.holds = self.state.widenings = self.state.widening_moves = 0
         self._stage = Stage.PLAN
         self._set(Phase.HOLDING, 0.0, reason, now)
 
