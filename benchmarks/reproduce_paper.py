@@ -81,11 +81,9 @@ def commit() -> str:
         ).stdout.strip()
 
     head = git('rev-parse', '--short', 'HEAD') or 'unknown'
-    return head + (
-        ' (with uncommitted changes)'
-        if git('status', '--porcelain', '--untracked-files=no')
-        else ''
-    )
+    # Results files (this report's own, from an earlier run) do not change what produced them.
+    changed = git('status', '--porcelain', '--untracked-files=no', '--', '.', ':!docs/results')
+    return head + (' (with uncommitted changes)' if changed else '')
 
 
 def machine() -> str:
