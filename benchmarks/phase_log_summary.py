@@ -8,7 +8,9 @@ plan's, the flock's centre, the area of the herders' convex hull (how large the 
 a regular hexagon of side R has 2.6 R^2, and with 6 herders the ring arithmetic of
 rrt_samplers.smallest_cage_radius keeps R / 2 - spread for a flock of that spread about
 its centre), and the scheduler's reason. Then the hull area each kind of phase added in
-total, to see what shrank the cage (path steps, widening moves). Metres, seconds.
+total, to see what shrank the cage (path steps, widening moves), and the measured margin each
+kind took or gave back over its phases (repulsion phases apart: there the herders stand and
+the flock moves). Metres, seconds.
 """
 
 from __future__ import annotations
@@ -51,6 +53,11 @@ def phase_kind(reason: str) -> str:
     return 'other'
 
 
+def margin_kind(row: dict) -> str:
+    """Kind of a phase for the margin it changed: the herders' moves, or the flock's alone."""
+    return 'repulsion phases' if row.get('phase') == 'REPULSION' else phase_kind(row['reason'])
+
+
 def summarise(rows: list[dict], every: float) -> list[str]:
     rows = [r for r in rows if 'herders' in r and 'sheep' in r]
     areas = [hull_area(r['herders']) for r in rows]
@@ -75,6 +82,17 @@ def summarise(rows: list[dict], every: float) -> list[str]:
             added[phase_kind(rows[k]['reason'])] += areas[k + 1] - areas[k]
     lines += ['', 'hull area added, by the phase that moved the herders:']
     lines += [f'- {kind}: {area:+.3f} m^2' for kind, area in sorted(added.items())]
+    margin = defaultdict(lambda: [0, 0.0])  # kind: [phases, measured margin added]
+    for row, after in zip(rows, rows[1:]):
+        if 'measured_margin' in row and 'measured_margin' in after:
+            kind = margin[margin_kind(row)]
+            kind[0] += 1
+            kind[1] += after['measured_margin'] - row['measured_margin']
+    lines += ['', 'measured margin added, by the phase in which it changed:']
+    lines += [
+        f'- {kind}: {added_m:+.3f} m in {n} phases ({1e3 * added_m / n:+.1f} mm each)'
+        for kind, (n, added_m) in sorted(margin.items())
+    ]
     return lines
 
 

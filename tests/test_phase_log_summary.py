@@ -43,3 +43,28 @@ def test_the_area_each_kind_of_phase_added_is_summed(tmp_path, capsys):
     assert f'- widening moves: {widening:+.3f} m^2' in out
     times = [line.split(' | ')[0] for line in out.splitlines() if line.startswith('| ')]
     assert times == ['| t [s]', '| 0.0', '| 1.0']
+
+
+def test_the_margin_each_kind_of_phase_took_is_summed_repulsion_apart(tmp_path, capsys):
+    herders, sheep = hexagon(0.6), [[0.0, 0.0]]
+    phases = [
+        ('HERDING', 'step 1/2', 0.060),
+        ('REPULSION', 'repulsion', 0.050),
+        ('HERDING', 'step 2/2', 0.055),
+        ('REPULSION', 'repulsion', 0.045),
+        ('HERDING', 'widening the cage (margin 0.048 m)', 0.048),
+        ('REPULSION', 'repulsion', 0.050),
+    ]
+    rows = [
+        {'t': 0.1 * k, 'phase': phase, 'reason': reason, 'measured_margin': margin,
+         'herders': herders, 'sheep': sheep}
+        for k, (phase, reason, margin) in enumerate(phases)
+    ]
+    log = tmp_path / 'phases.jsonl'
+    log.write_text(''.join(json.dumps(r) + '\n' for r in rows))
+    assert phase_log_summary.main([str(log)]) == 0
+    out = capsys.readouterr().out
+    # Steps took 10 and 10 mm; repulsion gave back 5 and 3 mm; the widening move 2 mm.
+    assert '- path steps: -0.020 m in 2 phases (-10.0 mm each)' in out
+    assert '- repulsion phases: +0.008 m in 2 phases (+4.0 mm each)' in out
+    assert '- widening moves: +0.002 m in 1 phases (+2.0 mm each)' in out
