@@ -143,6 +143,10 @@ class MissionState:
     team: tuple[int, ...] = ()
     events: list[MissionEvent] = field(default_factory=list)
 
+    def clear_widenings(self) -> None:
+        """Start a new streak of widening moves and holds (for the next planning attempt)."""
+        self.widenings = self.widening_moves = 0
+
 
 class Stage(enum.Enum):
     """Where the scheduler is in a mission; each has one handler in MissionScheduler."""

@@ -114,7 +114,7 @@ class MissionScheduler:
     def accept_plan(self, result: PlanResult, now: float) -> None:
         if self._stage != Stage.PLANNING:
             return
-        self.state.widenings = self.state.widening_moves = 0
+        self.state.clear_widenings()
         if result.success:  # no step may be needed: in the goal, or a release already done
             self._plan = result
             self.state.path_index, self.state.path_length = 0, result.steps
@@ -405,7 +405,7 @@ class MissionScheduler:
     def _plan_from_this_cage(self, now, kind: EventKind, event: str, reason: str):
         """Keep the measured cage: the available herders plan from where they stand."""
         self.state.team = tuple(self.available)
-        self.state.widenings = self.state.widening_moves = 0
+        self.state.clear_widenings()
         self._reforming = False
         self._event(now, kind, event)
         self._stage = Stage.PLAN
@@ -463,7 +463,7 @@ class MissionScheduler:
             self._event(
                 now, EventKind.CAGE_ACQUIRED, f'cage acquired (margin {report.min_margin:.3f} m)'
             )
-            self.state.widenings = self.state.widening_moves = 0
+            self.state.clear_widenings()
             self._stage = Stage.PLAN
         else:
             self._event(
@@ -584,7 +584,8 @@ class MissionScheduler:
         self._plan_again(now, f're-planning: {why}')
 
     def _plan_again(self, now, reason: str):
-        self.state.holds = self.state.widenings = self.state.widening_moves = 0
+        self.state.holds = 0
+        self.state.clear_widenings()
         self._stage = Stage.PLAN
         self._set(Phase.HOLDING, 0.0, reason, now)
 
