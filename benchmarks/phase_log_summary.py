@@ -10,7 +10,10 @@ rrt_samplers.smallest_cage_radius keeps R / 2 - spread for a flock of that sprea
 its centre), and the scheduler's reason. Then the hull area each kind of phase added in
 total, to see what shrank the cage (path steps, widening moves), and the measured margin each
 kind took or gave back over its phases (repulsion phases apart: there the herders stand and
-the flock moves). Metres, seconds.
+the flock moves). Last, the state the log ends in, sheep by sheep: its caging chain, the
+chain's width omega, its distance to the nearest herders and its margin; sheep whose chains
+differ are fenced apart (a thin cage whose inner herders split the flock into cells).
+Metres, seconds.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import json
 import pathlib
 import sys
 
+from herding_planner.caging.cage_verification import verify_cage
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
@@ -96,6 +100,29 @@ def summarise(rows: list[dict], every: float) -> list[str]:
     return lines
 
 
+def final_state(row: dict) -> list[str]:
+    """Each sheep's cage in the state of ``row``, and into how many cells the chains split it."""
+    herders, sheep = np.asarray(row['herders'], float), np.asarray(row['sheep'], float)
+    report = verify_cage(herders, sheep)
+    lines = [
+        f'the state at t = {row["t"]:.2f} s, sheep by sheep:',
+        '',
+        '| sheep | caged | chain | omega [m] | margin [m] | nearest herders [m] |',
+        '|---:|---|---|---:|---:|---|',
+    ]
+    for k, (y, cage) in enumerate(zip(sheep, report.sheep)):
+        distance = np.hypot(*(herders - y).T)
+        nearest = ', '.join(f'{i}: {distance[i]:.3f}' for i in np.argsort(distance)[:3])
+        chain = '-'.join(map(str, cage.chain)) or 'none'
+        lines.append(
+            f'| {k} | {"yes" if cage.caged else "no"} | {chain} | {cage.chain_width:.3f} | '
+            f'{cage.margin:.4f} | {nearest} |'
+        )
+    cells = {cage.chain for cage in report.sheep if cage.chain}
+    lines += ['', f'the chains hold the flock in {len(cells)} cell(s)']
+    return lines
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
     with args.phase_log.open() as log:
@@ -104,6 +131,9 @@ def main(argv=None) -> int:
         print(f'{args.phase_log}: no phases', file=sys.stderr)
         return 1
     print('\n'.join(summarise(rows, args.every)))
+    last = [r for r in rows if 'herders' in r and 'sheep' in r]
+    if last:
+        print('\n' + '\n'.join(final_state(last[-1])))
     return 0
 
 

@@ -41,7 +41,8 @@ def test_the_area_each_kind_of_phase_added_is_summed(tmp_path, capsys):
     widening = area(hexagon(0.55)) - area(hexagon(0.6))
     assert f'- path steps: {steps:+.3f} m^2' in out
     assert f'- widening moves: {widening:+.3f} m^2' in out
-    times = [line.split(' | ')[0] for line in out.splitlines() if line.startswith('| ')]
+    timeline = out.split('\n\n')[0]  # the first table; the final state's follows
+    times = [line.split(' | ')[0] for line in timeline.splitlines() if line.startswith('| ')]
     assert times == ['| t [s]', '| 0.0', '| 1.0']
 
 
@@ -68,3 +69,17 @@ def test_the_margin_each_kind_of_phase_took_is_summed_repulsion_apart(tmp_path, 
     assert '- path steps: -0.020 m in 2 phases (-10.0 mm each)' in out
     assert '- repulsion phases: +0.008 m in 2 phases (+4.0 mm each)' in out
     assert '- widening moves: +0.002 m in 1 phases (+2.0 mm each)' in out
+
+
+def test_the_final_state_names_each_sheeps_chain_and_the_cells_it_splits_into():
+    # Two rows of three herders 0.64 m apart: the middle pair fences the two sheep apart.
+    grid = [[0.0, 0.0], [0.65, 0.0], [1.3, 0.0], [1.3, 0.64], [0.65, 0.64], [0.0, 0.64]]
+    split = phase_log_summary.final_state({'t': 2.0, 'herders': grid,
+                                           'sheep': [[0.32, 0.32], [0.98, 0.32]]})
+    assert split[0] == 'the state at t = 2.00 s, sheep by sheep:'
+    assert '| 0 | yes | 0-1-4-5 |' in split[4] and '| 1 | yes | 1-2-3-4 |' in split[5]
+    assert split[-1] == 'the chains hold the flock in 2 cell(s)'
+    ring = phase_log_summary.final_state({'t': 0.0, 'herders': hexagon(0.6),
+                                          'sheep': [[-0.1, 0.0], [0.1, 0.0]]})
+    assert ring[-1] == 'the chains hold the flock in 1 cell(s)'
+    assert ring[4].startswith('| 0 | yes | 0-1-2-3-4-5 | 0.300 |')
