@@ -34,6 +34,7 @@ import numba
 KERNEL_MODULES = (
     'herding_planner.caging.compiled_delaunay',
     'herding_planner.caging.compiled_cage',
+    'herding_planner.caging.compiled_persistence',
     'herding_planner.planning.compiled_motion',
     'herding_planner.caging.compiled_arrivals',
     'herding_planner.planning.sheep_prediction',

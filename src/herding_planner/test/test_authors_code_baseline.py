@@ -4,6 +4,7 @@ from herding_planner.planning.authors_code_baseline import (
     AuthorsCodePlanner,
     AuthorsCodeSettings,
     cage_epsilon,
+    cage_epsilon_reference,
     deformation,
     proposition_2_breaks,
 )
@@ -37,6 +38,23 @@ def test_the_epsilon_is_half_the_persistence_of_the_widest_hole_in_the_squared_r
     assert cage_epsilon(square(0.8)) == 0.0
     assert cage_epsilon(square(0.8), threshold=0.1) == pytest.approx(0.08)
     assert cage_epsilon([[0, 0], [1, 0], [2, 0], [3, 0]]) == 0.0  # collinear: no hole
+
+
+def test_the_compiled_epsilon_is_gudhis_on_random_rings_clouds_and_grids():
+    rng = np.random.default_rng(7)
+    cases = [square(2.0), np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 1.0], [0.0, 1.0]])]
+    cases += [np.array([[x, y] for x in range(3) for y in range(k)], float) for k in (1, 2, 3)]
+    for _ in range(1500):
+        n, scale = int(rng.integers(3, 9)), 10 ** rng.uniform(-1.0, 1.5)
+        angles = np.sort(rng.uniform(0.0, 2.0 * np.pi, n))
+        radii = scale * (1.0 + 0.3 * rng.uniform(-1.0, 1.0, n))
+        ring = np.c_[radii * np.cos(angles), radii * np.sin(angles)]
+        cases.append(ring + rng.uniform(-50.0, 50.0, 2))
+        cases.append(rng.uniform(-scale, scale, (n, 2)))
+    for herders in cases:
+        for threshold in (0.25, 0.0):
+            expected = cage_epsilon_reference(herders, threshold)
+            assert cage_epsilon(herders, threshold) == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
 def test_a_translation_is_no_deformation_and_a_moved_herder_is():

@@ -1,13 +1,16 @@
 """The planner's compiled motion and tree kernels against shapely and brute force."""
 
 from herding_planner.planning import compiled_motion
+from herding_planner.planning.compiled_tree import nearest_by_herder_distances
 from herding_planner.planning.guidance import ClearanceGrid
 from herding_planner.planning.maps import shipped_map
 from herding_planner.planning.rrt_tree import SearchTree
 from herding_planner.planning.team_motion import (
+    configuration_is_free,
     last_free_configuration,
     motion_is_free,
     motion_is_free_reference,
+    robots_apart,
 )
 import numpy as np
 import pytest
@@ -143,3 +146,29 @@ def test_nearest_node_over_buckets_is_the_brute_force_one():
         assert tree.any_within(query, distance * 1.0001) and not tree.any_within(
             query, distance * 0.9999
         )
+
+
+def test_the_nearest_node_by_herder_distances_is_the_brute_force_one():
+    rng = np.random.default_rng(11)
+    configs = rng.uniform(0.0, 10.0, (500, 5, 2))
+    for _ in range(200):
+        query = rng.uniform(0.0, 10.0, (5, 2))
+        size = int(rng.integers(1, 501))
+        brute_force = np.linalg.norm(configs[:size] - query, axis=2).sum(axis=1)
+        k = nearest_by_herder_distances(configs, size, query)
+        assert brute_force[k] == pytest.approx(brute_force.min(), rel=1e-12)
+
+
+@pytest.mark.parametrize('name', MAPS)
+def test_a_configuration_is_free_exactly_when_shapely_and_the_spacing_say_so(name):
+    workspace = shipped_map(name).workspace
+    rng = np.random.default_rng(13)
+    xmin, ymin, xmax, ymax = workspace.extent
+    for _ in range(2000):
+        config = rng.uniform([xmin, ymin], [xmax, ymax], (4, 2))
+        if rng.uniform() < 0.3:  # two herders about touching
+            config[1] = config[0] + rng.normal(0.0, 2.0 * workspace.robot_radius, 2)
+        expected = bool(workspace.points_free(config).all()) and robots_apart(
+            config, workspace.robot_radius
+        )
+        assert configuration_is_free(workspace, config) == expected

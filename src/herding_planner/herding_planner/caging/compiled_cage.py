@@ -44,7 +44,7 @@ _ON_EDGE = 1e-12  # as the gudhi path: relative distance counted as on a segment
 
 
 @njit
-def _edge_weights(px, py, tri, owner, count, k, weight):
+def edge_weights(px, py, tri, owner, count, k, weight):
     """Alpha filtration value (squared radius) of every Delaunay edge, in weight[a * k + b]."""
     for t in range(count):
         for e in range(3):
@@ -62,7 +62,7 @@ def _edge_weights(px, py, tri, owner, count, k, weight):
                 c = third(tri, s, a, b)
                 if (px[a] - px[c]) * (px[b] - px[c]) + (py[a] - py[c]) * (py[b] - py[c]) < 0.0:
                     attached = True
-                r2 = _circumradius2(px, py, tri[s, 0], tri[s, 1], tri[s, 2])
+                r2 = circumradius2(px, py, tri[s, 0], tri[s, 1], tri[s, 2])
                 if r2 < smallest:
                     smallest = r2
             if attached:
@@ -72,7 +72,8 @@ def _edge_weights(px, py, tri, owner, count, k, weight):
 
 
 @njit
-def _circumradius2(px, py, a, b, c):
+def circumradius2(px, py, a, b, c):
+    """Squared circumradius of the triangle a, b, c: its alpha filtration value."""
     ab = (px[b] - px[a]) ** 2 + (py[b] - py[a]) ** 2
     bc = (px[c] - px[b]) ** 2 + (py[c] - py[b]) ** 2
     ca = (px[a] - px[c]) ** 2 + (py[a] - py[c]) ** 2
@@ -299,7 +300,7 @@ def verify_packed(herders, sheep):
     if count == 0:
         return COLLINEAR, rows
     weight = np.full(k * k, np.inf)
-    _edge_weights(px, py, tri, owner, count, k, weight)
+    edge_weights(px, py, tri, owner, count, k, weight)
     birth = np.empty(count)
     _hole_births(tri, owner, weight, count, k, birth)
     cycles = np.empty((k, k), np.int64)

@@ -9,7 +9,8 @@ its source. It never models the sheep.
 * Cage: the herders' alpha complex (gudhi's squared-radius filtration) holds a
   one-dimensional hole of persistence (death - birth) at least ``threshold``, 0.25 in
   squared world units; the cage's *epsilon* is half the largest such persistence
-  (0: no cage).
+  (0: no cage). Compiled (caging/compiled_persistence.py); ``cage_epsilon_reference``
+  asks gudhi for the whole persistence diagram.
 * State: every herder in free space, no two robots overlapping, and a cage.
 * Move c0 -> c1: the straight team motion up to its last collision-free configuration,
   which must be a cage too; every herder's displacement with the formation's common
@@ -35,12 +36,14 @@ import time
 
 import gudhi
 from herding_planner.caging.cage_verification import verify_cage_reference
+from herding_planner.caging.compiled_persistence import DONE, largest_hole_persistence
 from herding_planner.caging.points import as_points
 from herding_planner.caging.safe_moves import check_move
+from herding_planner.planning.compiled_tree import nearest_by_herder_distances
 from herding_planner.planning.maps import HerdingMap
 from herding_planner.planning.planner_config import PlanResult
 from herding_planner.planning.sheep_prediction import predict_sheep
-from herding_planner.planning.team_motion import last_free_configuration, robots_apart
+from herding_planner.planning.team_motion import configuration_is_free, last_free_configuration
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -51,8 +54,18 @@ def cage_epsilon(herders: ArrayLike, threshold: float = 0.25) -> float:
     """
     Return half the largest persistence >= ``threshold`` of a hole, or 0 if there is none.
 
-    Holes of the herders' alpha complex, in the squared-radius filtration.
+    Holes of the herders' alpha complex, in the squared-radius filtration: compiled
+    (compiled_persistence.py), through gudhi where the kernel cannot decide.
     """
+    points = np.ascontiguousarray(as_points(herders, 'herders'))
+    status, persistence = largest_hole_persistence(points)
+    if status != DONE:
+        return cage_epsilon_reference(points, threshold)
+    return persistence / 2.0 if persistence >= threshold else 0.0
+
+
+def cage_epsilon_reference(herders: ArrayLike, threshold: float = 0.25) -> float:
+    """``cage_epsilon`` from gudhi's persistence of the whole alpha complex (the reference)."""
     tree = gudhi.AlphaComplex(points=as_points(herders, 'herders')).create_simplex_tree()
     tree.compute_persistence()
     holes = tree.persistence_intervals_in_dimension(1)
@@ -61,16 +74,6 @@ def cage_epsilon(herders: ArrayLike, threshold: float = 0.25) -> float:
     persistence = holes[:, 1] - holes[:, 0]
     persistence = persistence[np.isfinite(persistence) & (persistence >= threshold)]
     return float(persistence.max()) / 2.0 if len(persistence) else 0.0
-
-
-def _nearest(configs: np.ndarray, config: np.ndarray) -> int:
-    """
-    Return the node nearest to ``config`` by the sum of per-herder distances.
-
-    The authors' configuration space: one plane per herder.
-    """
-    d = configs - config
-    return int(np.argmin(np.sqrt(d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).sum(axis=1)))
 
 
 def deformation(c0: np.ndarray, c1: np.ndarray) -> float:
@@ -151,7 +154,7 @@ class AuthorsCodePlanner:
                 sample = self._sample(self._far, rng, configs[picked])
                 if sample is None:
                     continue
-            near = _nearest(configs[:size], sample)
+            near = nearest_by_herder_distances(configs, size, sample)
             reached, fraction = last_free_configuration(self.workspace, configs[near], sample)
             if fraction <= 0.0:
                 continue
@@ -178,9 +181,7 @@ class AuthorsCodePlanner:
     # ------------------------------------------------------------------ sampling
 
     def _free(self, config: np.ndarray) -> bool:
-        return bool(self.workspace.points_free(config).all()) and robots_apart(
-            config, self.workspace.robot_radius
-        )
+        return configuration_is_free(self.workspace, config)
 
     def _sample(self, draw, *arguments) -> np.ndarray | None:
         """Return a configuration ``draw(*arguments)``, a cage in free space, within 100 draws."""

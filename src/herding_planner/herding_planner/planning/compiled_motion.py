@@ -171,7 +171,18 @@ def last_free(c0, c1, walls, radius, grid, origin_x, origin_y, resolution, itera
     return c0 + lo * (c1 - c0), lo
 
 
-KERNELS = (segment_clear, point_free, closest_approach, motion_free, last_free)
+@njit
+def configuration_free(config, walls, region_edges, radius):
+    """Return whether every herder of ``config`` may stand where it is and no two overlap."""
+    for i in range(config.shape[0]):
+        if not point_free(config[i, 0], config[i, 1], walls, region_edges, radius):
+            return False
+    return closest_approach(config, config, 0.0) >= 2.0 * radius
+
+
+KERNELS = (
+    segment_clear, point_free, closest_approach, motion_free, last_free, configuration_free
+)
 
 
 def warm_up() -> None:
@@ -184,3 +195,4 @@ def warm_up() -> None:
     motion_free(c0, c0 + 0.5, walls, 0.1, empty, 0.0, 0.0, 0.1)
     motion_free(c0, c0 + 0.5, walls, 0.1, np.ones((4, 4)), 0.0, 0.0, 0.1)
     point_free(0.5, 0.5, walls, walls, 0.1)
+    configuration_free(c0, walls, walls, 0.1)

@@ -119,7 +119,26 @@ def nearest_filed(heads, following, shape, configs, config):
     return best_k, np.sqrt(best)
 
 
-KERNELS = (bucket_insert, any_within, nearest_filed)
+@njit
+def nearest_by_herder_distances(configs, size, config):
+    """
+    Index of the node among ``configs[:size]`` nearest by the sum of per-herder distances.
+
+    A linear scan (the authors' configuration space, one plane per herder: baseline (b) of
+    authors_code_baseline.py); the first of equally near nodes.
+    """
+    best, best_k = np.inf, -1
+    for k in range(size):
+        total = 0.0
+        for i in range(config.shape[0]):
+            dx, dy = configs[k, i, 0] - config[i, 0], configs[k, i, 1] - config[i, 1]
+            total += np.sqrt(dx * dx + dy * dy)
+        if total < best:
+            best, best_k = total, k
+    return best_k
+
+
+KERNELS = (bucket_insert, any_within, nearest_filed, nearest_by_herder_distances)
 
 
 def warm_up() -> None:
@@ -130,3 +149,4 @@ def warm_up() -> None:
     bucket_insert(heads, following, shape, configs, 0)
     any_within(heads, following, shape, configs, configs[1], 0.1)
     nearest_filed(heads, following, shape, configs, configs[0])
+    nearest_by_herder_distances(configs, 4, configs[0])

@@ -101,6 +101,19 @@ def last_free_configuration(
     return c, float(s)
 
 
+def configuration_is_free(workspace: Workspace, config: np.ndarray) -> bool:
+    """
+    Return whether every herder of ``config`` stands in free space and no two robots overlap.
+
+    Compiled; what it admits the shapely test admits too (compiled_motion.SAFETY_FACTOR).
+    """
+    return bool(
+        compiled_motion.configuration_free(
+            _points(config), workspace.walls, workspace.region_edges, workspace.robot_radius
+        )
+    )
+
+
 def robots_apart(config: np.ndarray, robot_radius: float) -> bool:
     """No two robots of ``config`` overlap (centres at least two radii apart)."""
     return closest_approach(config, config) >= 2.0 * robot_radius
