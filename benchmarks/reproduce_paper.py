@@ -120,6 +120,9 @@ def run_study(name: str, args, command: str) -> None:
         print("every run is in the results already; its last run's note stands", flush=True)
         return
     started = time.perf_counter()
+    # The code that runs is the code at the start (run_benchmark.sh built it then): commits
+    # made while a long study runs do not change what produced its results.
+    built_from = commit()
     # A closed-loop mission needs the CPU of the machine it stands in for: fewer at once.
     workers = args.workers
     args.workers = max(1, workers // study.cores_per_run)
@@ -129,7 +132,7 @@ def run_study(name: str, args, command: str) -> None:
         args.workers = workers
     note = {
         'command': command,
-        'commit': commit(),
+        'commit': built_from,
         'date': datetime.date.today().isoformat(),
         'machine': machine(),
         'wall': round(time.perf_counter() - started),
