@@ -4,15 +4,16 @@ Where a mission's cage wore: a phase log (offline_mission.py --phase-log) sample
     scripts/run_benchmark.sh phase_log_summary FILE [--every 10]
 
 One line per ``--every`` seconds of simulated time: the measured cage margin beside the
-plan's, the flock's centre, the area of the herders' convex hull (how large the cage is:
-a regular hexagon of side R has 2.6 R^2, and with 6 herders the ring arithmetic of
-rrt_samplers.smallest_cage_radius keeps R / 2 - spread for a flock of that spread about
-its centre), and the scheduler's reason. Then the hull area each kind of phase added in
-total, to see what shrank the cage (path steps, widening moves), and the measured margin each
-kind took or gave back over its phases (repulsion phases apart: there the herders stand and
-the flock moves). Last, the state the log ends in, sheep by sheep: its caging chain, the
-chain's width omega, its distance to the nearest herders and its margin; sheep whose chains
-differ are fenced apart (a thin cage whose inner herders split the flock into cells).
+plan's, the flock's centre, into how many cells the sheep's caging chains split it, the
+area of the herders' convex hull (how large the cage is: a regular hexagon of side R has
+2.6 R^2, and with 6 herders the ring arithmetic of rrt_samplers.smallest_cage_radius keeps
+R / 2 - spread for a flock of that spread about its centre), and the scheduler's reason.
+Then the hull area each kind of phase added in total, to see what shrank the cage (path
+steps, widening moves), and the measured margin each kind took or gave back over its phases
+(repulsion phases apart: there the herders stand and the flock moves). Last, the state the
+log ends in, sheep by sheep: its caging chain, the chain's width omega, its distance to the
+nearest herders and its margin; sheep whose chains differ are fenced apart (a thin cage
+whose inner herders split the flock into cells).
 Metres, seconds.
 """
 
@@ -66,8 +67,8 @@ def summarise(rows: list[dict], every: float) -> list[str]:
     rows = [r for r in rows if 'herders' in r and 'sheep' in r]
     areas = [hull_area(r['herders']) for r in rows]
     lines = [
-        '| t [s] | margin [m] | plan [m] | flock | hull [m^2] | reason |',
-        '|---:|---:|---:|---|---:|---|',
+        '| t [s] | margin [m] | plan [m] | flock | hull [m^2] | cells | reason |',
+        '|---:|---:|---:|---|---:|---:|---|',
     ]
     last = -np.inf
     for row, area in zip(rows, areas):
@@ -78,7 +79,7 @@ def summarise(rows: list[dict], every: float) -> list[str]:
         lines.append(
             f'| {row["t"]:.1f} | {row.get("measured_margin", float("nan")):.3f} | '
             f'{row.get("planned_margin", float("nan")):.3f} | ({flock[0]:.2f}, {flock[1]:.2f}) | '
-            f'{area:.2f} | {row["reason"][:70]} |'
+            f'{area:.2f} | {cell_count(row)} | {row["reason"][:70]} |'
         )
     added = defaultdict(float)
     for k in range(len(rows) - 1):
@@ -100,6 +101,12 @@ def summarise(rows: list[dict], every: float) -> list[str]:
     return lines
 
 
+def cell_count(row: dict) -> int:
+    """Return into how many cells the sheep's caging chains split the flock of ``row``."""
+    report = verify_cage(np.asarray(row['herders'], float), np.asarray(row['sheep'], float))
+    return len({cage.chain for cage in report.sheep if cage.chain})
+
+
 def final_state(row: dict) -> list[str]:
     """Each sheep's cage in the state of ``row``, and into how many cells the chains split it."""
     herders, sheep = np.asarray(row['herders'], float), np.asarray(row['sheep'], float)
@@ -118,8 +125,7 @@ def final_state(row: dict) -> list[str]:
             f'| {k} | {"yes" if cage.caged else "no"} | {chain} | {cage.chain_width:.3f} | '
             f'{cage.margin:.4f} | {nearest} |'
         )
-    cells = {cage.chain for cage in report.sheep if cage.chain}
-    lines += ['', f'the chains hold the flock in {len(cells)} cell(s)']
+    lines += ['', f'the chains hold the flock in {cell_count(row)} cell(s)']
     return lines
 
 
