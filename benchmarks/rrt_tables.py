@@ -299,11 +299,13 @@ def parse_args(argv=None):
 def runs(args) -> list:
     """(key, function, arguments) of every run the arguments ask for."""
     todo = []
-    for c, (table, label, env_name, _, _) in enumerate(CELLS):
-        if int(table.split()[1]) not in args.tables:
-            continue
-        for n in TEAM_SIZES:
-            for s in range(args.starts):
+    # Start by start over every cell: a run stopped part-way (they are resumable) leaves every
+    # cell with its first starts, not the first cells with all of theirs.
+    for s in range(args.starts):
+        for c, (table, label, env_name, _, _) in enumerate(CELLS):
+            if int(table.split()[1]) not in args.tables:
+                continue
+            for n in TEAM_SIZES:
                 start_seed = args.seed * 1_000_003 + c * 10_007 + n * 101 + s
                 for variant in args.variants:
                     count = (
