@@ -11,8 +11,8 @@ of the others, every one with this workspace at the same path and its environmen
 ``. scripts/env.sh`` and ``PYTHONPATH`` including ``benchmarks/``). Rows are gathered as
 missions finish and written to the results file every few seconds and when the campaign
 ends or stops; a campaign started again with ``--resume`` keeps the rows it holds and runs
-only the other missions. Ctrl-C stops it (the running missions are cancelled; what
-finished is kept).
+only the other missions. Ctrl-C or SIGTERM stops it (the running missions are cancelled;
+what finished is kept; a shell's background jobs ignore SIGINT, so stop those with kill).
 
 How many missions at once: a closed-loop ROS mission needs the CPU of the machine it
 stands in for (the planner alone takes most of a core), so one per two cores; an offline
@@ -27,6 +27,7 @@ from collections.abc import Callable, Hashable
 import json
 import os
 import pathlib
+import signal
 import sys
 import time
 
@@ -132,6 +133,9 @@ def run_campaign(
         for k, (key, function, arguments) in enumerate(todo)
     ]
     finished, written = 0, time.monotonic()
+    # SIGTERM (a scheduler's or systemd's stop, or kill: background jobs of a shell ignore
+    # SIGINT) stops the campaign as Ctrl-C does, with the rows written.
+    terminate = signal.signal(signal.SIGTERM, _interrupt)
     try:
         for future in as_completed(futures):
             row = future.result()
@@ -153,11 +157,16 @@ def run_campaign(
         )
         client.cancel(futures)
     finally:
+        signal.signal(signal.SIGTERM, terminate)
         _write(results, rows)
         client.close()
         if cluster is not None:
             cluster.close()
     return rows
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt(signal.Signals(signum).name)
 
 
 def _write(results: pathlib.Path, rows: list[dict]) -> None:

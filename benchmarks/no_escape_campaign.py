@@ -166,6 +166,10 @@ def run_one(options: dict, executable: str, herding_map, sheep, mode, ratio, see
         p_max=[c['p_max'] for c in log.cages if c.get('p_max') is not None],
         p_max_t=[c['t'] for c in log.cages if c.get('p_max') is not None],
     )
+    if summary.get('stopped_by_signal'):
+        # Stopped from outside (the campaign's own stop, a signal to its process group):
+        # not a result of the mission; --resume runs it again.
+        row['error'] = f'the demo was stopped by a signal ({row["reason"]}) before its end'
     return row
 
 

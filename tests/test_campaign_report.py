@@ -101,6 +101,17 @@ def test_a_mission_without_a_log_is_reported_and_run_again_on_resume(tmp_path, c
     assert 'NO LOG:' in capsys.readouterr().out
 
 
+def test_a_mission_stopped_by_a_signal_is_no_result_and_runs_again_on_resume(tmp_path):
+    folder = tmp_path / 'lab_small-1sheep-wander-ratio2-seed0'
+    _mission(folder, [[1.5, 1.5]] * 3, success=False)
+    summary = {'success': False, 'reason': 'stopped by SIGINT', 'stopped_by_signal': 2}
+    (folder / 'summary.json').write_text(json.dumps(summary))
+    row = campaign.run_one(_args(tmp_path), '/bin/true', 'lab_small', 1, 'wander', 2.0, 0)
+    assert row['escapes'] == 0 and not row['success']  # what it did is kept for a look
+    assert row['error'].startswith('the demo was stopped by a signal (stopped by SIGINT)')
+    assert campaign.cell_of(row) is None
+
+
 def test_a_mission_gets_more_time_at_a_longer_repulsion():
     args = types.SimpleNamespace(herders=6, time_limit=900.0, fail_herder='')
     command = campaign.demo_command(args, 'lab_clutter', 2, 'escape', 8.0, 4, 'out')
@@ -216,3 +227,34 @@ def short_offline_mission(**options) -> dict:
         quiet=True,
         **options,
     )
+
+
+def _after(seconds: float) -> dict:
+    import time
+
+    time.sleep(seconds)
+    return {'key': seconds}
+
+
+def test_sigterm_stops_a_campaign_with_the_finished_rows_written(tmp_path, capsys):
+    import os
+    import signal
+
+    import campaign_engine
+
+    def describe(row):
+        # As a scheduler or `kill` would, once the first mission is in.
+        os.kill(os.getpid(), signal.SIGTERM)
+        return str(row)
+
+    before = signal.getsignal(signal.SIGTERM)
+    results = tmp_path / 'rows.json'
+    args = types.SimpleNamespace(resume=False, scheduler=None, workers=1)
+    missions = [(0.1, _after, (0.1,)), (120.0, _after, (120.0,))]
+    rows = campaign_engine.run_campaign(
+        missions, results, args, key_of=lambda r: r['key'], describe=describe
+    )
+    assert rows == [{'key': 0.1}]
+    assert json.loads(results.read_text()) == [{'key': 0.1}]
+    assert 'stopped after 1 of 2 missions; --resume goes on from here' in capsys.readouterr().out
+    assert signal.getsignal(signal.SIGTERM) == before
