@@ -242,7 +242,34 @@ def report(rows: list[dict], sheep: int) -> str:
                     f'| {cell_text(mine["authors_code"])} | {breaks_text(mine["authors_code"])} | '
                     f'{paper_time:.1f} s, {paper_rate} % |'
                 )
+        pooled = [r for key, runs in by_cell.items() if key[0] == table for r in runs]
+        lines += ['', totals_text(pooled, cells)]
     return '\n'.join(lines)
+
+
+def totals_text(rows: list[dict], cells: list) -> str:
+    """Return one sentence of a table's runs pooled over its cells, beside the paper's mean."""
+    parts = []
+    for variant in VARIANTS:
+        runs = [r for r in rows if r['variant'] == variant]
+        if runs:
+            found = sum(r['success'] for r in runs)
+            share = 100.0 * found / len(runs)
+            parts.append(f'{LABELS[variant]} {found} of {len(runs)} runs ({share:.0f} %)')
+    paper = [rate for *_, per_size in cells for _, rate in per_size]
+    found_b = [r for r in rows if r['variant'] == 'authors_code' and r['success']]
+    breaks = ''
+    if found_b:
+        breaking = sum(r['breaking_steps'] for r in found_b)
+        steps = sum(r['steps'] for r in found_b)
+        breaks = (
+            f'; of the paths of (b), {sum(r["breaking_steps"] > 0 for r in found_b)} of '
+            f'{len(found_b)} have a step that breaks Proposition 2 ({breaking} of {steps} steps)'
+        )
+    return (
+        'Pooled over the cells: ' + ', '.join(parts)
+        + f'; the paper, {np.mean(paper):.0f} % on average over its cells' + breaks + '.'
+    )
 
 
 def parse_args(argv=None):

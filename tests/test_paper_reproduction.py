@@ -140,3 +140,11 @@ def test_the_tables_report_both_baselines_and_the_proposition_2_breaks_of_b():
     assert cells[5] == '6 of 10 steps; 2 of 2 paths'
     assert cells[6] == '1.7 s, 96 %'
     assert np.isfinite(float(cells[4].split('[')[1].split(',')[0]))
+    pooled = next(t for t in text.splitlines() if t.startswith('Pooled over the cells: '))
+    assert pooled.startswith(
+        'Pooled over the cells: ours (guided) 4 of 4 runs (100 %), (a) Algorithm 4 0 of 4 runs '
+        "(0 %), (b) authors' code's rule 2 of 4 runs (50 %); the paper, "
+    )
+    assert pooled.endswith(
+        'of the paths of (b), 2 of 2 have a step that breaks Proposition 2 (6 of 10 steps).'
+    )
