@@ -136,9 +136,16 @@ def run_campaign(
     # SIGTERM (a scheduler's or systemd's stop, or kill: background jobs of a shell ignore
     # SIGINT) stops the campaign as Ctrl-C does, with the rows written.
     terminate = signal.signal(signal.SIGTERM, _interrupt)
+    keys = {f'mission-{k}': key for k, (key, _, _) in enumerate(todo)}
+    failed = 0
     try:
         for future in as_completed(futures):
-            row = future.result()
+            try:
+                row = future.result()
+            except Exception as exc:  # one mission's crash is not the campaign's end
+                failed += 1
+                print(f'mission {keys[future.key]} failed, no row: {exc!r}', flush=True)
+                continue
             rows.append(row)
             finished += 1
             # Rewriting the whole file after every row grows with the square of the rows
@@ -157,6 +164,8 @@ def run_campaign(
         )
         client.cancel(futures)
     finally:
+        if failed:
+            print(f'{failed} missions failed; --resume runs them again', flush=True)
         signal.signal(signal.SIGTERM, terminate)
         _write(results, rows)
         client.close()

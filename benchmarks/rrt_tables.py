@@ -100,11 +100,22 @@ def _map(env_file: str, goal: tuple):
     return _maps[env_file, goal]
 
 
+START_DRAWS = 5  # seeds tried for one start: (seed), (seed, 1), ... (seed, START_DRAWS - 1)
+
+
 @functools.lru_cache(maxsize=64)
 def _start(env_file: str, goal: tuple, n: int, sheep_count: int, start_seed: int):
     # A start is drawn anew from its seed for each of its runs; drawing one costs more than
     # planning from it (the statistics mode tries many sheep spots), so a worker keeps them.
-    return random_start(_map(env_file, goal), n, sheep_count, np.random.default_rng(start_seed))
+    # A seed whose draw finds no caging formation in random_start's tries (rare with 4 herders
+    # among obstacles) is followed by derived seeds, the same on every machine.
+    for draw in range(START_DRAWS):
+        rng = np.random.default_rng(start_seed if draw == 0 else (start_seed, draw))
+        try:
+            return random_start(_map(env_file, goal), n, sheep_count, rng)
+        except RuntimeError:
+            continue
+    raise RuntimeError(f'no start of {n} herders from seed {start_seed} in {START_DRAWS} draws')
 
 
 def plan_run(

@@ -258,3 +258,22 @@ def test_sigterm_stops_a_campaign_with_the_finished_rows_written(tmp_path, capsy
     assert json.loads(results.read_text()) == [{'key': 0.1}]
     assert 'stopped after 1 of 2 missions; --resume goes on from here' in capsys.readouterr().out
     assert signal.getsignal(signal.SIGTERM) == before
+
+
+def _crash(reason: str) -> dict:
+    raise ValueError(reason)
+
+
+def test_a_mission_that_raises_costs_its_row_not_the_campaign(tmp_path, capsys):
+    import campaign_engine
+
+    results = tmp_path / 'rows.json'
+    args = types.SimpleNamespace(resume=False, scheduler=None, workers=1)
+    missions = [('bad', _crash, ('no start',)), (0.1, _after, (0.1,))]
+    rows = campaign_engine.run_campaign(
+        missions, results, args, key_of=lambda r: r['key'], describe=str
+    )
+    assert rows == [{'key': 0.1}] and json.loads(results.read_text()) == rows
+    out = capsys.readouterr().out
+    assert "mission bad failed, no row: ValueError('no start')" in out
+    assert '1 missions failed; --resume runs them again' in out

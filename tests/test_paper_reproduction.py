@@ -148,3 +148,25 @@ def test_the_tables_report_both_baselines_and_the_proposition_2_breaks_of_b():
     assert pooled.endswith(
         'of the paths of (b), 2 of 2 have a step that breaks Proposition 2 (6 of 10 steps).'
     )
+
+
+def test_a_start_seed_without_a_formation_is_followed_by_derived_seeds(monkeypatch):
+    draws = []
+
+    def random_start(herding_map, n, sheep_count, rng):
+        draws.append(rng.uniform())
+        if len(draws) < 3:
+            raise RuntimeError('no caging start formation')
+        return np.zeros((n, 2)), np.zeros((sheep_count, 2))
+
+    monkeypatch.setattr(rrt_tables, 'random_start', random_start)
+    monkeypatch.setattr(rrt_tables, '_map', lambda env_file, goal: None)
+    rrt_tables._start.cache_clear()
+    herders, sheep = rrt_tables._start('env.json', (0, 0, 1, 1), 4, 1, 12345)
+    assert herders.shape == (4, 2) and sheep.shape == (1, 2)
+    assert draws == [
+        np.random.default_rng(12345).uniform(),
+        np.random.default_rng((12345, 1)).uniform(),
+        np.random.default_rng((12345, 2)).uniform(),
+    ]
+    rrt_tables._start.cache_clear()
