@@ -208,7 +208,8 @@ def cell_text(rows: list[dict]) -> str:
         100.0 * x for x in bootstrap_interval([np.mean(runs) for runs in per_start.values()])
     )
     spread = f' [{low:.0f}, {high:.0f}]' if len(per_start) > 1 else ''
-    return f'{np.mean(times):.1f} s, {rate:.0f} %{spread}' if times else f'-, {rate:.0f} %{spread}'
+    # Two decimals: the guided planner's paths take hundredths of a second.
+    return f'{np.mean(times):.2f} s, {rate:.0f} %{spread}' if times else f'-, {rate:.0f} %{spread}'
 
 
 def breaks_text(rows: list[dict]) -> str:

@@ -134,9 +134,9 @@ def test_the_tables_report_both_baselines_and_the_proposition_2_breaks_of_b():
     text = rrt_tables.report(rows, sheep=1)
     line = next(t for t in text.splitlines() if t.startswith('| gap/d 1.0 | 4 |'))
     cells = [c.strip() for c in line.split('|')[1:-1]]
-    assert cells[2] == '2.0 s, 100 % [100, 100]'
+    assert cells[2] == '2.00 s, 100 % [100, 100]'
     assert cells[3] == '-, 0 % [0, 0]'
-    assert cells[4].startswith('2.0 s, 50 % [')
+    assert cells[4].startswith('2.00 s, 50 % [')
     assert cells[5] == '6 of 10 steps; 2 of 2 paths'
     assert cells[6] == '1.7 s, 96 %'
     assert np.isfinite(float(cells[4].split('[')[1].split(',')[0]))
