@@ -1,6 +1,7 @@
 """The mocap bridge node over DDS: kinematics, phases, the LED and the watchdog."""
 
 import math
+import re
 import signal
 import time
 
@@ -174,9 +175,17 @@ def test_stale_plan_stops_the_robot(ros, bridge):
     n = len(cmds.messages)
     cmds.wait_for(lambda m: m.twist.linear.y == 0.0, timeout=5, since=n)
     bridge.wait_for_log('no phase flag has arrived')
-    # A hundred more poses while it is stopped, the fault's age ticking up: one fault, one line.
+    # A hundred more poses while it is stopped, the fault's age ticking up: one fault, one line
+    # (a line again only when the fault changes, e.g. a pose late on a busy machine and back).
     time.sleep(1.0)
-    assert bridge.log().count('stopping: no phase flag has arrived') == 1, bridge.log()[-2000:]
+    log = bridge.log()
+    faults = [
+        re.sub(r'\d+(\.\d+)?', '#', line.split('stopping: ', 1)[1])
+        for line in log.splitlines()
+        if 'stopping: ' in line
+    ]
+    lost = [f for f in faults if f.startswith('no phase flag has arrived')]
+    assert lost and all(a != b for a, b in zip(faults, faults[1:])), log[-2000:]
 
 
 def test_a_herding_step_the_planner_fails_to_end_stops_after_its_duration(ros, bridge):
