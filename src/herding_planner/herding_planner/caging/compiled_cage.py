@@ -82,32 +82,39 @@ def circumradius2(px, py, a, b, c):
 
 
 @njit
-def _hole_births(tri, owner, weight, count, k, birth):
-    """Per triangle: the squared radius at which its hole is sealed off from outside."""
-    n_edges = 0
-    ea = np.empty(3 * count, np.int64)
-    eb = np.empty(3 * count, np.int64)
+def dual_edges_widest_first(tri, owner, weight, count, k):
+    """
+    (weights, left, right): every Delaunay edge once, widest (highest alpha value) first.
+
+    ``left`` and ``right`` are the triangles on its two sides, ``count`` for the unbounded
+    face: the edges of the dual graph. Equal weights keep the triangles' order (stable).
+    """
     ew = np.empty(3 * count)
+    left = np.empty(3 * count, np.int64)
+    right = np.empty(3 * count, np.int64)
+    n_edges = 0
     for t in range(count):
         for e in range(3):
             a, b = tri[t, e], tri[t, (e + 1) % 3]
             if a > b and owner[b * k + a] >= 0:
-                continue
-            ea[n_edges], eb[n_edges], ew[n_edges] = a, b, weight[a * k + b]
+                continue  # an inner edge, taken from its other triangle
+            side, other = owner[a * k + b], owner[b * k + a]
+            ew[n_edges] = weight[a * k + b]
+            left[n_edges] = side if side >= 0 else count
+            right[n_edges] = other if other >= 0 else count
             n_edges += 1
     order = np.argsort(-ew[:n_edges], kind='mergesort')
+    return ew[order], left[order], right[order]
+
+
+@njit
+def _hole_births(tri, owner, weight, count, k, birth):
+    """Per triangle: the squared radius at which its hole is sealed off from outside."""
+    ew, left, right = dual_edges_widest_first(tri, owner, weight, count, k)
     comp = np.arange(count + 1)  # comp[count]: the unbounded face
     birth[:count] = np.inf
-    for idx in range(n_edges):
-        j = order[idx]
-        a, b = ea[j], eb[j]
-        t1 = owner[a * k + b]
-        t2 = owner[b * k + a]
-        if t1 < 0:
-            t1 = count
-        if t2 < 0:
-            t2 = count
-        r1, r2 = comp[t1], comp[t2]
+    for j in range(len(ew)):
+        r1, r2 = comp[left[j]], comp[right[j]]
         if r1 == r2:
             continue
         out = comp[count]

@@ -22,7 +22,11 @@ says so and the caller asks gudhi. Units: squared units of the points.
 
 from __future__ import annotations
 
-from herding_planner.caging.compiled_cage import circumradius2, edge_weights
+from herding_planner.caging.compiled_cage import (
+    circumradius2,
+    dual_edges_widest_first,
+    edge_weights,
+)
 from herding_planner.caging.compiled_delaunay import triangulate
 from herding_planner.jit import njit
 import numpy as np
@@ -62,25 +66,11 @@ def largest_hole_persistence(points):
     for t in range(count):
         top[t] = circumradius2(px, py, tri[t, 0], tri[t, 1], tri[t, 2])
     top[count] = np.inf  # the unbounded face
-    ea = np.empty(3 * count, np.int64)
-    eb = np.empty(3 * count, np.int64)
-    ew = np.empty(3 * count)
-    n_edges = 0
-    for t in range(count):
-        for e in range(3):
-            a, b = tri[t, e], tri[t, (e + 1) % 3]
-            if a > b and owner[b * n + a] >= 0:
-                continue  # an inner edge, taken from its other triangle
-            ea[n_edges], eb[n_edges], ew[n_edges] = a, b, weight[a * n + b]
-            n_edges += 1
-    order = np.argsort(-ew[:n_edges], kind='mergesort')
+    ew, left, right = dual_edges_widest_first(tri, owner, weight, count, n)
     comp = np.arange(count + 1)
     best = 0.0
-    for idx in range(n_edges):
-        j = order[idx]
-        t1, t2 = owner[ea[j] * n + eb[j]], owner[eb[j] * n + ea[j]]
-        r1 = comp[t1 if t1 >= 0 else count]
-        r2 = comp[t2 if t2 >= 0 else count]
+    for j in range(len(ew)):
+        r1, r2 = comp[left[j]], comp[right[j]]
         if r1 == r2:
             continue
         young, old = (r1, r2) if top[r1] < top[r2] else (r2, r1)
