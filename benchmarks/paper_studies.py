@@ -25,6 +25,10 @@ of the true flock sampled at 5 Hz. A mission's planner seed is fixed per configu
 (the paper repeats one planned path), its sheep seed varies; a step of the path that is
 unsafe for the measured flock is handled as the running system does (held, taken in
 part, or re-planned) and counted (``unsafe_steps``).
+
+``fig9_closed_loop``, ``fig13_14_closed_loop`` and ``fig15_closed_loop`` run the same cells
+as closed-loop missions: the demo, every node over DDS, P_max as the planner's cage status
+reports it, escapes judged on the log's ground truth.
 """
 
 from __future__ import annotations
@@ -38,12 +42,13 @@ import matplotlib
 
 matplotlib.use('Agg')
 from campaign_engine import guarded_row, outcome_text  # noqa: E402, I100
+from herding_bringup.mission_log import read_mission_log  # noqa: E402
 from intervals import bootstrap_interval  # noqa: E402
 from lab_field import random_sheep, sheep_layout  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import no_escape_campaign  # noqa: E402
 import numpy as np  # noqa: E402
-from offline_mission import run_mission  # noqa: E402
+from offline_mission import formation_width, run_mission  # noqa: E402
 import rrt_tables  # noqa: E402
 from table1_min_herders import fewest  # noqa: E402
 from table1_min_herders import PAPER as TABLE1_PAPER  # noqa: E402
@@ -143,6 +148,8 @@ def closed_loop_mission(
         'planner_seed': 0,
     }
     row = no_escape_campaign.run_one(options, executable, herding_map, sheep, mode, ratio, seed)
+    if not row['error']:
+        row['team_width'] = team_widths(pathlib.Path(row['output']) / 'mission.jsonl', row)
     return dict(
         row,
         study=study,
@@ -150,6 +157,22 @@ def closed_loop_mission(
         fail=fail,
         uncaged=row['escapes'] or 0,
     )
+
+
+def team_widths(log_path: pathlib.Path, row: dict) -> list[float]:
+    """
+    Return the team's width at each P_max sample of a closed-loop row, from its log [m].
+
+    The herders where safety is judged (the ground truth when the log has it) at the last
+    pose record up to the sample; herders not seen there are left out.
+    """
+    log = read_mission_log(log_path)
+    herders, _ = log.judged_positions()
+    widths = []
+    for t in row['p_max_t']:
+        at = herders[max(0, int(np.searchsorted(log.times, t, side='right')) - 1)]
+        widths.append(round(formation_width(at[np.isfinite(at).all(axis=1)]), 4))
+    return widths
 
 
 def mission_key(row: dict):
@@ -449,15 +472,26 @@ def fig12_section(rows, figures):
 DEFORMED = 0.9  # the team counts as deformed below this share of its starting width
 
 
+FIG13_CELL = ('lab_narrow_passage', 4, 1, 'wander', 4.0, '')
+
+
 def fig13_runs(quick: bool, output: pathlib.Path) -> list:
-    return missions(
-        'fig13_14',
-        [('lab_narrow_passage', 4, 1, 'wander', 4.0, '')],
-        range(1) if quick else range(5),
-    )
+    return missions('fig13_14', [FIG13_CELL], range(1) if quick else range(5))
+
+
+def fig13_closed_loop_runs(quick: bool, output: pathlib.Path) -> list:
+    return missions('fig13_14_closed_loop', [FIG13_CELL], range(1) if quick else range(5), output)
 
 
 def fig13_section(rows, figures: pathlib.Path) -> str:
+    return _fig13(rows, figures, 'fig14_p_max_during_deformation')
+
+
+def fig13_closed_loop_section(rows, figures: pathlib.Path) -> str:
+    return _fig13(rows, figures, 'fig14_closed_loop_p_max_during_deformation')
+
+
+def _fig13(rows, figures: pathlib.Path, name: str) -> str:
     rows = sorted(ran(rows), key=lambda r: r['seed'])
     lines = [
         '| seed | done | narrowest team [m] (start) | P_max mean, team normal | P_max mean, '
@@ -490,7 +524,7 @@ def fig13_section(rows, figures: pathlib.Path) -> str:
             f'4 herders, 1 sheep through lab_narrow_passage (seed {r["seed"]}; paper Figs. 13-14)'
         )
         fig.tight_layout()
-        fig.savefig(figures / 'fig14_p_max_during_deformation.png', dpi=110)
+        fig.savefig(figures / f'{name}.png', dpi=110)
         plt.close(fig)
     return '\n'.join(
         [
@@ -501,7 +535,7 @@ def fig13_section(rows, figures: pathlib.Path) -> str:
             '',
             *lines,
             '',
-            '![Fig. 14](fig14_p_max_during_deformation.png)',
+            f'![Fig. 14]({name}.png)',
         ]
     )
 
@@ -836,6 +870,16 @@ STUDIES = {
             mission_key,
             mission_text,
             _missions_size(fig9_closed_loop_runs),
+            cores_per_run=2,
+        ),
+        Study(
+            'fig13_14_closed_loop',
+            'Figs. 13-14 in the closed loop',
+            fig13_closed_loop_runs,
+            fig13_closed_loop_section,
+            mission_key,
+            mission_text,
+            _missions_size(fig13_closed_loop_runs),
             cores_per_run=2,
         ),
         Study(

@@ -7,8 +7,9 @@ Reproduce the paper's experiments in one command: every table and figure into a 
         [--workers N | --scheduler ADDRESS]
 
 Studies (paper_studies.py): tables, table1, fig9, fig11, fig12, fig13_14, fig15, and in
-the closed loop fig9_closed_loop and fig15_closed_loop (the demo over DDS, one mission per
-two cores: 180 and 10 missions at full size, most of a day here; one each with --quick).
+the closed loop fig9_closed_loop, fig13_14_closed_loop and fig15_closed_loop (the demo over
+DDS, one mission per two cores: 180, 5 and 10 missions at full size, most of a day here; one
+each with --quick).
 
 Runs the studies of paper_studies.py through the Dask engine (campaign_engine.py), each
 into its own results file under ``--output`` (``--resume`` runs only what a file lacks, so

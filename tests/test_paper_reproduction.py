@@ -55,6 +55,22 @@ def test_the_deformation_study_runs_a_real_mission_writes_its_report_and_resumes
     )
 
 
+def test_a_closed_loop_row_has_the_true_team_width_at_each_p_max_sample(tmp_path):
+    square, strip = [[0, 0], [1, 0], [1, 1], [0, 1]], [[0, 0], [1, 0], [1, 0.5], [0, 0.5]]
+    measured = [[0, 0], [3, 0], [3, 3], [0, 3]]  # the mocap's view, not what is judged
+    records = [
+        {'type': 'meta', 'herders': ['h0', 'h1', 'h2', 'h3'], 'sheep': ['s0']},
+        {'type': 'poses', 't': 0.0, 'herders': measured, 'sheep': [[0.5, 0.5]],
+         'true_herders': square, 'true_sheep': [[0.5, 0.5]]},
+        {'type': 'poses', 't': 1.0, 'herders': measured, 'sheep': [[0.5, 0.25]],
+         'true_herders': strip, 'true_sheep': [[0.5, 0.25]]},
+    ]
+    log = tmp_path / 'mission.jsonl'
+    log.write_text(''.join(json.dumps(r) + '\n' for r in records))
+    widths = paper_studies.team_widths(log, {'p_max_t': [0.0, 0.5, 1.0, 2.0]})
+    assert widths == [1.0, 1.0, 0.5, 0.5]
+
+
 def _row(herding_map, mode, ratio, seed, p_max):
     return {
         'study': 'fig9',
