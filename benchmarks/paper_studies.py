@@ -572,6 +572,10 @@ def fig15_closed_loop_section(rows, figures: pathlib.Path) -> str:
     return _fig15(rows, figures, 'fig15_closed_loop_p_max_and_failure')
 
 
+def _mean_or(samples: np.ndarray, none: str) -> str:
+    return f'{samples.mean():.3f}' if len(samples) else none
+
+
 def _fig15(rows, figures: pathlib.Path, name: str) -> str:
     rows = sorted(ran(rows), key=lambda r: (r['herders'], r['seed']))
     lines = [
@@ -596,8 +600,8 @@ def _fig15(rows, figures: pathlib.Path, name: str) -> str:
                 f'| {n} herders, {m} sheep, {herding_map}, herder '
                 f'{fail.replace(":", " fails at ")} s | '
                 f'{r["seed"]} | {"yes" if r["success"] else "no"} | '
-                f'{before.mean() if len(before) else np.nan:.3f} | {spike.max(initial=0):.3f} | '
-                f'{after.mean() if len(after) else np.nan:.3f} |'
+                f'{_mean_or(before, "-")} | {spike.max(initial=0):.3f} | '
+                f'{_mean_or(after, "- (the mission ended)")} |'
             )
         if group:
             axis.plot(group[0]['p_max_t'], group[0]['p_max'], lw=0.8)

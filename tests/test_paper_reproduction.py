@@ -117,6 +117,17 @@ def test_the_team_size_finding_needs_p_max_to_rise_with_every_step(tmp_path):
     )
 
 
+def test_a_failure_case_that_ends_soon_after_the_failure_says_so(tmp_path):
+    t = [0.5 * k for k in range(40)]  # 0-19.5 s: lab_small's herder fails at 15 s
+    p = [0.2] * 30 + [0.3] * 10
+    row = dict(
+        _row('lab_small', 'wander', 1.0, 0, p), study='fig15', herders=5, fail='2:15', p_max_t=t
+    )
+    text = paper_studies.fig15_section([row], tmp_path)
+    assert '| 0 | yes | 0.200 | 0.300 | - (the mission ended) |' in text
+    assert (tmp_path / 'fig15_p_max_and_failure.png').stat().st_size > 0
+
+
 def test_a_bootstrap_interval_resamples_whole_units():
     assert bootstrap_interval([0.5]) == (0.5, 0.5)
     low, high = bootstrap_interval([0.0, 1.0] * 10)
