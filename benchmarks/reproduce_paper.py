@@ -17,6 +17,9 @@ a stopped reproduction goes on where it stopped), then writes ``README.md`` and 
 figures (PNG) into ``--report-dir``: our numbers beside the paper's, with the command,
 commit, machine, sizes and wall time of each study. The report holds every study with
 results, whether this command or an earlier one ran it (``--only`` adds studies to it).
+Each study's rows and run note are kept beside the report (``data/``), so that a clone
+without ``--output`` resumes a long study and writes the report again; a study with no
+rows in either place keeps its section of the existing report.
 Every planner run has a node budget, so a seed gives the same numbers on any machine. The
 full size takes a day or more on two cores (Tables 2-3 at the paper's 20 starts x 50 runs
 dominate); ``--quick`` runs a small version of every study in minutes and writes its
@@ -27,11 +30,13 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import gzip
 import json
 import os
 import pathlib
 import platform
 import shlex
+import shutil
 import subprocess
 import sys
 import time
@@ -105,6 +110,43 @@ def machine() -> str:
     return f'{os.cpu_count()} cores, {cpu}{memory}, {platform.platform()}, Python {python}'
 
 
+def kept(args, name: str) -> tuple[pathlib.Path, pathlib.Path]:
+    """Return where the report keeps a study's rows (gzipped JSON) and its last run's note."""
+    data = args.report_dir / 'data'
+    return data / f'{name}.json.gz', data / f'{name}.run.json'
+
+
+def restore(name: str, args) -> None:
+    """Give ``--output`` the rows and note kept beside the report, where it has none."""
+    results, note_file = args.output / f'{name}.json', args.output / f'{name}.run.json'
+    kept_rows, kept_note = kept(args, name)
+    if kept_rows.exists() and kept_note.exists() and not results.exists():
+        results.write_bytes(gzip.decompress(kept_rows.read_bytes()))
+        shutil.copyfile(kept_note, note_file)
+
+
+def keep(name: str, args) -> None:
+    """Keep a study's rows and note beside the report (a results file of a few MB at most)."""
+    kept_rows, kept_note = kept(args, name)
+    kept_rows.parent.mkdir(exist_ok=True)
+    results = (args.output / f'{name}.json').read_bytes()
+    # mtime 0: the same rows give the same file, so git sees no change where there is none.
+    kept_rows.write_bytes(gzip.compress(results, compresslevel=9, mtime=0))
+    shutil.copyfile(args.output / f'{name}.run.json', kept_note)
+
+
+def earlier_sections(report: pathlib.Path) -> dict[str, list[str]]:
+    """Return the sections of an existing report by title (its ``## `` headings)."""
+    sections: dict[str, list[str]] = {}
+    if report.exists():
+        lines: list[str] = []
+        for line in report.read_text().split('\n'):
+            if line.startswith('## '):
+                lines = sections.setdefault(line[3:], [])
+            lines.append(line)
+    return sections
+
+
 def run_study(name: str, args, command: str) -> None:
     """Run one study's missing runs and note how, beside its results."""
     study = STUDIES[name]
@@ -140,6 +182,7 @@ def run_study(name: str, args, command: str) -> None:
         'resumed': bool(held),
     }
     note_file.write_text(json.dumps(note, indent=1) + '\n')
+    keep(name, args)
 
 
 def section(name: str, args) -> list[str]:
@@ -174,27 +217,38 @@ def main(argv=None) -> int:
     command = 'scripts/run_benchmark.sh reproduce_paper ' + shlex.join(
         sys.argv[1:] if argv is None else argv
     )
+    for name in STUDIES:
+        restore(name, args)
     for name in args.only:
         run_study(name, args, command)
     # Every study with results, run by this command or an earlier one: one report.
+    report = args.report_dir / 'README.md'
+    earlier = earlier_sections(report)
     done = [name for name in STUDIES if (args.output / f'{name}.run.json').exists()]
     lines = [
         "# The paper's experiments, reproduced" + (' (quick version)' if args.quick else ''),
         '',
         'Song et al., "Herding by caging", Autonomous Robots: our numbers beside the paper\'s, '
         'one section per study with the command, commit and machine that produced it; '
-        'benchmarks/paper_studies.py says '
-        'what each study runs. `scripts/run_benchmark.sh reproduce_paper'
+        'benchmarks/paper_studies.py says what each study runs, and data/ holds the rows of '
+        'each study run since they were kept there (gzipped JSON). '
+        '`scripts/run_benchmark.sh reproduce_paper'
         + (' --quick' if args.quick else '')
         + ' --resume` runs what is missing and writes it again.',
         '',
     ]
-    missing = [STUDIES[name].title for name in STUDIES if name not in done]
+    missing = [
+        STUDIES[name].title
+        for name in STUDIES
+        if name not in done and STUDIES[name].title not in earlier
+    ]
     if missing:
         lines += ['Not run yet: ' + '; '.join(missing) + '.', '']
-    for name in done:
-        lines += section(name, args)
-    report = args.report_dir / 'README.md'
+    for name in STUDIES:
+        if name in done:
+            lines += section(name, args)
+        elif STUDIES[name].title in earlier:  # its rows are on another machine: as it was
+            lines += earlier[STUDIES[name].title]
     report.write_text('\n'.join(lines))
     print(f'\nreport: {report}')
     return 0

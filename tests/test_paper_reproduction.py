@@ -5,6 +5,7 @@ One real study end to end through a local Dask cluster, resumed; the findings an
 report states, from rows made by hand; and the Tables 2-3 report with both baselines.
 """
 
+import gzip
 import json
 import pathlib
 import sys
@@ -53,6 +54,34 @@ def test_the_deformation_study_runs_a_real_mission_writes_its_report_and_resumes
         json.loads((tmp_path / 'quick' / 'fig13_14.json').read_text())[0]['steps']
         == rows[0]['steps']
     )
+
+
+def test_a_clone_resumes_from_the_rows_kept_beside_the_report(tmp_path, capsys):
+    output, report_dir = tmp_path / 'output', tmp_path / 'report'
+    argv = ['--quick', '--only', 'fig13_14', '--output', str(output), '--workers', '1']
+    argv += ['--report-dir', str(report_dir)]
+    assert reproduce_paper.main(argv) == 0
+    rows = json.loads((output / 'quick' / 'fig13_14.json').read_text())
+    note = json.loads((output / 'quick' / 'fig13_14.run.json').read_text())
+    assert json.loads(gzip.decompress((report_dir / 'data' / 'fig13_14.json.gz').read_bytes()))
+    # A section whose rows are on another machine, as an earlier run wrote it.
+    table1 = paper_studies.STUDIES['table1'].title
+    earlier = [f'## {table1}', '', '- **Commit:** abc1234', '', 'its numbers', '']
+    report = report_dir / 'README.md'
+    report.write_text(report.read_text() + '\n'.join(earlier))
+    # A clean clone: the report and what is kept beside it, no --output.
+    for results in (output / 'quick').glob('fig13_14*'):
+        results.unlink()
+    capsys.readouterr()
+    assert reproduce_paper.main(argv + ['--resume']) == 0
+    assert 'every run is in the results already' in capsys.readouterr().out
+    assert json.loads((output / 'quick' / 'fig13_14.json').read_text()) == rows
+    assert json.loads((output / 'quick' / 'fig13_14.run.json').read_text()) == note
+    text = report.read_text()
+    assert '\n'.join(earlier) in text and '## Figs. 13-14' in text
+    assert table1 not in text.split('Not run yet: ')[1].split('\n')[0]
+    # Table 1's section sits in the studies' order, before the deformation study's.
+    assert text.index(f'## {table1}') < text.index('## Figs. 13-14')
 
 
 def test_a_closed_loop_row_has_the_true_team_width_at_each_p_max_sample(tmp_path):
