@@ -110,6 +110,11 @@ def machine() -> str:
     return f'{os.cpu_count()} cores, {cpu}{memory}, {platform.platform()}, Python {python}'
 
 
+def output_files(args, name: str) -> tuple[pathlib.Path, pathlib.Path]:
+    """Return where ``--output`` holds a study's rows (JSON) and its last run's note."""
+    return args.output / f'{name}.json', args.output / f'{name}.run.json'
+
+
 def kept(args, name: str) -> tuple[pathlib.Path, pathlib.Path]:
     """Return where the report keeps a study's rows (gzipped JSON) and its last run's note."""
     data = args.report_dir / 'data'
@@ -118,7 +123,7 @@ def kept(args, name: str) -> tuple[pathlib.Path, pathlib.Path]:
 
 def restore(name: str, args) -> None:
     """Give ``--output`` the rows and note kept beside the report, where it has none."""
-    results, note_file = args.output / f'{name}.json', args.output / f'{name}.run.json'
+    results, note_file = output_files(args, name)
     kept_rows, kept_note = kept(args, name)
     if kept_rows.exists() and kept_note.exists() and not results.exists():
         results.write_bytes(gzip.decompress(kept_rows.read_bytes()))
@@ -126,13 +131,13 @@ def restore(name: str, args) -> None:
 
 
 def keep(name: str, args) -> None:
-    """Keep a study's rows and note beside the report (a results file of a few MB at most)."""
+    """Keep a study's rows and note beside the report (Fig. 9's closed loop: ~1.5 MB)."""
+    results, note_file = output_files(args, name)
     kept_rows, kept_note = kept(args, name)
     kept_rows.parent.mkdir(exist_ok=True)
-    results = (args.output / f'{name}.json').read_bytes()
     # mtime 0: the same rows give the same file, so git sees no change where there is none.
-    kept_rows.write_bytes(gzip.compress(results, compresslevel=9, mtime=0))
-    shutil.copyfile(args.output / f'{name}.run.json', kept_note)
+    kept_rows.write_bytes(gzip.compress(results.read_bytes(), compresslevel=9, mtime=0))
+    shutil.copyfile(note_file, kept_note)
 
 
 def earlier_sections(report: pathlib.Path) -> dict[str, list[str]]:
@@ -151,7 +156,7 @@ def run_study(name: str, args, command: str) -> None:
     """Run one study's missing runs and note how, beside its results."""
     study = STUDIES[name]
     print(f'\n== {study.title} ({study.size(args.quick)})', flush=True)
-    results, note_file = args.output / f'{name}.json', args.output / f'{name}.run.json'
+    results, note_file = output_files(args, name)
     todo = study.runs(args.quick, args.output)
     wanted = {key for key, _, _ in todo}
     held = (
@@ -189,12 +194,9 @@ def section(name: str, args) -> list[str]:
     """Return a study's section of the report, from its results and the note of its last run."""
     study = STUDIES[name]
     wanted = {key for key, _, _ in study.runs(args.quick, args.output)}
-    rows = [
-        r
-        for r in json.loads((args.output / f'{name}.json').read_text())
-        if study.key_of(r) in wanted
-    ]
-    note = json.loads((args.output / f'{name}.run.json').read_text())
+    results, note_file = output_files(args, name)
+    rows = [r for r in json.loads(results.read_text()) if study.key_of(r) in wanted]
+    note = json.loads(note_file.read_text())
     return [
         f'## {study.title}',
         '',
@@ -224,7 +226,7 @@ def main(argv=None) -> int:
     # Every study with results, run by this command or an earlier one: one report.
     report = args.report_dir / 'README.md'
     earlier = earlier_sections(report)
-    done = [name for name in STUDIES if (args.output / f'{name}.run.json').exists()]
+    done = [name for name in STUDIES if output_files(args, name)[1].exists()]
     lines = [
         "# The paper's experiments, reproduced" + (' (quick version)' if args.quick else ''),
         '',
